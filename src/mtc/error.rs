@@ -1,0 +1,61 @@
+//! Real errors: the request cannot be planned. A horizon that is merely
+//! infeasible is an outcome ([`Feasibility`](super::Feasibility)), not an error.
+
+use thiserror::Error;
+
+/// Why a request could not be planned.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum PlanError {
+    /// A field of the request or the settings is out of its domain.
+    #[error("invalid {field} = {value}: {reason}")]
+    InvalidInput {
+        /// Dotted name of the field, e.g. `limits.v_max`.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+        /// Why it is refused.
+        reason: String,
+    },
+    /// The start state is outside the limits (or fails Proposition 1) and
+    /// the settings forbid recovery.
+    #[error(
+        "start state violates {condition}: {quantity} = {value} exceeds its bound {bound}, \
+         and recovery is disabled"
+    )]
+    StartOutsideLimits {
+        /// Which condition, e.g. `limits.v_max` or `Proposition 1 (14)`.
+        condition: &'static str,
+        /// What was measured, e.g. `v0 + a0^2/(2 j_max)`.
+        quantity: &'static str,
+        /// Its value.
+        value: f64,
+        /// The bound it breaks.
+        bound: f64,
+    },
+    /// No horizon up to the largest allowed one is feasible.
+    #[error(
+        "no feasible horizon up to settings.max_steps = {max_steps} steps ({horizon} s at Ts = {ts} s): \
+         the smallest violation there is {violation:.3e}, above the tolerance {tolerance:e}"
+    )]
+    NoFeasibleHorizon {
+        /// The largest horizon tried, steps.
+        max_steps: usize,
+        /// That horizon in seconds.
+        horizon: f64,
+        /// Sampling period, s.
+        ts: f64,
+        /// The elastic LP's optimum at `max_steps` (SI units).
+        violation: f64,
+        /// The tolerance it had to meet.
+        tolerance: f64,
+    },
+    /// The interior-point solver returned neither a solution nor anything
+    /// that could be verified, even on the retry.
+    #[error("LP solver failed at kf = {kf}: status {status}")]
+    Solver {
+        /// The horizon being tested.
+        kf: usize,
+        /// Clarabel's status, as text.
+        status: String,
+    },
+}

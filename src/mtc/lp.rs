@@ -1,0 +1,555 @@
+//! One feasibility test: is there a jerk sequence of `kf` steps that meets
+//! the sampled limits and lands on the goal? Equations (28)–(47) of the
+//! paper, posed as an *elastic* LP solved with Clarabel.
+//!
+//! # Why elastic
+//! Posed as a plain feasibility problem, an interior-point solver answers
+//! near the boundary `kf ≈ kf*` with statuses such as `AlmostSolved`,
+//! `AlmostPrimalInfeasible` or `MaxIterations`, and the bisection would
+//! depend on which one it happens to get. Here every velocity, acceleration
+//! and terminal constraint is relaxed by one common slack `t ≥ 0` (in the
+//! constraint's SI unit) and `t` is minimized. That LP is always feasible
+//! and bounded, so the solver converges to its optimum `t*`, the smallest
+//! achievable worst violation. The verdict is then a property of the
+//! problem, not of the solver run: the horizon is feasible when the
+//! returned jerk sequence, clipped to the jerk bound and simulated exactly,
+//! violates nothing by more than the tolerance.
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
+use serde::Serialize;
+
+use super::dynamics::{free_response, impulse_response, integrate};
+use super::{Formulation, PlanError, State};
+
+/// The sampled problem one LP sees: boundary states and the bounds that are
+/// imposed at samples `k = 1 .. kf-1` (already tightened when the
+/// continuous-time velocity limit is asked for).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SampledProblem {
+    /// State at sample 0.
+    pub start: State,
+    /// Required state at sample `kf`.
+    pub goal: State,
+    /// Velocity bounds at samples, m/s.
+    pub v_lo: f64,
+    /// Upper velocity bound at samples, m/s.
+    pub v_hi: f64,
+    /// Acceleration bounds at samples, m/s².
+    pub a_lo: f64,
+    /// Upper acceleration bound at samples, m/s².
+    pub a_hi: f64,
+    /// Jerk bound, m/s³.
+    pub j_max: f64,
+    /// Sampling period, s.
+    pub ts: f64,
+}
+
+/// The outcome of one feasibility test. Not an error: an infeasible horizon
+/// is an ordinary answer.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Feasibility {
+    /// A verified jerk sequence (m/s³ per step) and its worst violation.
+    Feasible {
+        /// The jerk held over each step.
+        jerk: Vec<f64>,
+        /// Its worst sampled-limit or terminal violation (≤ tolerance).
+        violation: f64,
+    },
+    /// No jerk sequence gets within the tolerance.
+    Infeasible {
+        /// The smallest worst violation the elastic LP found.
+        violation: f64,
+    },
+}
+
+impl Feasibility {
+    /// Whether the horizon is feasible.
+    pub fn is_feasible(&self) -> bool {
+        matches!(self, Feasibility::Feasible { .. })
+    }
+    /// The worst violation: achieved (feasible) or smallest possible.
+    pub fn violation(&self) -> f64 {
+        match self {
+            Feasibility::Feasible { violation, .. } | Feasibility::Infeasible { violation } => {
+                *violation
+            }
+        }
+    }
+}
+
+/// What one LP solve did, for statistics.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LpProbe {
+    /// Horizon tested, steps.
+    pub kf: usize,
+    /// The verdict.
+    pub feasible: bool,
+    /// Worst violation (achieved, or the elastic optimum), SI units.
+    pub violation: f64,
+    /// Interior-point iterations, over all attempts.
+    pub iterations: u32,
+    /// Clarabel's final status, as text (`"none"` when no LP was needed).
+    pub status: String,
+    /// Whether the solve was retried with more conservative settings.
+    pub retried: bool,
+}
+
+/// Tests horizon `kf`: `Ok((verdict, statistics))`, or an error when the
+/// solver produced nothing usable even on a retry.
+pub fn test_horizon(
+    problem: &SampledProblem,
+    kf: usize,
+    formulation: Formulation,
+    tolerance: f64,
+    max_iterations: u32,
+) -> Result<(Feasibility, LpProbe), PlanError> {
+    if kf == 0 {
+        let violation = terminal_error(problem.start, problem.goal);
+        let verdict = if violation <= tolerance {
+            Feasibility::Feasible {
+                jerk: Vec::new(),
+                violation,
+            }
+        } else {
+            Feasibility::Infeasible { violation }
+        };
+        let probe = LpProbe {
+            kf,
+            feasible: verdict.is_feasible(),
+            violation,
+            iterations: 0,
+            status: "none".into(),
+            retried: false,
+        };
+        return Ok((verdict, probe));
+    }
+
+    let lp = match formulation {
+        Formulation::Sparse => build_sparse(problem, kf),
+        Formulation::Dense => build_dense(problem, kf),
+    };
+    let mut iterations = 0;
+    let mut retried = false;
+    let mut last_status = SolverStatus::Unsolved;
+    for attempt in 0..2 {
+        let solved = lp.solve(attempt, max_iterations);
+        iterations += solved.iterations;
+        last_status = solved.status;
+        let trusted = matches!(
+            solved.status,
+            SolverStatus::Solved | SolverStatus::AlmostSolved
+        );
+        if solved.x.iter().any(|x| !x.is_finite()) {
+            retried = true;
+            continue;
+        }
+        let jerk: Vec<f64> = lp.jerk_of(&solved.x, problem.j_max);
+        let jerk = polish_terminal(problem, jerk);
+        let violation = violation(problem, &jerk);
+        let verdict = if violation <= tolerance {
+            Some(Feasibility::Feasible { jerk, violation })
+        } else if trusted {
+            // The elastic optimum bounds every other jerk sequence's violation
+            // from below; the verified one can only be worse.
+            // When t* is within the tolerance but the verified sequence is
+            // not, the verified figure is reported so that it stays above it.
+            let violation = if solved.objective > tolerance {
+                solved.objective
+            } else {
+                violation
+            };
+            Some(Feasibility::Infeasible { violation })
+        } else {
+            None
+        };
+        if let Some(verdict) = verdict {
+            let probe = LpProbe {
+                kf,
+                feasible: verdict.is_feasible(),
+                violation: verdict.violation(),
+                iterations,
+                status: format!("{:?}", solved.status),
+                retried,
+            };
+            return Ok((verdict, probe));
+        }
+        retried = true;
+    }
+    Err(PlanError::Solver {
+        kf,
+        status: format!("{last_status:?}"),
+    })
+}
+
+/// Largest absolute difference of the three state components.
+fn terminal_error(x: State, goal: State) -> f64 {
+    (x.s - goal.s)
+        .abs()
+        .max((x.v - goal.v).abs())
+        .max((x.a - goal.a).abs())
+}
+
+/// Simulates `jerk` exactly and returns its worst violation of the sampled
+/// bounds (samples `1 .. kf-1`) and of the terminal state.
+pub fn violation(problem: &SampledProblem, jerk: &[f64]) -> f64 {
+    let mut x = problem.start;
+    let mut worst: f64 = 0.0;
+    let kf = jerk.len();
+    for (k, &j) in jerk.iter().enumerate() {
+        worst = worst.max((j.abs() - problem.j_max).max(0.0));
+        x = integrate(x, j, problem.ts);
+        if k + 1 < kf {
+            worst = worst
+                .max(x.v - problem.v_hi)
+                .max(problem.v_lo - x.v)
+                .max(x.a - problem.a_hi)
+                .max(problem.a_lo - x.a);
+        }
+    }
+    worst.max(terminal_error(x, problem.goal))
+}
+
+/// The interior-point result lands on the goal only to the solver's
+/// accuracy, which for a long horizon is a relative 1e-8 of a large
+/// position. A minimum-norm correction of the jerks that are not at their
+/// bound removes that residual; it is kept only when it lowers the violation.
+fn polish_terminal(problem: &SampledProblem, mut jerk: Vec<f64>) -> Vec<f64> {
+    let kf = jerk.len();
+    let mut best = violation(problem, &jerk);
+    for _ in 0..2 {
+        let mut x = problem.start;
+        for &j in &jerk {
+            x = integrate(x, j, problem.ts);
+        }
+        let residual = [
+            problem.goal.s - x.s,
+            problem.goal.v - x.v,
+            problem.goal.a - x.a,
+        ];
+        // Rows of G scaled to unit size so the 3x3 system is well conditioned.
+        let g_end = impulse_response(kf - 1, problem.ts);
+        let scale = [1.0 / g_end[0], 1.0 / g_end[1], 1.0 / g_end[2]];
+        let mut normal = [[0.0; 3]; 3];
+        let free: Vec<bool> = jerk
+            .iter()
+            .map(|j| j.abs() < problem.j_max * (1.0 - 1e-9))
+            .collect();
+        for (i, &is_free) in free.iter().enumerate() {
+            if !is_free {
+                continue;
+            }
+            let g = impulse_response(kf - 1 - i, problem.ts);
+            let g = [g[0] * scale[0], g[1] * scale[1], g[2] * scale[2]];
+            for r in 0..3 {
+                for c in 0..3 {
+                    normal[r][c] += g[r] * g[c];
+                }
+            }
+        }
+        let rhs = [
+            residual[0] * scale[0],
+            residual[1] * scale[1],
+            residual[2] * scale[2],
+        ];
+        let Some(lambda) = solve3(normal, rhs) else {
+            break;
+        };
+        let mut candidate = jerk.clone();
+        for (i, u) in candidate.iter_mut().enumerate() {
+            if !free[i] {
+                continue;
+            }
+            let g = impulse_response(kf - 1 - i, problem.ts);
+            let du = (g[0] * scale[0]) * lambda[0]
+                + (g[1] * scale[1]) * lambda[1]
+                + (g[2] * scale[2]) * lambda[2];
+            *u = (*u + du).clamp(-problem.j_max, problem.j_max);
+        }
+        let v = violation(problem, &candidate);
+        if v < best {
+            best = v;
+            jerk = candidate;
+        } else {
+            break;
+        }
+    }
+    jerk
+}
+
+/// Solves a 3x3 system by Gaussian elimination with partial pivoting;
+/// `None` when it is (numerically) singular.
+fn solve3(mut m: [[f64; 3]; 3], mut b: [f64; 3]) -> Option<[f64; 3]> {
+    let norm = m.iter().flatten().fold(0.0f64, |acc, x| acc.max(x.abs()));
+    if norm == 0.0 {
+        return None;
+    }
+    for col in 0..3 {
+        let pivot = (col..3).max_by(|&a, &b| m[a][col].abs().total_cmp(&m[b][col].abs()))?;
+        if m[pivot][col].abs() < 1e-13 * norm {
+            return None;
+        }
+        m.swap(col, pivot);
+        b.swap(col, pivot);
+        for row in col + 1..3 {
+            let f = m[row][col] / m[col][col];
+            for c in col..3 {
+                m[row][c] -= f * m[col][c];
+            }
+            b[row] -= f * b[col];
+        }
+    }
+    let mut x = [0.0; 3];
+    for row in (0..3).rev() {
+        let mut acc = b[row];
+        for c in row + 1..3 {
+            acc -= m[row][c] * x[c];
+        }
+        x[row] = acc / m[row][row];
+    }
+    Some(x)
+}
+
+/// An LP in Clarabel's form: minimize `t` subject to `A z + s = b`,
+/// `s ∈ {0}^n_eq × R+^n_ineq`.
+struct ElasticLp {
+    a: CscMatrix<f64>,
+    b: Vec<f64>,
+    q: Vec<f64>,
+    n_eq: usize,
+    n_ineq: usize,
+    /// Where the jerk of step `k` sits in `z`: `jerk_offset + jerk_stride k`.
+    jerk_stride: usize,
+    kf: usize,
+}
+
+struct Solved {
+    x: Vec<f64>,
+    status: SolverStatus,
+    objective: f64,
+    iterations: u32,
+}
+
+impl ElasticLp {
+    fn solve(&self, attempt: usize, max_iterations: u32) -> Solved {
+        let n = self.q.len();
+        let p = CscMatrix::<f64>::zeros((n, n));
+        let mut builder = DefaultSettingsBuilder::<f64>::default();
+        builder.verbose(std::env::var_os("ITERSTEER_LP_VERBOSE").is_some()).max_iter(max_iterations);
+        if attempt > 0 {
+            // The retry trades speed for robustness.
+            builder
+                .max_iter(max_iterations.saturating_mul(3))
+                .equilibrate_max_iter(50)
+                .static_regularization_constant(1e-7)
+                .iterative_refinement_max_iter(50);
+        }
+        let settings = builder.build().expect("static solver settings are valid");
+        let cones = [
+            SupportedConeT::ZeroConeT(self.n_eq),
+            SupportedConeT::NonnegativeConeT(self.n_ineq),
+        ];
+        let cones: Vec<_> = cones
+            .into_iter()
+            .filter(|c| match c {
+                SupportedConeT::ZeroConeT(n) | SupportedConeT::NonnegativeConeT(n) => *n > 0,
+                _ => true,
+            })
+            .collect();
+        match DefaultSolver::new(&p, &self.q, &self.a, &self.b, &cones, settings) {
+            Ok(mut solver) => {
+                solver.solve();
+                let sol = &solver.solution;
+                Solved {
+                    x: sol.x.clone(),
+                    status: sol.status,
+                    objective: sol.obj_val,
+                    iterations: sol.iterations,
+                }
+            }
+            Err(_) => Solved {
+                x: vec![f64::NAN; n],
+                status: SolverStatus::NumericalError,
+                objective: f64::NAN,
+                iterations: 0,
+            },
+        }
+    }
+
+    fn jerk_of(&self, x: &[f64], j_max: f64) -> Vec<f64> {
+        (0..self.kf)
+            .map(|k| x[k * self.jerk_stride].clamp(-j_max, j_max))
+            .collect()
+    }
+}
+
+/// Accumulates triplets row by row.
+struct Rows {
+    i: Vec<usize>,
+    j: Vec<usize>,
+    v: Vec<f64>,
+    b: Vec<f64>,
+}
+
+impl Rows {
+    fn with_capacity(nnz: usize, rows: usize) -> Self {
+        Self {
+            i: Vec::with_capacity(nnz),
+            j: Vec::with_capacity(nnz),
+            v: Vec::with_capacity(nnz),
+            b: Vec::with_capacity(rows),
+        }
+    }
+    /// Adds the row `sum(coef * z[col]) (=|<=) rhs`.
+    fn push(&mut self, entries: &[(usize, f64)], rhs: f64) {
+        let row = self.b.len();
+        for &(col, coef) in entries {
+            if coef != 0.0 {
+                self.i.push(row);
+                self.j.push(col);
+                self.v.push(coef);
+            }
+        }
+        self.b.push(rhs);
+    }
+    fn len(&self) -> usize {
+        self.b.len()
+    }
+}
+
+/// Pushes the elastic pair `lo - t <= expr <= hi + t`, where `expr` is
+/// `sum(coef * z) + offset`.
+fn push_elastic_pair(rows: &mut Rows, expr: &[(usize, f64)], offset: f64, lo: f64, hi: f64, t: usize) {
+    let mut upper: Vec<(usize, f64)> = expr.to_vec();
+    upper.push((t, -1.0));
+    rows.push(&upper, hi - offset);
+    let mut lower: Vec<(usize, f64)> = expr.iter().map(|&(c, v)| (c, -v)).collect();
+    lower.push((t, -1.0));
+    rows.push(&lower, offset - lo);
+}
+
+/// States as variables: `z = [u0, s1, v1, a1, t1, u1, s2, v2, a2, t2, …]`.
+///
+/// The slack is copied once per sample (`t_k = t_(k+1)`) instead of being
+/// one variable shared by every row: a shared slack is a dense column that
+/// couples all rows of the KKT system, while the copies keep it banded, so
+/// one factorization costs `O(kf)`. Each step's jerk sits next to the
+/// state it produces for the same reason.
+fn build_sparse(p: &SampledProblem, kf: usize) -> ElasticLp {
+    let ts = p.ts;
+    let (t2, t3) = (ts * ts, ts * ts * ts);
+    const STRIDE: usize = 5;
+    let u = |k: usize| STRIDE * k;
+    let x = |k: usize, c: usize| STRIDE * (k - 1) + 1 + c; // state at sample k ≥ 1
+    let t = |k: usize| STRIDE * (k - 1) + 4; // slack copy at sample k ≥ 1
+    let n = STRIDE * kf;
+
+    let mut eq = Rows::with_capacity(14 * kf, 4 * kf);
+    for k in 0..kf {
+        // x(k+1) - Ad x(k) - Bd u(k) = 0, with x(0) moved to the right side.
+        if k == 0 {
+            let drift = free_response(p.start, 1, ts);
+            eq.push(&[(u(0), -t3 / 6.0), (x(1, 0), 1.0)], drift.s);
+            eq.push(&[(u(0), -t2 / 2.0), (x(1, 1), 1.0)], drift.v);
+            eq.push(&[(u(0), -ts), (x(1, 2), 1.0)], drift.a);
+        } else {
+            eq.push(
+                &[
+                    (x(k, 0), -1.0),
+                    (x(k, 1), -ts),
+                    (x(k, 2), -t2 / 2.0),
+                    (u(k), -t3 / 6.0),
+                    (x(k + 1, 0), 1.0),
+                ],
+                0.0,
+            );
+            eq.push(
+                &[(x(k, 1), -1.0), (x(k, 2), -ts), (u(k), -t2 / 2.0), (x(k + 1, 1), 1.0)],
+                0.0,
+            );
+            eq.push(&[(x(k, 2), -1.0), (u(k), -ts), (x(k + 1, 2), 1.0)], 0.0);
+            eq.push(&[(t(k), 1.0), (t(k + 1), -1.0)], 0.0);
+        }
+    }
+
+    let mut ineq = Rows::with_capacity(14 * kf + 16, 6 * kf + 8);
+    for k in 0..kf {
+        ineq.push(&[(u(k), 1.0)], p.j_max);
+        ineq.push(&[(u(k), -1.0)], p.j_max);
+    }
+    for k in 1..kf {
+        push_elastic_pair(&mut ineq, &[(x(k, 1), 1.0)], 0.0, p.v_lo, p.v_hi, t(k));
+        push_elastic_pair(&mut ineq, &[(x(k, 2), 1.0)], 0.0, p.a_lo, p.a_hi, t(k));
+    }
+    let goal = [p.goal.s, p.goal.v, p.goal.a];
+    for (c, &g) in goal.iter().enumerate() {
+        push_elastic_pair(&mut ineq, &[(x(kf, c), 1.0)], 0.0, g, g, t(kf));
+    }
+    ineq.push(&[(t(kf), -1.0)], 0.0);
+
+    assemble(eq, ineq, n, t(kf), STRIDE, kf)
+}
+
+/// The paper's condensed form: `z = [u0 … u(kf-1), t]`, each sampled
+/// velocity and acceleration an explicit (dense) combination of the jerks.
+fn build_dense(p: &SampledProblem, kf: usize) -> ElasticLp {
+    let ts = p.ts;
+    let t = kf;
+    let n = kf + 1;
+    let g: Vec<[f64; 3]> = (0..kf).map(|m| impulse_response(m, ts)).collect();
+    let eq = Rows::with_capacity(0, 0);
+    let mut ineq = Rows::with_capacity(2 * kf * kf + 4 * kf + 16, 6 * kf + 8);
+    for k in 0..kf {
+        ineq.push(&[(k, 1.0)], p.j_max);
+        ineq.push(&[(k, -1.0)], p.j_max);
+    }
+    let mut v_expr = Vec::with_capacity(kf);
+    let mut a_expr = Vec::with_capacity(kf);
+    for k in 1..kf {
+        let free = free_response(p.start, k, ts);
+        v_expr.clear();
+        a_expr.clear();
+        for i in 0..k {
+            v_expr.push((i, g[k - 1 - i][1])); // row k of H1
+            a_expr.push((i, g[k - 1 - i][2])); // row k of H2
+        }
+        push_elastic_pair(&mut ineq, &v_expr, free.v, p.v_lo, p.v_hi, t);
+        push_elastic_pair(&mut ineq, &a_expr, free.a, p.a_lo, p.a_hi, t);
+    }
+    let free = free_response(p.start, kf, ts);
+    let free = [free.s, free.v, free.a];
+    let goal = [p.goal.s, p.goal.v, p.goal.a];
+    for c in 0..3 {
+        let heq: Vec<(usize, f64)> = (0..kf).map(|i| (i, g[kf - 1 - i][c])).collect();
+        push_elastic_pair(&mut ineq, &heq, free[c], goal[c], goal[c], t);
+    }
+    ineq.push(&[(t, -1.0)], 0.0);
+    assemble(eq, ineq, n, t, 1, kf)
+}
+
+fn assemble(eq: Rows, ineq: Rows, n: usize, t: usize, jerk_stride: usize, kf: usize) -> ElasticLp {
+    let n_eq = eq.len();
+    let n_ineq = ineq.len();
+    let mut i = eq.i;
+    let mut j = eq.j;
+    let mut v = eq.v;
+    let mut b = eq.b;
+    i.extend(ineq.i.iter().map(|r| r + n_eq));
+    j.extend(ineq.j);
+    v.extend(ineq.v);
+    b.extend(ineq.b);
+    let a = CscMatrix::new_from_triplets(n_eq + n_ineq, n, i, j, v);
+    let mut q = vec![0.0; n];
+    q[t] = 1.0;
+    ElasticLp {
+        a,
+        b,
+        q,
+        n_eq,
+        n_ineq,
+        jerk_stride,
+        kf,
+    }
+}

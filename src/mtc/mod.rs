@@ -1,0 +1,47 @@
+//! The MTC minimum-time velocity planner (Lini, Consolini, Piazzi 2009).
+//!
+//! Along a fixed path, find the jerk sequence, held constant over periods of
+//! `Ts`, that brings `(s, v, a)` from a start to a goal state in the fewest
+//! steps `kf*` while the velocity, acceleration and jerk stay within their
+//! limits at every sample. Each candidate `kf` is a linear-programming
+//! feasibility test ([`lp`]); a search over `kf` ([`planner`]) finds the
+//! smallest feasible one.
+//!
+//! The module is pure: no physics, no I/O, no clock. Callers time it.
+//!
+//! ```
+//! use itersteer::mtc::{plan, paper_example, PlannerSettings};
+//! let request = paper_example(1, 0.01).unwrap();
+//! let plan = plan(&request, &PlannerSettings::default()).unwrap();
+//! assert_eq!(plan.kf_star, 538);
+//! assert!((plan.trajectory.end().s - 2.0).abs() < 1e-6);
+//! ```
+//!
+//! Layout, after the pipeline:
+//! - [`input`]: what is asked ([`PlanRequest`], [`State`], [`Limits`]);
+//! - [`settings`]: how ([`PlannerSettings`]);
+//! - [`dynamics`]: the exact discretization;
+//! - [`lp`]: one horizon's feasibility test and its outcome ([`Feasibility`]);
+//! - [`continuous`]: the continuous-time minimum time (first guess, oracle);
+//! - [`outside_limits`]: Proposition 1 and the recovery of states outside the limits;
+//! - [`planner`]: the search and the result ([`Plan`]);
+//! - [`trajectory`]: the output motion and its exact evaluation;
+//! - [`error`]: [`PlanError`].
+
+pub mod continuous;
+pub mod dynamics;
+pub mod error;
+pub mod input;
+pub mod lp;
+pub mod outside_limits;
+pub mod planner;
+pub mod settings;
+pub mod trajectory;
+
+pub use error::PlanError;
+pub use input::{paper_example, Limits, PlanRequest, State};
+pub use lp::{Feasibility, LpProbe, SampledProblem};
+pub use outside_limits::{ConditionViolation, LimitExcess, Proposition1, Recovery};
+pub use planner::{feasibility, plan, validate, GuessSource, Minimality, Plan, SearchStats};
+pub use settings::{Formulation, PlannerSettings, RecoveryPolicy};
+pub use trajectory::{Extremes, Trajectory};

@@ -1,0 +1,485 @@
+//! The MTC search over the number of steps: validation, bounds, the first
+//! guess, galloping and bisection, and the assembled plan.
+//!
+//! # Search
+//! Feasibility is taken to be monotone in `kf`, as in the paper. The
+//! search keeps the largest horizon known infeasible (`lo`) and the
+//! smallest known feasible (`hi`):
+//! 1. `lo` starts at `lb − 1`, where `lb` is a rigorous lower bound from
+//!    the jerk, acceleration and velocity limits (a horizon below it cannot
+//!    change `a`, `v` or `s` by enough).
+//! 2. The first guess `g` is the caller's bracket hint, else the
+//!    continuous-time minimum time over `Ts`, else `lb`.
+//! 3. If `g` is feasible the search walks down `g − 1, g − 2, g − 4, …`
+//!    until a horizon is infeasible; otherwise up `g + 1, g + 2, g + 4, …`
+//!    (capped at `max_steps`) until one is feasible.
+//! 4. Bisection closes the bracket: `kf* = hi`, and `kf* − 1` was tested
+//!    infeasible or lies below `lb`.
+//!
+//! With an exact guess this is two LP solves (`g` feasible, `g − 1` not,
+//! or the other way round); the paper's doubling-then-bisection takes about
+//! `2 log2 kf*`.
+
+use serde::Serialize;
+
+use super::continuous::min_time;
+use super::lp::{test_horizon, Feasibility, LpProbe, SampledProblem};
+use super::outside_limits::{proposition1, recover, start_violations, Proposition1, Recovery, RecoveryBounds};
+use super::trajectory::{Extremes, Trajectory};
+use super::{Limits, PlanError, PlanRequest, PlannerSettings, RecoveryPolicy, State};
+
+/// Where the search's first guess came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GuessSource {
+    /// The request's `kf_hint`.
+    Hint,
+    /// The continuous-time minimum time.
+    ContinuousTime,
+    /// The trivial lower bound.
+    LowerBound,
+}
+
+/// How `kf* − 1` is known to be infeasible.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Minimality {
+    /// The LP at `kf* − 1` was solved and is infeasible.
+    Tested,
+    /// `kf* − 1` lies below the rigorous lower bound.
+    BelowLowerBound,
+    /// `kf* = 0`: the start already is the goal.
+    ZeroSteps,
+}
+
+/// What the search did.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SearchStats {
+    /// Every LP solved, in order.
+    pub probes: Vec<LpProbe>,
+    /// The rigorous lower bound on `kf*`, steps.
+    pub lower_bound: usize,
+    /// The first horizon tested, steps.
+    pub first_guess: usize,
+    /// Where it came from.
+    pub guess_source: GuessSource,
+    /// The continuous-time estimate of the minimum time, s, when computed.
+    pub continuous_time: Option<f64>,
+    /// How `kf* − 1` is known to be infeasible.
+    pub minimality: Minimality,
+}
+
+impl SearchStats {
+    /// Number of LP solves.
+    pub fn lp_solves(&self) -> usize {
+        self.probes.iter().filter(|p| p.status != "none").count()
+    }
+    /// Interior-point iterations over all solves.
+    pub fn iterations(&self) -> u32 {
+        self.probes.iter().map(|p| p.iterations).sum()
+    }
+}
+
+/// A minimum-time plan.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Plan {
+    /// The whole motion from the request's start: recovery steps, if any,
+    /// followed by the `kf*` planned steps.
+    pub trajectory: Trajectory,
+    /// The minimum number of steps from the (recovered) start to the goal.
+    pub kf_star: usize,
+    /// Proposition 1's verdict for the request as given.
+    pub proposition1: Proposition1,
+    /// The recovery, when the start was outside the limits.
+    pub recovery: Option<Recovery>,
+    /// The search.
+    pub stats: SearchStats,
+}
+
+impl Plan {
+    /// Total duration `tf`, s (recovery included).
+    pub fn tf(&self) -> f64 {
+        self.trajectory.duration()
+    }
+    /// Total number of steps (recovery included).
+    pub fn steps(&self) -> usize {
+        self.trajectory.steps()
+    }
+    /// Number of LP solves.
+    pub fn lp_solves(&self) -> usize {
+        self.stats.lp_solves()
+    }
+    /// The exact state and jerk at time `t`, s.
+    pub fn evaluate(&self, t: f64) -> (State, f64) {
+        self.trajectory.evaluate(t)
+    }
+    /// Extremes at samples.
+    pub fn sampled_extremes(&self) -> Extremes {
+        self.trajectory.sampled_extremes()
+    }
+    /// Extremes over continuous time (velocity peaks between samples included).
+    pub fn continuous_extremes(&self) -> Extremes {
+        self.trajectory.continuous_extremes()
+    }
+}
+
+fn invalid(field: &'static str, value: f64, reason: impl Into<String>) -> PlanError {
+    PlanError::InvalidInput {
+        field,
+        value,
+        reason: reason.into(),
+    }
+}
+
+/// Checks every field of the request and the settings.
+pub fn validate(request: &PlanRequest, settings: &PlannerSettings) -> Result<(), PlanError> {
+    let finite = |field, value: f64| {
+        if value.is_finite() {
+            Ok(())
+        } else {
+            Err(invalid(field, value, "must be a finite number"))
+        }
+    };
+    let PlanRequest {
+        start,
+        goal,
+        limits: l,
+        ts,
+        ..
+    } = *request;
+    finite("ts", ts)?;
+    if ts <= 0.0 {
+        return Err(invalid("ts", ts, "must be positive"));
+    }
+    finite("limits.v_max", l.v_max)?;
+    finite("limits.v_min", l.v_min)?;
+    finite("limits.a_max", l.a_max)?;
+    finite("limits.a_min", l.a_min)?;
+    finite("limits.j_max", l.j_max)?;
+    if l.v_max <= 0.0 {
+        return Err(invalid("limits.v_max", l.v_max, "must be positive"));
+    }
+    if l.v_min >= l.v_max {
+        return Err(invalid(
+            "limits.v_min",
+            l.v_min,
+            format!("must be below limits.v_max = {}", l.v_max),
+        ));
+    }
+    if l.a_max <= 0.0 {
+        return Err(invalid("limits.a_max", l.a_max, "must be positive"));
+    }
+    if l.a_min >= 0.0 {
+        return Err(invalid(
+            "limits.a_min",
+            l.a_min,
+            "must be negative (the motion must be able to slow down)",
+        ));
+    }
+    if l.j_max <= 0.0 {
+        return Err(invalid("limits.j_max", l.j_max, "must be positive"));
+    }
+    finite("start.s", start.s)?;
+    finite("start.v", start.v)?;
+    finite("start.a", start.a)?;
+    finite("goal.s", goal.s)?;
+    finite("goal.v", goal.v)?;
+    finite("goal.a", goal.a)?;
+    if goal.v > l.v_max {
+        return Err(invalid("goal.v", goal.v, format!("is above limits.v_max = {}", l.v_max)));
+    }
+    if goal.v < l.v_min {
+        return Err(invalid("goal.v", goal.v, format!("is below limits.v_min = {}", l.v_min)));
+    }
+    if goal.a > l.a_max {
+        return Err(invalid("goal.a", goal.a, format!("is above limits.a_max = {}", l.a_max)));
+    }
+    if goal.a < l.a_min {
+        return Err(invalid("goal.a", goal.a, format!("is below limits.a_min = {}", l.a_min)));
+    }
+    if l.v_min >= 0.0 && goal.s < start.s {
+        return Err(invalid(
+            "goal.s",
+            goal.s,
+            format!(
+                "lies behind start.s = {} while limits.v_min = {} forbids reversing",
+                start.s, l.v_min
+            ),
+        ));
+    }
+    if !(settings.tolerance.is_finite() && settings.tolerance > 0.0) {
+        return Err(invalid(
+            "settings.tolerance",
+            settings.tolerance,
+            "must be a positive finite number",
+        ));
+    }
+    if settings.max_steps == 0 {
+        return Err(invalid("settings.max_steps", 0.0, "must be at least 1"));
+    }
+    if settings.continuous_velocity_limit {
+        let shrink = l.j_max * ts * ts / 8.0;
+        if l.v_max - shrink <= l.v_min + shrink {
+            return Err(invalid(
+                "ts",
+                ts,
+                format!(
+                    "is too long for settings.continuous_velocity_limit: j_max Ts^2/8 = {shrink} \
+                     leaves no velocity range"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The limits imposed at samples: the request's, tightened by `j_max Ts²/8`
+/// when the continuous-time velocity limit is asked for.
+fn sampled_limits(request: &PlanRequest, settings: &PlannerSettings) -> Limits {
+    let mut l = request.limits;
+    if settings.continuous_velocity_limit {
+        let shrink = l.j_max * request.ts * request.ts / 8.0;
+        l.v_max -= shrink;
+        l.v_min += shrink;
+    }
+    l
+}
+
+fn sampled_problem(start: State, request: &PlanRequest, limits: &Limits) -> SampledProblem {
+    SampledProblem {
+        start,
+        goal: request.goal,
+        v_lo: limits.v_min,
+        v_hi: limits.v_max,
+        a_lo: limits.a_min,
+        a_hi: limits.a_max,
+        j_max: limits.j_max,
+        ts: request.ts,
+    }
+}
+
+/// Tests one horizon of the request as given (no recovery): the building
+/// block of the search, public so that minimality can be checked.
+pub fn feasibility(
+    request: &PlanRequest,
+    kf: usize,
+    settings: &PlannerSettings,
+) -> Result<Feasibility, PlanError> {
+    validate(request, settings)?;
+    let limits = sampled_limits(request, settings);
+    let problem = sampled_problem(request.start, request, &limits);
+    test_horizon(
+        &problem,
+        kf,
+        settings.formulation,
+        settings.tolerance,
+        settings.max_solver_iterations,
+    )
+    .map(|(verdict, _)| verdict)
+}
+
+/// A rigorous lower bound on the sampled problem's `kf*`.
+fn lower_bound(p: &SampledProblem, tolerance: f64) -> usize {
+    let (x0, xf, ts) = (p.start, p.goal, p.ts);
+    let err = (xf.s - x0.s).abs().max((xf.v - x0.v).abs()).max((xf.a - x0.a).abs());
+    if err <= tolerance {
+        return 0;
+    }
+    let steps = |x: f64| (x - 1e-9).ceil().max(0.0) as usize;
+    let mut lb = 1;
+    // The acceleration changes by at most j_max Ts a step.
+    lb = lb.max(steps(((xf.a - x0.a).abs() - 2.0 * tolerance) / (p.j_max * ts)));
+    // A step's velocity change is Ts times its mean acceleration, and the
+    // acceleration is linear within the step.
+    let a_hi = p.a_hi.max(x0.a).max(xf.a);
+    let a_lo = p.a_lo.min(x0.a).min(xf.a);
+    let dv = xf.v - x0.v;
+    let dv_cap = if dv >= 0.0 { a_hi } else { -a_lo };
+    if dv_cap > 0.0 {
+        lb = lb.max(steps((dv.abs() - 2.0 * tolerance) / (dv_cap * ts)));
+    }
+    // A step covers Ts times its mean velocity, which exceeds the larger end
+    // velocity by at most j_max Ts²/8.
+    let bump = p.j_max * ts * ts / 8.0;
+    let v_hi = p.v_hi.max(x0.v).max(xf.v) + bump + 2.0 * tolerance;
+    let v_lo = p.v_lo.min(x0.v).min(xf.v) - bump - 2.0 * tolerance;
+    let ds = xf.s - x0.s;
+    let ds_cap = if ds >= 0.0 { v_hi } else { -v_lo };
+    if ds_cap > 0.0 {
+        lb = lb.max(steps((ds.abs() - 2.0 * tolerance) / (ds_cap * ts)));
+    }
+    lb
+}
+
+/// Plans the minimum-time motion for `request`.
+pub fn plan(request: &PlanRequest, settings: &PlannerSettings) -> Result<Plan, PlanError> {
+    validate(request, settings)?;
+    let verdict = proposition1(request.start, request.goal, &request.limits);
+    let limits = sampled_limits(request, settings);
+
+    // Recovery from a start whose violation is unavoidable.
+    let mut recovery = None;
+    let mut prefix: Option<Trajectory> = None;
+    let mut start = request.start;
+    if let Some(cause) = start_violations(request.start, &limits, settings.tolerance)
+        .into_iter()
+        .next()
+    {
+        match settings.recovery {
+            RecoveryPolicy::Reject => {
+                return Err(PlanError::StartOutsideLimits {
+                    condition: cause.condition,
+                    quantity: cause.quantity,
+                    value: cause.value,
+                    bound: cause.bound,
+                });
+            }
+            RecoveryPolicy::BrakeToLimits => {
+                let bounds = RecoveryBounds {
+                    limits,
+                    ts: request.ts,
+                };
+                let (trajectory, report) = recover(request.start, cause, &bounds, &request.limits);
+                start = report.handover;
+                prefix = Some(trajectory);
+                recovery = Some(report);
+            }
+        }
+    }
+    let prefix_steps = prefix.as_ref().map_or(0, Trajectory::steps);
+    let problem = sampled_problem(start, request, &limits);
+    let max_steps = settings.max_steps.saturating_sub(prefix_steps).max(1);
+
+    let lb = lower_bound(&problem, settings.tolerance);
+    let continuous_time = if settings.continuous_time_hint && request.kf_hint.is_none() {
+        min_time(start, request.goal, &limits)
+    } else {
+        None
+    };
+    let (guess, guess_source) = match (request.kf_hint, continuous_time) {
+        (Some(h), _) => (h, GuessSource::Hint),
+        (None, Some(t)) => (((t / request.ts) - 1e-9).ceil().max(0.0) as usize, GuessSource::ContinuousTime),
+        (None, None) => (lb, GuessSource::LowerBound),
+    };
+
+    let mut probes = Vec::new();
+    let run = |kf: usize, probes: &mut Vec<LpProbe>| -> Result<Feasibility, PlanError> {
+        let (verdict, probe) = test_horizon(
+            &problem,
+            kf,
+            settings.formulation,
+            settings.tolerance,
+            settings.max_solver_iterations,
+        )?;
+        probes.push(probe);
+        Ok(verdict)
+    };
+
+    let (kf_star, jerk, minimality, first_guess) = if lb == 0 {
+        (0, Vec::new(), Minimality::ZeroSteps, 0)
+    } else {
+        let g = guess.clamp(lb, max_steps.max(lb));
+        if lb > max_steps {
+            return Err(PlanError::NoFeasibleHorizon {
+                max_steps: settings.max_steps,
+                horizon: settings.max_steps as f64 * request.ts,
+                ts: request.ts,
+                violation: f64::INFINITY,
+                tolerance: settings.tolerance,
+            });
+        }
+        // lo: largest horizon known infeasible; lo_tested: whether by an LP.
+        let mut lo = lb - 1;
+        let mut lo_tested = false;
+        let mut hi: Option<(usize, Vec<f64>)> = None;
+        match run(g, &mut probes)? {
+            Feasibility::Feasible { jerk, .. } => {
+                hi = Some((g, jerk));
+                let mut step = 1;
+                while g > lo + step {
+                    let c = g - step;
+                    match run(c, &mut probes)? {
+                        Feasibility::Feasible { jerk, .. } => {
+                            hi = Some((c, jerk));
+                            step *= 2;
+                        }
+                        Feasibility::Infeasible { .. } => {
+                            lo = c;
+                            lo_tested = true;
+                            break;
+                        }
+                    }
+                }
+            }
+            Feasibility::Infeasible { violation } => {
+                lo = g;
+                lo_tested = true;
+                let mut step = 1;
+                let mut last_violation = violation;
+                while hi.is_none() {
+                    if lo >= max_steps {
+                        return Err(PlanError::NoFeasibleHorizon {
+                            max_steps: settings.max_steps,
+                            horizon: settings.max_steps as f64 * request.ts,
+                            ts: request.ts,
+                            violation: last_violation,
+                            tolerance: settings.tolerance,
+                        });
+                    }
+                    let c = (g + step).min(max_steps);
+                    match run(c, &mut probes)? {
+                        Feasibility::Feasible { jerk, .. } => hi = Some((c, jerk)),
+                        Feasibility::Infeasible { violation } => {
+                            lo = c;
+                            last_violation = violation;
+                            step *= 2;
+                        }
+                    }
+                }
+            }
+        }
+        let (mut hi_kf, mut hi_jerk) = hi.expect("the search found a feasible horizon");
+        while hi_kf - lo > 1 {
+            let m = lo + (hi_kf - lo) / 2;
+            match run(m, &mut probes)? {
+                Feasibility::Feasible { jerk, .. } => {
+                    hi_kf = m;
+                    hi_jerk = jerk;
+                }
+                Feasibility::Infeasible { .. } => {
+                    lo = m;
+                    lo_tested = true;
+                }
+            }
+        }
+        let minimality = if lo_tested && lo + 1 == hi_kf {
+            Minimality::Tested
+        } else {
+            Minimality::BelowLowerBound
+        };
+        (hi_kf, hi_jerk, minimality, g)
+    };
+
+    let planned = Trajectory::from_jerk(start, jerk, request.ts);
+    let trajectory = match prefix {
+        Some(mut t) => {
+            t.append(planned);
+            t
+        }
+        None => planned,
+    };
+    Ok(Plan {
+        trajectory,
+        kf_star,
+        proposition1: verdict,
+        recovery,
+        stats: SearchStats {
+            probes,
+            lower_bound: lb,
+            first_guess,
+            guess_source,
+            continuous_time,
+            minimality,
+        },
+    })
+}

@@ -1,0 +1,113 @@
+//! How the planner searches: horizon bound, tolerance, LP formulation.
+
+use serde::{Deserialize, Serialize};
+
+/// How the feasibility LP for one horizon `kf` is written down.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Formulation {
+    /// States as variables, the dynamics as banded equality constraints:
+    /// `4 kf + 1` variables and `O(kf)` non-zeros, so the cost of one solve
+    /// grows linearly with `kf`.
+    #[default]
+    Sparse,
+    /// The paper's condensed form: jerks only, with the dense
+    /// lower-triangular `H1`, `H2` and the `3 × kf` `Heq`. `O(kf²)`
+    /// non-zeros; kept to compare with the paper and to cross-check.
+    Dense,
+}
+
+/// What the planner does with a start state from which a limit violation can
+/// no longer be avoided (outside the limits, or failing Proposition 1).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum RecoveryPolicy {
+    /// Bring the state back inside the limits as fast as the jerk limit
+    /// allows, then plan from there; the plan reports the recovery and the
+    /// excess over each limit.
+    #[default]
+    BrakeToLimits,
+    /// Refuse with [`PlanError::StartOutsideLimits`](crate::mtc::PlanError).
+    Reject,
+}
+
+/// Planner settings, builder style: `PlannerSettings::default().max_steps(20_000)`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PlannerSettings {
+    /// Largest horizon tried, in steps. Default 100 000. Past it the planner
+    /// fails with `NoFeasibleHorizon` instead of doubling for ever.
+    pub max_steps: usize,
+    /// Largest violation of a sampled limit or of the terminal state that
+    /// still counts as feasible, in the constraint's own SI unit (m, m/s,
+    /// m/s²). Default 1e-6.
+    pub tolerance: f64,
+    /// LP formulation. Default [`Formulation::Sparse`].
+    pub formulation: Formulation,
+    /// Keep `v_min ≤ v(t) ≤ v_max` between samples too, by tightening the
+    /// sampled velocity bounds by `j_max·Ts²/8`, the largest amount a
+    /// zero-order-hold jerk can overshoot between two samples. Costs about
+    /// `j_max·Ts²/8 · L / v_max²` seconds on a cruise of length `L` (m),
+    /// at most one extra step in practice. Default `false` (the paper's
+    /// sampled limits).
+    pub continuous_velocity_limit: bool,
+    /// What to do with a start state whose violation is unavoidable.
+    /// Default [`RecoveryPolicy::BrakeToLimits`].
+    pub recovery: RecoveryPolicy,
+    /// Start the search at the continuous-time minimum time (when it can be
+    /// computed) instead of the trivial lower bound. Default `true`.
+    pub continuous_time_hint: bool,
+    /// Iteration cap of one interior-point solve. Default 200.
+    pub max_solver_iterations: u32,
+}
+
+impl Default for PlannerSettings {
+    fn default() -> Self {
+        Self {
+            max_steps: 100_000,
+            tolerance: 1e-6,
+            formulation: Formulation::Sparse,
+            continuous_velocity_limit: false,
+            recovery: RecoveryPolicy::BrakeToLimits,
+            continuous_time_hint: true,
+            max_solver_iterations: 200,
+        }
+    }
+}
+
+impl PlannerSettings {
+    /// Sets [`max_steps`](Self::max_steps).
+    pub fn max_steps(mut self, steps: usize) -> Self {
+        self.max_steps = steps;
+        self
+    }
+    /// Sets [`tolerance`](Self::tolerance).
+    pub fn tolerance(mut self, tolerance: f64) -> Self {
+        self.tolerance = tolerance;
+        self
+    }
+    /// Sets [`formulation`](Self::formulation).
+    pub fn formulation(mut self, formulation: Formulation) -> Self {
+        self.formulation = formulation;
+        self
+    }
+    /// Sets [`continuous_velocity_limit`](Self::continuous_velocity_limit).
+    pub fn continuous_velocity_limit(mut self, on: bool) -> Self {
+        self.continuous_velocity_limit = on;
+        self
+    }
+    /// Sets [`recovery`](Self::recovery).
+    pub fn recovery(mut self, policy: RecoveryPolicy) -> Self {
+        self.recovery = policy;
+        self
+    }
+    /// Sets [`continuous_time_hint`](Self::continuous_time_hint).
+    pub fn continuous_time_hint(mut self, on: bool) -> Self {
+        self.continuous_time_hint = on;
+        self
+    }
+    /// Sets [`max_solver_iterations`](Self::max_solver_iterations).
+    pub fn max_solver_iterations(mut self, iterations: u32) -> Self {
+        self.max_solver_iterations = iterations;
+        self
+    }
+}
