@@ -47,7 +47,11 @@ pub fn velocity_transition(
     if dv >= direct {
         let ap = (j_max * dv + (a0 * a0 + a1 * a1) / 2.0).max(0.0).sqrt();
         if ap <= a_max {
-            [((ap - a0) / j_max, j_max), (0.0, 0.0), ((ap - a1) / j_max, -j_max)]
+            [
+                ((ap - a0) / j_max, j_max),
+                (0.0, 0.0),
+                ((ap - a1) / j_max, -j_max),
+            ]
         } else {
             let plateau = (dv - (2.0 * a_max * a_max - a0 * a0 - a1 * a1) / (2.0 * j_max)) / a_max;
             [
@@ -59,7 +63,11 @@ pub fn velocity_transition(
     } else {
         let ap = -((a0 * a0 + a1 * a1) / 2.0 - j_max * dv).max(0.0).sqrt();
         if ap >= a_min {
-            [((a0 - ap) / j_max, -j_max), (0.0, 0.0), ((a1 - ap) / j_max, j_max)]
+            [
+                ((a0 - ap) / j_max, -j_max),
+                (0.0, 0.0),
+                ((a1 - ap) / j_max, j_max),
+            ]
         } else {
             let plateau = (dv - (a0 * a0 + a1 * a1 - 2.0 * a_min * a_min) / (2.0 * j_max)) / a_min;
             [
@@ -277,16 +285,32 @@ mod tests {
             let phases = velocity_transition((v0, a0), (v1, a1), -0.5, 0.5, 0.7);
             assert!(phases.iter().all(|p| p.0 >= -1e-12), "{phases:?}");
             let (end, _, _) = run_phases(State::new(0.0, v0, a0), &phases);
-            assert!((end.v - v1).abs() < 1e-9 && (end.a - a1).abs() < 1e-9, "{end:?}");
+            assert!(
+                (end.v - v1).abs() < 1e-9 && (end.a - a1).abs() < 1e-9,
+                "{end:?}"
+            );
         }
     }
 
     #[test]
     fn general_estimate_agrees_with_rest_to_rest_closed_form() {
-        for (d, v, a, j) in [(2.0, 0.65, 0.5, 0.5), (0.3, 2.0, 1.0, 0.5), (0.01, 1.0, 1.0, 1.0), (5.0, 3.0, 0.4, 2.0)] {
+        for (d, v, a, j) in [
+            (2.0, 0.65, 0.5, 0.5),
+            (0.3, 2.0, 1.0, 0.5),
+            (0.01, 1.0, 1.0, 1.0),
+            (5.0, 3.0, 0.4, 2.0),
+        ] {
             let exact = rest_to_rest_min_time(d, v, a, j).time;
-            let estimate = min_time(State::at_rest(0.0), State::at_rest(d), &Limits::symmetric(v, a, j)).unwrap();
-            assert!((estimate - exact).abs() < 1e-7, "{d} {v} {a} {j}: {estimate} vs {exact}");
+            let estimate = min_time(
+                State::at_rest(0.0),
+                State::at_rest(d),
+                &Limits::symmetric(v, a, j),
+            )
+            .unwrap();
+            assert!(
+                (estimate - exact).abs() < 1e-7,
+                "{d} {v} {a} {j}: {estimate} vs {exact}"
+            );
         }
     }
 }

@@ -320,9 +320,18 @@ struct ElasticLp {
     q: Vec<f64>,
     n_eq: usize,
     n_ineq: usize,
-    /// Where the jerk of step `k` sits in `z`: `jerk_offset + jerk_stride k`.
-    jerk_stride: usize,
+    /// How to read the jerks out of a solution.
+    jerk: JerkLayout,
     kf: usize,
+}
+
+/// Where the jerks are in the solution vector.
+#[derive(Clone, Copy)]
+enum JerkLayout {
+    /// `z[k]` is the jerk of step `k`.
+    Direct,
+    /// `z[2(k-1)+1]` is `a(k)`; the jerk is its difference quotient.
+    FromAcceleration { a0: f64, ts: f64 },
 }
 
 struct Solved {
@@ -337,7 +346,7 @@ impl ElasticLp {
         let n = self.q.len();
         let p = CscMatrix::<f64>::zeros((n, n));
         let mut builder = DefaultSettingsBuilder::<f64>::default();
-        builder.verbose(std::env::var_os("ITERSTEER_LP_VERBOSE").is_some()).max_iter(max_iterations);
+        builder.verbose(false).max_iter(max_iterations);
         if attempt > 0 {
             // The retry trades speed for robustness.
             builder
@@ -379,9 +388,21 @@ impl ElasticLp {
     }
 
     fn jerk_of(&self, x: &[f64], j_max: f64) -> Vec<f64> {
-        (0..self.kf)
-            .map(|k| x[k * self.jerk_stride].clamp(-j_max, j_max))
-            .collect()
+        match self.jerk {
+            JerkLayout::Direct => (0..self.kf).map(|k| x[k].clamp(-j_max, j_max)).collect(),
+            JerkLayout::FromAcceleration { a0, ts } => {
+                // Integrate the clipped jerks so the rounding of one step is
+                // not carried into the next.
+                let mut a = a0;
+                (1..=self.kf)
+                    .map(|k| {
+                        let u = ((x[2 * (k - 1) + 1] - a) / ts).clamp(-j_max, j_max);
+                        a += u * ts;
+                        u
+                    })
+                    .collect()
+            }
+        }
     }
 }
 
@@ -421,7 +442,14 @@ impl Rows {
 
 /// Pushes the elastic pair `lo - t <= expr <= hi + t`, where `expr` is
 /// `sum(coef * z) + offset`.
-fn push_elastic_pair(rows: &mut Rows, expr: &[(usize, f64)], offset: f64, lo: f64, hi: f64, t: usize) {
+fn push_elastic_pair(
+    rows: &mut Rows,
+    expr: &[(usize, f64)],
+    offset: f64,
+    lo: f64,
+    hi: f64,
+    t: usize,
+) {
     let mut upper: Vec<(usize, f64)> = expr.to_vec();
     upper.push((t, -1.0));
     rows.push(&upper, hi - offset);
@@ -430,66 +458,84 @@ fn push_elastic_pair(rows: &mut Rows, expr: &[(usize, f64)], offset: f64, lo: f6
     rows.push(&lower, offset - lo);
 }
 
-/// States as variables: `z = [u0, s1, v1, a1, t1, u1, s2, v2, a2, t2, …]`.
+/// Velocities and accelerations at samples as variables:
+/// `z = [v1, a1, v2, a2, …, v_kf, a_kf, t]`.
 ///
-/// The slack is copied once per sample (`t_k = t_(k+1)`) instead of being
-/// one variable shared by every row: a shared slack is a dense column that
-/// couples all rows of the KKT system, while the copies keep it banded, so
-/// one factorization costs `O(kf)`. Each step's jerk sits next to the
-/// state it produces for the same reason.
+/// The jerk is eliminated: with a zero-order hold, `u(k) = (a(k+1) − a(k))/Ts`,
+/// so the jerk bound is a bound on consecutive differences, the velocity
+/// update is the trapezoid `v(k+1) = v(k) + Ts (a(k) + a(k+1))/2`, and the
+/// position only matters at the end, where
+/// `s(kf) = s0 + Σ Ts v(k) + Ts² (2 a(k) + a(k+1))/6` is one row. That is
+/// `2 kf + 1` variables and `kf` banded equalities, half the size of
+/// carrying `(u, s, v, a)` per step, and every row but the terminal one
+/// touches two neighbouring samples, so one factorization costs `O(kf)`.
 fn build_sparse(p: &SampledProblem, kf: usize) -> ElasticLp {
     let ts = p.ts;
-    let (t2, t3) = (ts * ts, ts * ts * ts);
-    const STRIDE: usize = 5;
-    let u = |k: usize| STRIDE * k;
-    let x = |k: usize, c: usize| STRIDE * (k - 1) + 1 + c; // state at sample k ≥ 1
-    let t = |k: usize| STRIDE * (k - 1) + 4; // slack copy at sample k ≥ 1
-    let n = STRIDE * kf;
+    let t2 = ts * ts;
+    // Column of v(k), a(k) for k ≥ 1; sample 0 is the constant start.
+    let v = |k: usize| 2 * (k - 1);
+    let a = |k: usize| 2 * (k - 1) + 1;
+    let t = 2 * kf;
+    let n = 2 * kf + 1;
+    let x0 = p.start;
 
-    let mut eq = Rows::with_capacity(14 * kf, 4 * kf);
+    // Entries of "a(k)" or "v(k)" as (column, coefficient) or a constant for k = 0.
+    let mut eq = Rows::with_capacity(4 * kf, kf);
     for k in 0..kf {
-        // x(k+1) - Ad x(k) - Bd u(k) = 0, with x(0) moved to the right side.
+        // v(k+1) - v(k) - Ts/2 (a(k) + a(k+1)) = 0
         if k == 0 {
-            let drift = free_response(p.start, 1, ts);
-            eq.push(&[(u(0), -t3 / 6.0), (x(1, 0), 1.0)], drift.s);
-            eq.push(&[(u(0), -t2 / 2.0), (x(1, 1), 1.0)], drift.v);
-            eq.push(&[(u(0), -ts), (x(1, 2), 1.0)], drift.a);
+            eq.push(&[(v(1), 1.0), (a(1), -ts / 2.0)], x0.v + ts / 2.0 * x0.a);
         } else {
             eq.push(
                 &[
-                    (x(k, 0), -1.0),
-                    (x(k, 1), -ts),
-                    (x(k, 2), -t2 / 2.0),
-                    (u(k), -t3 / 6.0),
-                    (x(k + 1, 0), 1.0),
+                    (v(k + 1), 1.0),
+                    (v(k), -1.0),
+                    (a(k), -ts / 2.0),
+                    (a(k + 1), -ts / 2.0),
                 ],
                 0.0,
             );
-            eq.push(
-                &[(x(k, 1), -1.0), (x(k, 2), -ts), (u(k), -t2 / 2.0), (x(k + 1, 1), 1.0)],
-                0.0,
-            );
-            eq.push(&[(x(k, 2), -1.0), (u(k), -ts), (x(k + 1, 2), 1.0)], 0.0);
-            eq.push(&[(t(k), 1.0), (t(k + 1), -1.0)], 0.0);
         }
     }
 
-    let mut ineq = Rows::with_capacity(14 * kf + 16, 6 * kf + 8);
+    let mut ineq = Rows::with_capacity(2 * kf * 4 + 4 * kf + 16, 6 * kf + 8);
+    let du = p.j_max * ts;
     for k in 0..kf {
-        ineq.push(&[(u(k), 1.0)], p.j_max);
-        ineq.push(&[(u(k), -1.0)], p.j_max);
+        // |a(k+1) - a(k)| <= j_max Ts
+        if k == 0 {
+            ineq.push(&[(a(1), 1.0)], du + x0.a);
+            ineq.push(&[(a(1), -1.0)], du - x0.a);
+        } else {
+            ineq.push(&[(a(k + 1), 1.0), (a(k), -1.0)], du);
+            ineq.push(&[(a(k + 1), -1.0), (a(k), 1.0)], du);
+        }
     }
     for k in 1..kf {
-        push_elastic_pair(&mut ineq, &[(x(k, 1), 1.0)], 0.0, p.v_lo, p.v_hi, t(k));
-        push_elastic_pair(&mut ineq, &[(x(k, 2), 1.0)], 0.0, p.a_lo, p.a_hi, t(k));
+        push_elastic_pair(&mut ineq, &[(v(k), 1.0)], 0.0, p.v_lo, p.v_hi, t);
+        push_elastic_pair(&mut ineq, &[(a(k), 1.0)], 0.0, p.a_lo, p.a_hi, t);
     }
-    let goal = [p.goal.s, p.goal.v, p.goal.a];
-    for (c, &g) in goal.iter().enumerate() {
-        push_elastic_pair(&mut ineq, &[(x(kf, c), 1.0)], 0.0, g, g, t(kf));
+    // s(kf) = s0 + Ts v0 + Ts²/3 a0 + Σ_{k=1}^{kf-1} (Ts v(k) + Ts²/2 a(k)) + Ts²/6 a(kf):
+    // each interior a(k) appears as a(k+1) of step k-1 (1/6) and a(k) of step k (2/6).
+    let mut s_row: Vec<(usize, f64)> = Vec::with_capacity(2 * kf);
+    let s_const = x0.s + ts * x0.v + t2 / 3.0 * x0.a;
+    for k in 1..kf {
+        s_row.push((v(k), ts));
+        s_row.push((a(k), t2 / 2.0));
     }
-    ineq.push(&[(t(kf), -1.0)], 0.0);
+    s_row.push((a(kf), t2 / 6.0));
+    push_elastic_pair(&mut ineq, &s_row, s_const, p.goal.s, p.goal.s, t);
+    push_elastic_pair(&mut ineq, &[(v(kf), 1.0)], 0.0, p.goal.v, p.goal.v, t);
+    push_elastic_pair(&mut ineq, &[(a(kf), 1.0)], 0.0, p.goal.a, p.goal.a, t);
+    ineq.push(&[(t, -1.0)], 0.0);
 
-    assemble(eq, ineq, n, t(kf), STRIDE, kf)
+    assemble(
+        eq,
+        ineq,
+        n,
+        t,
+        JerkLayout::FromAcceleration { a0: x0.a, ts },
+        kf,
+    )
 }
 
 /// The paper's condensed form: `z = [u0 … u(kf-1), t]`, each sampled
@@ -526,10 +572,10 @@ fn build_dense(p: &SampledProblem, kf: usize) -> ElasticLp {
         push_elastic_pair(&mut ineq, &heq, free[c], goal[c], goal[c], t);
     }
     ineq.push(&[(t, -1.0)], 0.0);
-    assemble(eq, ineq, n, t, 1, kf)
+    assemble(eq, ineq, n, t, JerkLayout::Direct, kf)
 }
 
-fn assemble(eq: Rows, ineq: Rows, n: usize, t: usize, jerk_stride: usize, kf: usize) -> ElasticLp {
+fn assemble(eq: Rows, ineq: Rows, n: usize, t: usize, jerk: JerkLayout, kf: usize) -> ElasticLp {
     let n_eq = eq.len();
     let n_ineq = ineq.len();
     let mut i = eq.i;
@@ -549,7 +595,7 @@ fn assemble(eq: Rows, ineq: Rows, n: usize, t: usize, jerk_stride: usize, kf: us
         q,
         n_eq,
         n_ineq,
-        jerk_stride,
+        jerk,
         kf,
     }
 }

@@ -70,10 +70,34 @@ pub fn start_violations(start: State, limits: &Limits, slack: f64) -> Vec<Condit
             });
         }
     };
-    check(start.v > limits.v_max + slack, "start.v <= limits.v_max", "v0", start.v, limits.v_max);
-    check(start.v < limits.v_min - slack, "start.v >= limits.v_min", "v0", start.v, limits.v_min);
-    check(start.a > limits.a_max + slack, "start.a <= limits.a_max", "a0", start.a, limits.a_max);
-    check(start.a < limits.a_min - slack, "start.a >= limits.a_min", "a0", start.a, limits.a_min);
+    check(
+        start.v > limits.v_max + slack,
+        "start.v <= limits.v_max",
+        "v0",
+        start.v,
+        limits.v_max,
+    );
+    check(
+        start.v < limits.v_min - slack,
+        "start.v >= limits.v_min",
+        "v0",
+        start.v,
+        limits.v_min,
+    );
+    check(
+        start.a > limits.a_max + slack,
+        "start.a <= limits.a_max",
+        "a0",
+        start.a,
+        limits.a_max,
+    );
+    check(
+        start.a < limits.a_min - slack,
+        "start.a >= limits.a_min",
+        "a0",
+        start.a,
+        limits.a_min,
+    );
     let stop = start.v + start.a * start.a.abs() / (2.0 * j);
     check(
         start.a > 0.0 && stop > limits.v_max + slack,
@@ -189,7 +213,13 @@ pub(crate) fn recover(
         None
     };
     if let Some(v_target) = target {
-        phases.extend(velocity_transition((x.v, x.a), (v_target, 0.0), lim.a_min, lim.a_max, j));
+        phases.extend(velocity_transition(
+            (x.v, x.a),
+            (v_target, 0.0),
+            lim.a_min,
+            lim.a_max,
+            j,
+        ));
     }
     let jerk = sample_phases(&phases, ts);
     let trajectory = Trajectory::from_jerk(start, jerk, ts);

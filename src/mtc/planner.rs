@@ -10,21 +10,24 @@
 //!    change `a`, `v` or `s` by enough).
 //! 2. The first guess `g` is the caller's bracket hint, else the
 //!    continuous-time minimum time over `Ts`, else `lb`.
-//! 3. If `g` is feasible the search walks down `g − 1, g − 2, g − 4, …`
-//!    until a horizon is infeasible; otherwise up `g + 1, g + 2, g + 4, …`
-//!    (capped at `max_steps`) until one is feasible.
+//! 3. `g − 1` and `g` are tested together (on two threads when
+//!    [`PlannerSettings::parallel_probes`] is on). If `g − 1` is feasible too
+//!    the search walks down `g − 2, g − 3, g − 5, …` until a horizon is
+//!    infeasible; if `g` is not, it walks up in pairs `(g + 1, g + 2)`,
+//!    `(g + 4, g + 8)`, … (capped at `max_steps`) until one is feasible.
 //! 4. Bisection closes the bracket: `kf* = hi`, and `kf* − 1` was tested
 //!    infeasible or lies below `lb`.
 //!
-//! With an exact guess this is two LP solves (`g` feasible, `g − 1` not,
-//! or the other way round); the paper's doubling-then-bisection takes about
-//! `2 log2 kf*`.
+//! With an exact guess this is two LP solves, side by side; the paper's
+//! doubling-then-bisection takes about `2 log2 kf*` one after the other.
 
 use serde::Serialize;
 
 use super::continuous::min_time;
 use super::lp::{test_horizon, Feasibility, LpProbe, SampledProblem};
-use super::outside_limits::{proposition1, recover, start_violations, Proposition1, Recovery, RecoveryBounds};
+use super::outside_limits::{
+    proposition1, recover, start_violations, Proposition1, Recovery, RecoveryBounds,
+};
 use super::trajectory::{Extremes, Trajectory};
 use super::{Limits, PlanError, PlanRequest, PlannerSettings, RecoveryPolicy, State};
 
@@ -186,16 +189,32 @@ pub fn validate(request: &PlanRequest, settings: &PlannerSettings) -> Result<(),
     finite("goal.v", goal.v)?;
     finite("goal.a", goal.a)?;
     if goal.v > l.v_max {
-        return Err(invalid("goal.v", goal.v, format!("is above limits.v_max = {}", l.v_max)));
+        return Err(invalid(
+            "goal.v",
+            goal.v,
+            format!("is above limits.v_max = {}", l.v_max),
+        ));
     }
     if goal.v < l.v_min {
-        return Err(invalid("goal.v", goal.v, format!("is below limits.v_min = {}", l.v_min)));
+        return Err(invalid(
+            "goal.v",
+            goal.v,
+            format!("is below limits.v_min = {}", l.v_min),
+        ));
     }
     if goal.a > l.a_max {
-        return Err(invalid("goal.a", goal.a, format!("is above limits.a_max = {}", l.a_max)));
+        return Err(invalid(
+            "goal.a",
+            goal.a,
+            format!("is above limits.a_max = {}", l.a_max),
+        ));
     }
     if goal.a < l.a_min {
-        return Err(invalid("goal.a", goal.a, format!("is below limits.a_min = {}", l.a_min)));
+        return Err(invalid(
+            "goal.a",
+            goal.a,
+            format!("is below limits.a_min = {}", l.a_min),
+        ));
     }
     if l.v_min >= 0.0 && goal.s < start.s {
         return Err(invalid(
@@ -281,14 +300,19 @@ pub fn feasibility(
 /// A rigorous lower bound on the sampled problem's `kf*`.
 fn lower_bound(p: &SampledProblem, tolerance: f64) -> usize {
     let (x0, xf, ts) = (p.start, p.goal, p.ts);
-    let err = (xf.s - x0.s).abs().max((xf.v - x0.v).abs()).max((xf.a - x0.a).abs());
+    let err = (xf.s - x0.s)
+        .abs()
+        .max((xf.v - x0.v).abs())
+        .max((xf.a - x0.a).abs());
     if err <= tolerance {
         return 0;
     }
     let steps = |x: f64| (x - 1e-9).ceil().max(0.0) as usize;
     let mut lb = 1;
     // The acceleration changes by at most j_max Ts a step.
-    lb = lb.max(steps(((xf.a - x0.a).abs() - 2.0 * tolerance) / (p.j_max * ts)));
+    lb = lb.max(steps(
+        ((xf.a - x0.a).abs() - 2.0 * tolerance) / (p.j_max * ts),
+    ));
     // A step's velocity change is Ts times its mean acceleration, and the
     // acceleration is linear within the step.
     let a_hi = p.a_hi.max(x0.a).max(xf.a);
@@ -309,6 +333,179 @@ fn lower_bound(p: &SampledProblem, tolerance: f64) -> usize {
         lb = lb.max(steps((ds.abs() - 2.0 * tolerance) / (ds_cap * ts)));
     }
     lb
+}
+
+fn no_feasible_horizon(settings: &PlannerSettings, ts: f64, violation: f64) -> PlanError {
+    PlanError::NoFeasibleHorizon {
+        max_steps: settings.max_steps,
+        horizon: settings.max_steps as f64 * ts,
+        ts,
+        violation,
+        tolerance: settings.tolerance,
+    }
+}
+
+/// Runs feasibility tests and keeps their statistics in order of `kf`
+/// within each batch, so that the record does not depend on thread timing.
+struct Prober<'a> {
+    problem: &'a SampledProblem,
+    settings: &'a PlannerSettings,
+    probes: Vec<LpProbe>,
+}
+
+enum SearchError {
+    Plan(PlanError),
+    /// Every horizon up to the largest is infeasible; the violation there.
+    Exhausted(f64),
+}
+
+impl Prober<'_> {
+    fn run(&self, kf: usize) -> Result<(Feasibility, LpProbe), PlanError> {
+        test_horizon(
+            self.problem,
+            kf,
+            self.settings.formulation,
+            self.settings.tolerance,
+            self.settings.max_solver_iterations,
+        )
+    }
+
+    fn one(&mut self, kf: usize) -> Result<Feasibility, SearchError> {
+        let (verdict, probe) = self.run(kf).map_err(SearchError::Plan)?;
+        self.probes.push(probe);
+        Ok(verdict)
+    }
+
+    /// Tests `a < b` together, on two threads when the settings allow.
+    fn two(&mut self, a: usize, b: usize) -> Result<(Feasibility, Feasibility), SearchError> {
+        let (ra, rb) = if self.settings.parallel_probes {
+            rayon::join(|| self.run(a), || self.run(b))
+        } else {
+            (self.run(a), self.run(b))
+        };
+        let (fa, pa) = ra.map_err(SearchError::Plan)?;
+        let (fb, pb) = rb.map_err(SearchError::Plan)?;
+        self.probes.push(pa);
+        self.probes.push(pb);
+        Ok((fa, fb))
+    }
+}
+
+/// The search of the module docs. `lb ≥ 1`, `lb ≤ g ≤ max_steps`.
+fn search(
+    prober: &mut Prober,
+    lb: usize,
+    g: usize,
+    max_steps: usize,
+) -> Result<(usize, Vec<f64>, Minimality), SearchError> {
+    // lo: the largest horizon known infeasible (by test or by the bound).
+    let mut lo = lb - 1;
+    let mut lo_tested = false;
+    let mut hi: Option<(usize, Vec<f64>)> = None;
+    let mut walk_down_from = None;
+    let mut walk_up = false;
+    let mut violation_at_lo = f64::INFINITY;
+
+    // The guess and the step below it are tested together: with a good
+    // guess that is the whole search.
+    if g > lb {
+        match prober.two(g - 1, g)? {
+            (Feasibility::Infeasible { .. }, Feasibility::Feasible { jerk, .. }) => {
+                lo = g - 1;
+                lo_tested = true;
+                hi = Some((g, jerk));
+            }
+            (Feasibility::Feasible { jerk, .. }, _) => {
+                hi = Some((g - 1, jerk));
+                walk_down_from = Some(g - 1);
+            }
+            (Feasibility::Infeasible { .. }, Feasibility::Infeasible { violation }) => {
+                lo = g;
+                lo_tested = true;
+                violation_at_lo = violation;
+                walk_up = true;
+            }
+        }
+    } else {
+        match prober.one(g)? {
+            Feasibility::Feasible { jerk, .. } => hi = Some((g, jerk)),
+            Feasibility::Infeasible { violation } => {
+                lo = g;
+                lo_tested = true;
+                violation_at_lo = violation;
+                walk_up = true;
+            }
+        }
+    }
+
+    if let Some(from) = walk_down_from {
+        let mut step = 1;
+        while from > lo + step {
+            let c = from - step;
+            match prober.one(c)? {
+                Feasibility::Feasible { jerk, .. } => {
+                    hi = Some((c, jerk));
+                    step *= 2;
+                }
+                Feasibility::Infeasible { .. } => {
+                    lo = c;
+                    lo_tested = true;
+                    break;
+                }
+            }
+        }
+    }
+
+    if walk_up {
+        let mut step = 1;
+        while hi.is_none() {
+            if lo >= max_steps {
+                return Err(SearchError::Exhausted(violation_at_lo));
+            }
+            let a = (g + step).min(max_steps);
+            let b = (g + 2 * step).min(max_steps);
+            let verdicts = if a < b {
+                let (fa, fb) = prober.two(a, b)?;
+                vec![(a, fa), (b, fb)]
+            } else {
+                vec![(a, prober.one(a)?)]
+            };
+            for (kf, verdict) in verdicts {
+                match verdict {
+                    Feasibility::Feasible { jerk, .. } => {
+                        hi = Some((kf, jerk));
+                        break;
+                    }
+                    Feasibility::Infeasible { violation } => {
+                        lo = kf;
+                        violation_at_lo = violation;
+                    }
+                }
+            }
+            step *= 4;
+        }
+    }
+
+    let (mut hi_kf, mut hi_jerk) = hi.expect("the search ends with a feasible horizon");
+    while hi_kf - lo > 1 {
+        let m = lo + (hi_kf - lo) / 2;
+        match prober.one(m)? {
+            Feasibility::Feasible { jerk, .. } => {
+                hi_kf = m;
+                hi_jerk = jerk;
+            }
+            Feasibility::Infeasible { .. } => {
+                lo = m;
+                lo_tested = true;
+            }
+        }
+    }
+    let minimality = if lo_tested && lo + 1 == hi_kf {
+        Minimality::Tested
+    } else {
+        Minimality::BelowLowerBound
+    };
+    Ok((hi_kf, hi_jerk, minimality))
 }
 
 /// Plans the minimum-time motion for `request`.
@@ -358,107 +555,35 @@ pub fn plan(request: &PlanRequest, settings: &PlannerSettings) -> Result<Plan, P
     };
     let (guess, guess_source) = match (request.kf_hint, continuous_time) {
         (Some(h), _) => (h, GuessSource::Hint),
-        (None, Some(t)) => (((t / request.ts) - 1e-9).ceil().max(0.0) as usize, GuessSource::ContinuousTime),
+        (None, Some(t)) => (
+            ((t / request.ts) - 1e-9).ceil().max(0.0) as usize,
+            GuessSource::ContinuousTime,
+        ),
         (None, None) => (lb, GuessSource::LowerBound),
     };
 
-    let mut probes = Vec::new();
-    let run = |kf: usize, probes: &mut Vec<LpProbe>| -> Result<Feasibility, PlanError> {
-        let (verdict, probe) = test_horizon(
-            &problem,
-            kf,
-            settings.formulation,
-            settings.tolerance,
-            settings.max_solver_iterations,
-        )?;
-        probes.push(probe);
-        Ok(verdict)
+    let mut prober = Prober {
+        problem: &problem,
+        settings,
+        probes: Vec::new(),
     };
-
     let (kf_star, jerk, minimality, first_guess) = if lb == 0 {
         (0, Vec::new(), Minimality::ZeroSteps, 0)
     } else {
-        let g = guess.clamp(lb, max_steps.max(lb));
         if lb > max_steps {
-            return Err(PlanError::NoFeasibleHorizon {
-                max_steps: settings.max_steps,
-                horizon: settings.max_steps as f64 * request.ts,
-                ts: request.ts,
-                violation: f64::INFINITY,
-                tolerance: settings.tolerance,
-            });
+            return Err(no_feasible_horizon(settings, request.ts, f64::INFINITY));
         }
-        // lo: largest horizon known infeasible; lo_tested: whether by an LP.
-        let mut lo = lb - 1;
-        let mut lo_tested = false;
-        let mut hi: Option<(usize, Vec<f64>)> = None;
-        match run(g, &mut probes)? {
-            Feasibility::Feasible { jerk, .. } => {
-                hi = Some((g, jerk));
-                let mut step = 1;
-                while g > lo + step {
-                    let c = g - step;
-                    match run(c, &mut probes)? {
-                        Feasibility::Feasible { jerk, .. } => {
-                            hi = Some((c, jerk));
-                            step *= 2;
-                        }
-                        Feasibility::Infeasible { .. } => {
-                            lo = c;
-                            lo_tested = true;
-                            break;
-                        }
-                    }
+        let g = guess.clamp(lb, max_steps);
+        let (kf, jerk, minimality) =
+            search(&mut prober, lb, g, max_steps).map_err(|e| match e {
+                SearchError::Plan(e) => e,
+                SearchError::Exhausted(violation) => {
+                    no_feasible_horizon(settings, request.ts, violation)
                 }
-            }
-            Feasibility::Infeasible { violation } => {
-                lo = g;
-                lo_tested = true;
-                let mut step = 1;
-                let mut last_violation = violation;
-                while hi.is_none() {
-                    if lo >= max_steps {
-                        return Err(PlanError::NoFeasibleHorizon {
-                            max_steps: settings.max_steps,
-                            horizon: settings.max_steps as f64 * request.ts,
-                            ts: request.ts,
-                            violation: last_violation,
-                            tolerance: settings.tolerance,
-                        });
-                    }
-                    let c = (g + step).min(max_steps);
-                    match run(c, &mut probes)? {
-                        Feasibility::Feasible { jerk, .. } => hi = Some((c, jerk)),
-                        Feasibility::Infeasible { violation } => {
-                            lo = c;
-                            last_violation = violation;
-                            step *= 2;
-                        }
-                    }
-                }
-            }
-        }
-        let (mut hi_kf, mut hi_jerk) = hi.expect("the search found a feasible horizon");
-        while hi_kf - lo > 1 {
-            let m = lo + (hi_kf - lo) / 2;
-            match run(m, &mut probes)? {
-                Feasibility::Feasible { jerk, .. } => {
-                    hi_kf = m;
-                    hi_jerk = jerk;
-                }
-                Feasibility::Infeasible { .. } => {
-                    lo = m;
-                    lo_tested = true;
-                }
-            }
-        }
-        let minimality = if lo_tested && lo + 1 == hi_kf {
-            Minimality::Tested
-        } else {
-            Minimality::BelowLowerBound
-        };
-        (hi_kf, hi_jerk, minimality, g)
+            })?;
+        (kf, jerk, minimality, g)
     };
+    let probes = prober.probes;
 
     let planned = Trajectory::from_jerk(start, jerk, request.ts);
     let trajectory = match prefix {

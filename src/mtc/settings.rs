@@ -58,6 +58,9 @@ pub struct PlannerSettings {
     pub continuous_time_hint: bool,
     /// Iteration cap of one interior-point solve. Default 200.
     pub max_solver_iterations: u32,
+    /// Solve the two LPs of a bracket (`g − 1` and `g`) at the same time on
+    /// rayon's pool. The answer is the same either way. Default `true`.
+    pub parallel_probes: bool,
 }
 
 impl Default for PlannerSettings {
@@ -70,6 +73,7 @@ impl Default for PlannerSettings {
             recovery: RecoveryPolicy::BrakeToLimits,
             continuous_time_hint: true,
             max_solver_iterations: 200,
+            parallel_probes: true,
         }
     }
 }
@@ -103,6 +107,11 @@ impl PlannerSettings {
     /// Sets [`continuous_time_hint`](Self::continuous_time_hint).
     pub fn continuous_time_hint(mut self, on: bool) -> Self {
         self.continuous_time_hint = on;
+        self
+    }
+    /// Sets [`parallel_probes`](Self::parallel_probes).
+    pub fn parallel_probes(mut self, on: bool) -> Self {
+        self.parallel_probes = on;
         self
     }
     /// Sets [`max_solver_iterations`](Self::max_solver_iterations).
