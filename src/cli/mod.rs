@@ -1,0 +1,37 @@
+//! Subcommands. Each returns `Ok(())` or an error whose text goes to stderr
+//! with exit code 1; clap's own usage errors exit with 2.
+
+mod output;
+mod plan;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Simulation-in-the-loop harness for iterative-steering navigation.
+#[derive(Debug, Parser)]
+#[command(name = "itersteer", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Plan a minimum-time velocity profile with the MTC planner.
+    Plan(plan::PlanArgs),
+}
+
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Plan(args) => plan::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,362 @@
+//! `itersteer plan`: one minimum-time plan, printed as a table, JSON or CSV.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{anyhow, bail, Result};
+use clap::{Args, ValueEnum};
+use serde::Serialize;
+
+use itersteer::mtc::{
+    self, paper_example, Extremes, Formulation, Limits, Plan, PlanRequest, PlannerSettings,
+    RecoveryPolicy, State,
+};
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum FormulationArg {
+    Sparse,
+    Dense,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum, PartialEq)]
+enum Format {
+    Table,
+    Json,
+    Csv,
+}
+
+/// Plan a minimum-time velocity profile (MTC: Lini, Consolini, Piazzi 2009).
+///
+/// Give the full problem, or `--example 1|2|3` for one of the paper's
+/// examples, which the other options then override. SI units: m, s, m/s,
+/// m/s², m/s³.
+#[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
+pub struct PlanArgs {
+    /// Start from one of the paper's examples (1, 2 or 3); Ts defaults to 0.01 s.
+    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=3))]
+    example: Option<u8>,
+    /// Start state: arc length (m), velocity (m/s), acceleration (m/s²).
+    #[arg(long, value_name = "S,V,A", allow_hyphen_values = true, value_parser = parse_state)]
+    start: Option<State>,
+    /// Goal state: arc length (m), velocity (m/s), acceleration (m/s²).
+    #[arg(long, value_name = "S,V,A", allow_hyphen_values = true, value_parser = parse_state)]
+    goal: Option<State>,
+    /// Largest velocity, m/s.
+    #[arg(long)]
+    v_max: Option<f64>,
+    /// Smallest velocity, m/s (default -v_max; 0 forbids reversing).
+    #[arg(long)]
+    v_min: Option<f64>,
+    /// Largest acceleration, m/s².
+    #[arg(long)]
+    a_max: Option<f64>,
+    /// Smallest acceleration, m/s² (default -a_max).
+    #[arg(long)]
+    a_min: Option<f64>,
+    /// Largest jerk magnitude, m/s³.
+    #[arg(long)]
+    j_max: Option<f64>,
+    /// Sampling period Ts, s.
+    #[arg(long)]
+    ts: Option<f64>,
+    /// LP formulation: banded sparse (fast) or the paper's dense condensed form.
+    #[arg(long, value_enum, default_value = "sparse")]
+    formulation: FormulationArg,
+    /// Output format; json and csv include the sampled profile.
+    #[arg(long, value_enum, default_value = "table")]
+    format: Format,
+    /// Keep the velocity limit between samples too (tightens it by j_max Ts²/8).
+    #[arg(long)]
+    continuous_limit: bool,
+    /// Largest horizon tried, steps.
+    #[arg(long)]
+    max_steps: Option<usize>,
+    /// Feasibility tolerance, in each constraint's SI unit.
+    #[arg(long)]
+    tolerance: Option<f64>,
+    /// Bracket hint: a guess of kf* (e.g. the previous plan's kf* minus elapsed steps).
+    #[arg(long)]
+    kf_hint: Option<usize>,
+    /// Refuse a start state outside the limits instead of recovering from it.
+    #[arg(long)]
+    no_recovery: bool,
+    /// Write the output to this file (atomically) instead of stdout.
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
+}
+
+fn parse_state(text: &str) -> Result<State, String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        return Err(format!(
+            "expected three comma-separated numbers S,V,A, got '{text}'"
+        ));
+    }
+    let mut values = [0.0; 3];
+    for (value, part) in values.iter_mut().zip(&parts) {
+        *value = part
+            .parse::<f64>()
+            .map_err(|_| format!("'{part}' in '{text}' is not a number"))?;
+    }
+    Ok(State::new(values[0], values[1], values[2]))
+}
+
+fn build_request(args: &PlanArgs) -> Result<PlanRequest> {
+    let base = match args.example {
+        Some(n) => Some(
+            paper_example(n, args.ts.unwrap_or(0.01))
+                .ok_or_else(|| anyhow!("there is no paper example {n}"))?,
+        ),
+        None => None,
+    };
+    let need = |name: &str| anyhow!("missing --{name} (or give --example 1|2|3)");
+    let start = args.start.or(base.map(|b| b.start)).ok_or_else(|| need("start S,V,A"))?;
+    let goal = args.goal.or(base.map(|b| b.goal)).ok_or_else(|| need("goal S,V,A"))?;
+    let v_max = args.v_max.or(base.map(|b| b.limits.v_max)).ok_or_else(|| need("v-max"))?;
+    let a_max = args.a_max.or(base.map(|b| b.limits.a_max)).ok_or_else(|| need("a-max"))?;
+    let j_max = args.j_max.or(base.map(|b| b.limits.j_max)).ok_or_else(|| need("j-max"))?;
+    let ts = args.ts.or(base.map(|b| b.ts)).ok_or_else(|| need("ts"))?;
+    let mut limits = Limits::symmetric(v_max, a_max, j_max);
+    if let Some(v_min) = args.v_min {
+        limits = limits.with_v_min(v_min);
+    }
+    if let Some(a_min) = args.a_min {
+        limits = limits.with_a_min(a_min);
+    }
+    let mut request = PlanRequest::new(start, goal, limits, ts);
+    request.kf_hint = args.kf_hint;
+    Ok(request)
+}
+
+fn build_settings(args: &PlanArgs) -> PlannerSettings {
+    let mut settings = PlannerSettings::default()
+        .formulation(match args.formulation {
+            FormulationArg::Sparse => Formulation::Sparse,
+            FormulationArg::Dense => Formulation::Dense,
+        })
+        .continuous_velocity_limit(args.continuous_limit)
+        .recovery(if args.no_recovery {
+            RecoveryPolicy::Reject
+        } else {
+            RecoveryPolicy::BrakeToLimits
+        });
+    if let Some(steps) = args.max_steps {
+        settings = settings.max_steps(steps);
+    }
+    if let Some(tolerance) = args.tolerance {
+        settings = settings.tolerance(tolerance);
+    }
+    settings
+}
+
+/// The JSON document; its field names are stable (see the README).
+#[derive(Serialize)]
+struct Report<'a> {
+    format: &'static str,
+    itersteer_version: &'static str,
+    request: &'a PlanRequest,
+    settings: &'a PlannerSettings,
+    kf_star: usize,
+    steps: usize,
+    tf: f64,
+    lp_solves: usize,
+    solver_iterations: u32,
+    /// Wall-clock time of the whole plan call: the one field that differs
+    /// between two runs of the same request.
+    solve_time_s: f64,
+    proposition1: &'a mtc::Proposition1,
+    recovery: &'a Option<mtc::Recovery>,
+    end: State,
+    extremes: ExtremesReport,
+    search: &'a mtc::SearchStats,
+    profile: Profile,
+}
+
+#[derive(Serialize)]
+struct ExtremesReport {
+    sampled: Extremes,
+    continuous: Extremes,
+}
+
+/// The sampled profile, one array a column; `j[k]` is the jerk held over
+/// `[t[k], t[k+1])`, and 0 after the end.
+#[derive(Serialize)]
+struct Profile {
+    t: Vec<f64>,
+    s: Vec<f64>,
+    v: Vec<f64>,
+    a: Vec<f64>,
+    j: Vec<f64>,
+}
+
+fn profile(plan: &Plan) -> Profile {
+    let traj = &plan.trajectory;
+    let n = traj.states().len();
+    let mut p = Profile {
+        t: Vec::with_capacity(n),
+        s: Vec::with_capacity(n),
+        v: Vec::with_capacity(n),
+        a: Vec::with_capacity(n),
+        j: Vec::with_capacity(n),
+    };
+    for (k, x) in traj.states().iter().enumerate() {
+        p.t.push(k as f64 * traj.ts());
+        p.s.push(x.s);
+        p.v.push(x.v);
+        p.a.push(x.a);
+        p.j.push(traj.jerk().get(k).copied().unwrap_or(0.0));
+    }
+    p
+}
+
+fn table(request: &PlanRequest, settings: &PlannerSettings, plan: &Plan, seconds: f64) -> String {
+    let mut out = String::new();
+    let l = &request.limits;
+    let stats = &plan.stats;
+    let formulation = match settings.formulation {
+        Formulation::Sparse => "sparse",
+        Formulation::Dense => "dense",
+    };
+    let _ = writeln!(out, "MTC minimum-time plan ({formulation} LP, Ts = {} s)", request.ts);
+    let _ = writeln!(out, "  kf*                {} steps", plan.kf_star);
+    let estimate = stats
+        .continuous_time
+        .map(|t| format!("  (continuous-time estimate {t:.6} s)"))
+        .unwrap_or_default();
+    let _ = writeln!(out, "  tf                 {:.6} s{estimate}", plan.tf());
+    let _ = writeln!(
+        out,
+        "  LP solves          {} ({} interior-point iterations; first guess {} from {:?}; kf*-1 infeasible: {:?})",
+        plan.lp_solves(),
+        stats.iterations(),
+        stats.first_guess,
+        stats.guess_source,
+        stats.minimality
+    );
+    let _ = writeln!(out, "  solve time         {:.3} ms", seconds * 1e3);
+    if plan.proposition1.holds {
+        let _ = writeln!(out, "  Proposition 1      holds");
+    } else {
+        for v in &plan.proposition1.violations {
+            let _ = writeln!(
+                out,
+                "  Proposition 1      fails {}: {} = {} against bound {}",
+                v.condition, v.quantity, v.value, v.bound
+            );
+        }
+    }
+    match &plan.recovery {
+        None => {
+            let _ = writeln!(out, "  recovery           none");
+        }
+        Some(r) => {
+            let _ = writeln!(
+                out,
+                "  recovery           {} steps ({:.3} s) after {}; excess: v {:.3e} above v_max, {:.3e} below v_min; a {:.3e} above a_max, {:.3e} below a_min",
+                r.steps,
+                r.duration,
+                r.cause.condition,
+                r.excess.v_above_max,
+                r.excess.v_below_min,
+                r.excess.a_above_max,
+                r.excess.a_below_min
+            );
+        }
+    }
+    let end = plan.trajectory.end();
+    let _ = writeln!(
+        out,
+        "  end state          s = {:.9} m, v = {:.9} m/s, a = {:.9} m/s²",
+        end.s, end.v, end.a
+    );
+    let (sampled, cont) = (plan.sampled_extremes(), plan.continuous_extremes());
+    let _ = writeln!(out, "                     at samples      continuous      limit");
+    let _ = writeln!(
+        out,
+        "  max |v|            {:<15.9} {:<15.9} {} m/s",
+        sampled.v_abs_max(),
+        cont.v_abs_max(),
+        l.v_max.max(-l.v_min)
+    );
+    let _ = writeln!(
+        out,
+        "  max |a|            {:<15.9} {:<15.9} {} m/s²",
+        sampled.a_abs_max(),
+        cont.a_abs_max(),
+        l.a_abs_max()
+    );
+    let _ = writeln!(
+        out,
+        "  max |j|            {:<15.9} {:<15.9} {} m/s³",
+        sampled.j_abs_max, cont.j_abs_max, l.j_max
+    );
+    out
+}
+
+fn csv(plan: &Plan) -> String {
+    let p = profile(plan);
+    let mut out = String::from("t,s,v,a,j\n");
+    for k in 0..p.t.len() {
+        let _ = writeln!(out, "{},{},{},{},{}", p.t[k], p.s[k], p.v[k], p.a[k], p.j[k]);
+    }
+    out
+}
+
+pub fn run(args: PlanArgs) -> Result<()> {
+    let request = build_request(&args)?;
+    let settings = build_settings(&args);
+    let started = Instant::now();
+    let plan = mtc::plan(&request, &settings)?;
+    let seconds = started.elapsed().as_secs_f64();
+
+    let text = match args.format {
+        Format::Table => table(&request, &settings, &plan, seconds),
+        Format::Csv => {
+            eprint!("{}", table(&request, &settings, &plan, seconds));
+            csv(&plan)
+        }
+        Format::Json => {
+            let report = Report {
+                format: "itersteer.plan/1",
+                itersteer_version: env!("CARGO_PKG_VERSION"),
+                request: &request,
+                settings: &settings,
+                kf_star: plan.kf_star,
+                steps: plan.steps(),
+                tf: plan.tf(),
+                lp_solves: plan.lp_solves(),
+                solver_iterations: plan.stats.iterations(),
+                solve_time_s: seconds,
+                proposition1: &plan.proposition1,
+                recovery: &plan.recovery,
+                end: plan.trajectory.end(),
+                extremes: ExtremesReport {
+                    sampled: plan.sampled_extremes(),
+                    continuous: plan.continuous_extremes(),
+                },
+                search: &plan.stats,
+                profile: profile(&plan),
+            };
+            let mut text = serde_json::to_string_pretty(&report)?;
+            text.push('\n');
+            text
+        }
+    };
+    match &args.out {
+        Some(path) => {
+            super::output::write_atomically(path, text.as_bytes())?;
+            if args.format != Format::Csv {
+                eprintln!("wrote {}", path.display());
+            }
+        }
+        None => {
+            if text.is_empty() {
+                bail!("nothing to write");
+            }
+            print!("{text}");
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,42 @@
+//! Checks shared by the planner's integration tests.
+#![allow(dead_code)]
+
+use itersteer::mtc::{feasibility, Plan, PlanRequest, PlannerSettings};
+
+/// The plan ends at the goal within `tol` in s, v and a.
+pub fn assert_reaches_goal(request: &PlanRequest, plan: &Plan, tol: f64) {
+    let end = plan.trajectory.end();
+    let g = request.goal;
+    assert!(
+        (end.s - g.s).abs() <= tol && (end.v - g.v).abs() <= tol && (end.a - g.a).abs() <= tol,
+        "end {end:?} misses goal {g:?} by more than {tol}"
+    );
+}
+
+/// Every sample of the planned part is within the limits (plus `tol`), and
+/// every jerk within its bound.
+pub fn assert_sampled_limits(request: &PlanRequest, plan: &Plan, tol: f64) {
+    let l = request.limits;
+    for (k, x) in plan.trajectory.states().iter().enumerate() {
+        assert!(x.v <= l.v_max + tol && x.v >= l.v_min - tol, "v[{k}] = {} outside limits", x.v);
+        assert!(x.a <= l.a_max + tol && x.a >= l.a_min - tol, "a[{k}] = {} outside limits", x.a);
+    }
+    for (k, j) in plan.trajectory.jerk().iter().enumerate() {
+        assert!(j.abs() <= l.j_max * (1.0 + 1e-12), "j[{k}] = {j} above j_max");
+    }
+}
+
+/// `kf* − 1` steps cannot do it: the LP at that horizon is infeasible.
+pub fn assert_minimal(request: &PlanRequest, plan: &Plan, settings: &PlannerSettings) {
+    assert!(plan.recovery.is_none(), "minimality is checked on plans without recovery");
+    if plan.kf_star == 0 {
+        return;
+    }
+    let below = feasibility(request, plan.kf_star - 1, settings).expect("LP at kf* - 1 solves");
+    assert!(
+        !below.is_feasible(),
+        "LP(kf* - 1 = {}) is feasible: kf* = {} is not minimal",
+        plan.kf_star - 1,
+        plan.kf_star
+    );
+}
