@@ -32,6 +32,22 @@ pub enum PlanError {
         /// The bound it breaks.
         bound: f64,
     },
+    /// The largest allowed horizon is shorter than the limits allow any
+    /// motion from start to goal to be.
+    #[error(
+        "no feasible horizon: settings.max_steps = {max_steps} steps ({horizon} s at Ts = {ts} s) \
+         is below the {lower_bound} steps that the limits need at least"
+    )]
+    HorizonTooShort {
+        /// The largest horizon allowed, steps.
+        max_steps: usize,
+        /// That horizon in seconds.
+        horizon: f64,
+        /// Sampling period, s.
+        ts: f64,
+        /// The rigorous lower bound on `kf*`, steps.
+        lower_bound: usize,
+    },
     /// No horizon up to the largest allowed one is feasible.
     #[error(
         "no feasible horizon up to settings.max_steps = {max_steps} steps ({horizon} s at Ts = {ts} s): \

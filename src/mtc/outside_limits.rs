@@ -56,8 +56,18 @@ pub struct Proposition1 {
     pub violations: Vec<ConditionViolation>,
 }
 
-/// The start-side conditions: limits and (14)–(15).
-pub fn start_violations(start: State, limits: &Limits, slack: f64) -> Vec<ConditionViolation> {
+/// The start-side conditions: the start's own limits and (14)–(15).
+///
+/// `reach` is the velocity range the motion must stay in from the next
+/// sample on; it is narrower than `limits` when the continuous-time velocity
+/// limit tightens the sampled bounds. The start itself is only held to
+/// `limits`: sample 0 is never constrained by the LP.
+pub fn start_violations(
+    start: State,
+    limits: &Limits,
+    reach: &Limits,
+    slack: f64,
+) -> Vec<ConditionViolation> {
     let j = limits.j_max;
     let mut out = Vec::new();
     let mut check = |bad: bool, condition, quantity, value, bound| {
@@ -100,18 +110,18 @@ pub fn start_violations(start: State, limits: &Limits, slack: f64) -> Vec<Condit
     );
     let stop = start.v + start.a * start.a.abs() / (2.0 * j);
     check(
-        start.a > 0.0 && stop > limits.v_max + slack,
+        start.a > 0.0 && stop > reach.v_max + slack,
         "(14)",
         "v0 + a0^2/(2 j_max)",
         stop,
-        limits.v_max,
+        reach.v_max,
     );
     check(
-        start.a < 0.0 && stop < limits.v_min - slack,
+        start.a < 0.0 && stop < reach.v_min - slack,
         "(15)",
         "v0 - a0^2/(2 j_max)",
         stop,
-        limits.v_min,
+        reach.v_min,
     );
     out
 }
@@ -143,7 +153,7 @@ fn goal_violations(goal: State, limits: &Limits) -> Vec<ConditionViolation> {
 
 /// Proposition 1 for `start` → `goal` within `limits`.
 pub fn proposition1(start: State, goal: State, limits: &Limits) -> Proposition1 {
-    let mut violations = start_violations(start, limits, 0.0);
+    let mut violations = start_violations(start, limits, limits, 0.0);
     violations.extend(goal_violations(goal, limits));
     Proposition1 {
         holds: violations.is_empty(),

@@ -518,7 +518,7 @@ pub fn plan(request: &PlanRequest, settings: &PlannerSettings) -> Result<Plan, P
     let mut recovery = None;
     let mut prefix: Option<Trajectory> = None;
     let mut start = request.start;
-    if let Some(cause) = start_violations(request.start, &limits, settings.tolerance)
+    if let Some(cause) = start_violations(request.start, &request.limits, &limits, settings.tolerance)
         .into_iter()
         .next()
     {
@@ -571,7 +571,12 @@ pub fn plan(request: &PlanRequest, settings: &PlannerSettings) -> Result<Plan, P
         (0, Vec::new(), Minimality::ZeroSteps, 0)
     } else {
         if lb > max_steps {
-            return Err(no_feasible_horizon(settings, request.ts, f64::INFINITY));
+            return Err(PlanError::HorizonTooShort {
+                max_steps: settings.max_steps,
+                horizon: settings.max_steps as f64 * request.ts,
+                ts: request.ts,
+                lower_bound: lb + prefix_steps,
+            });
         }
         let g = guess.clamp(lb, max_steps);
         let (kf, jerk, minimality) =

@@ -35,7 +35,10 @@ pub enum RecoveryPolicy {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PlannerSettings {
     /// Largest horizon tried, in steps. Default 100 000. Past it the planner
-    /// fails with `NoFeasibleHorizon` instead of doubling for ever.
+    /// fails with `NoFeasibleHorizon` instead of doubling for ever. It also
+    /// bounds how long an infeasible request takes to be refused: the walk
+    /// up solves LPs of about `2 max_steps` steps in all (some 15 s at the
+    /// default), so a closed loop sets it to a few times its nominal `kf*`.
     pub max_steps: usize,
     /// Largest violation of a sampled limit or of the terminal state that
     /// still counts as feasible, in the constraint's own SI unit (m, m/s,

@@ -1,0 +1,46 @@
+//! Replanning with the previous plan's `kf*` minus the elapsed steps.
+
+use itersteer::mtc::{paper_example, plan, GuessSource, Minimality, PlanRequest, PlannerSettings};
+
+#[test]
+fn replan_from_own_trajectory_keeps_the_remaining_steps_with_two_lp_solves() {
+    let settings = PlannerSettings::default();
+    for n in 1..=3 {
+        let first_request = paper_example(n, 0.01).unwrap();
+        let first = plan(&first_request, &settings).unwrap();
+        for elapsed in [50, 150, 300] {
+            let state = first.trajectory.states()[elapsed];
+            let hint = first.kf_star - elapsed;
+            let request = PlanRequest { start: state, ..first_request }.with_kf_hint(hint);
+            let replan = plan(&request, &settings).unwrap();
+            assert_eq!(replan.kf_star, hint, "example {n} after {elapsed} steps");
+            // Two solves (hint and hint - 1), or one when the hint sits on
+            // the rigorous lower bound.
+            let expected = if hint == replan.stats.lower_bound { 1 } else { 2 };
+            assert_eq!(replan.lp_solves(), expected, "example {n} after {elapsed} steps");
+            assert_eq!(replan.stats.guess_source, GuessSource::Hint);
+            let minimality = if expected == 1 { Minimality::BelowLowerBound } else { Minimality::Tested };
+            assert_eq!(replan.stats.minimality, minimality);
+        }
+    }
+}
+
+#[test]
+fn wrong_hints_cost_solves_but_not_the_answer() {
+    let settings = PlannerSettings::default();
+    let r = paper_example(1, 0.01).unwrap();
+    let exact = plan(&r, &settings).unwrap().kf_star;
+    for hint in [0, 1, exact - 40, exact + 40, 10 * exact] {
+        let p = plan(&r.with_kf_hint(hint), &settings).unwrap();
+        assert_eq!(p.kf_star, exact, "hint {hint}");
+        assert_eq!(p.stats.minimality, Minimality::Tested, "hint {hint}");
+    }
+}
+
+#[test]
+fn sequential_and_parallel_probes_give_identical_plans() {
+    let r = paper_example(2, 0.01).unwrap();
+    let a = plan(&r, &PlannerSettings::default()).unwrap();
+    let b = plan(&r, &PlannerSettings::default().parallel_probes(false)).unwrap();
+    assert_eq!(a, b);
+}
