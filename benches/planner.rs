@@ -1,1 +1,102 @@
-fn main() {}
+//! Planner benchmarks: the paper's examples (cold, hinted, replanning;
+//! sparse vs dense) and plan time against the horizon `kf`.
+//!
+//! `cargo bench --bench planner`; `python3 benches/fit_growth.py` then fits
+//! the growth exponent from criterion's estimates.
+
+use std::time::Duration;
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use itersteer::mtc::continuous::rest_to_rest_min_time;
+use itersteer::mtc::{
+    feasibility, paper_example, plan, Formulation, Limits, PlanRequest, PlannerSettings, State,
+};
+
+fn examples(c: &mut Criterion) {
+    let mut group = c.benchmark_group("examples");
+    group.sample_size(20).measurement_time(Duration::from_secs(4));
+    let sparse = PlannerSettings::default();
+    for ts in [0.01, 0.001] {
+        for n in 1..=3u8 {
+            let request = paper_example(n, ts).unwrap();
+            let reference = plan(&request, &sparse).unwrap();
+            let label = format!("ex{n}/ts={ts}");
+            group.bench_function(BenchmarkId::new("cold_sparse", &label), |b| {
+                b.iter(|| plan(&request, &sparse).unwrap())
+            });
+            let hinted = request.with_kf_hint(reference.kf_star);
+            group.bench_function(BenchmarkId::new("hinted_sparse", &label), |b| {
+                b.iter(|| plan(&hinted, &sparse).unwrap())
+            });
+            // A replan halfway along the plan, as the supervisor makes it.
+            let half = reference.kf_star / 2;
+            let replan = PlanRequest {
+                start: reference.trajectory.states()[half],
+                ..request
+            }
+            .with_kf_hint(reference.kf_star - half);
+            group.bench_function(BenchmarkId::new("replan_half_sparse", &label), |b| {
+                b.iter(|| plan(&replan, &sparse).unwrap())
+            });
+        }
+    }
+    group.finish();
+
+    // The dense form holds 2 kf² non-zeros: at Ts = 0.001 (kf ≈ 5000) that is
+    // some 50 million, beyond a benchmark's patience, so it runs at 0.01 only.
+    let mut dense_group = c.benchmark_group("examples_dense");
+    dense_group.sample_size(10).measurement_time(Duration::from_secs(20));
+    let dense = PlannerSettings::default().formulation(Formulation::Dense);
+    for n in 1..=3u8 {
+        let request = paper_example(n, 0.01).unwrap();
+        let kf = plan(&request, &sparse).unwrap().kf_star;
+        let label = format!("ex{n}/ts=0.01");
+        dense_group.bench_function(BenchmarkId::new("cold_dense", &label), |b| {
+            b.iter(|| plan(&request, &dense).unwrap())
+        });
+        let hinted = request.with_kf_hint(kf);
+        dense_group.bench_function(BenchmarkId::new("hinted_dense", &label), |b| {
+            b.iter(|| plan(&hinted, &dense).unwrap())
+        });
+    }
+    dense_group.finish();
+}
+
+/// The rest-to-rest distance whose optimum under example 1's limits takes
+/// `steps` periods of 0.01 s.
+fn distance_for_steps(steps: usize, limits: &Limits, ts: f64) -> f64 {
+    let target = steps as f64 * ts - 0.5 * ts;
+    let (mut lo, mut hi) = (1e-6, 1e4);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if rest_to_rest_min_time(mid, limits.v_max, limits.a_max, limits.j_max).time < target {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
+fn growth(c: &mut Criterion) {
+    let mut group = c.benchmark_group("growth");
+    group.sample_size(10).measurement_time(Duration::from_secs(6));
+    let ts = 0.01;
+    let limits = Limits::symmetric(0.65, 0.5, 0.5);
+    let settings = PlannerSettings::default();
+    for steps in [100usize, 300, 1000, 3000, 10000] {
+        let d = distance_for_steps(steps, &limits, ts);
+        let request = PlanRequest::new(State::at_rest(0.0), State::at_rest(d), limits, ts);
+        let kf = plan(&request, &settings).unwrap().kf_star;
+        group.bench_with_input(BenchmarkId::new("cold_plan", kf), &request, |b, r| {
+            b.iter(|| plan(r, &settings).unwrap())
+        });
+        group.bench_with_input(BenchmarkId::new("one_lp", kf), &request, |b, r| {
+            b.iter(|| feasibility(r, kf, &settings).unwrap())
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, examples, growth);
+criterion_main!(benches);
