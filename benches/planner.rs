@@ -14,7 +14,9 @@ use itersteer::mtc::{
 
 fn examples(c: &mut Criterion) {
     let mut group = c.benchmark_group("examples");
-    group.sample_size(20).measurement_time(Duration::from_secs(4));
+    group
+        .sample_size(20)
+        .measurement_time(Duration::from_secs(4));
     let sparse = PlannerSettings::default();
     for ts in [0.01, 0.001] {
         for n in 1..=3u8 {
@@ -45,7 +47,9 @@ fn examples(c: &mut Criterion) {
     // The dense form holds 2 kf² non-zeros: at Ts = 0.001 (kf ≈ 5000) that is
     // some 50 million, beyond a benchmark's patience, so it runs at 0.01 only.
     let mut dense_group = c.benchmark_group("examples_dense");
-    dense_group.sample_size(10).measurement_time(Duration::from_secs(20));
+    dense_group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(20));
     let dense = PlannerSettings::default().formulation(Formulation::Dense);
     for n in 1..=3u8 {
         let request = paper_example(n, 0.01).unwrap();
@@ -80,7 +84,9 @@ fn distance_for_steps(steps: usize, limits: &Limits, ts: f64) -> f64 {
 
 fn growth(c: &mut Criterion) {
     let mut group = c.benchmark_group("growth");
-    group.sample_size(10).measurement_time(Duration::from_secs(6));
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(6));
     let ts = 0.01;
     let limits = Limits::symmetric(0.65, 0.5, 0.5);
     let settings = PlannerSettings::default();

@@ -11,15 +11,31 @@ fn replan_from_own_trajectory_keeps_the_remaining_steps_with_two_lp_solves() {
         for elapsed in [50, 150, 300] {
             let state = first.trajectory.states()[elapsed];
             let hint = first.kf_star - elapsed;
-            let request = PlanRequest { start: state, ..first_request }.with_kf_hint(hint);
+            let request = PlanRequest {
+                start: state,
+                ..first_request
+            }
+            .with_kf_hint(hint);
             let replan = plan(&request, &settings).unwrap();
             assert_eq!(replan.kf_star, hint, "example {n} after {elapsed} steps");
             // Two solves (hint and hint - 1), or one when the hint sits on
             // the rigorous lower bound.
-            let expected = if hint == replan.stats.lower_bound { 1 } else { 2 };
-            assert_eq!(replan.lp_solves(), expected, "example {n} after {elapsed} steps");
+            let expected = if hint == replan.stats.lower_bound {
+                1
+            } else {
+                2
+            };
+            assert_eq!(
+                replan.lp_solves(),
+                expected,
+                "example {n} after {elapsed} steps"
+            );
             assert_eq!(replan.stats.guess_source, GuessSource::Hint);
-            let minimality = if expected == 1 { Minimality::BelowLowerBound } else { Minimality::Tested };
+            let minimality = if expected == 1 {
+                Minimality::BelowLowerBound
+            } else {
+                Minimality::Tested
+            };
             assert_eq!(replan.stats.minimality, minimality);
         }
     }

@@ -43,7 +43,11 @@ fn json_output_has_the_documented_fields_and_profile() {
     let sampled = doc["extremes"]["sampled"]["v_max"].as_f64().unwrap();
     assert!(cont >= sampled && cont <= 0.65 + 0.5 * 1e-4 / 8.0 + 1e-6);
     for column in ["t", "s", "v", "a", "j"] {
-        assert_eq!(doc["profile"][column].as_array().unwrap().len(), 539, "{column}");
+        assert_eq!(
+            doc["profile"][column].as_array().unwrap().len(),
+            539,
+            "{column}"
+        );
     }
     let s = doc["profile"]["s"].as_array().unwrap();
     assert!((s[538].as_f64().unwrap() - 2.0).abs() < 1e-6);
@@ -75,30 +79,60 @@ fn csv_output_is_the_profile_with_the_summary_on_stderr() {
         .collect();
     assert_eq!(rows.len(), 351);
     let last = rows.last().unwrap();
-    assert!((last[1] - 2.0).abs() < 1e-6 && (last[2] - 1.0).abs() < 1e-6 && (last[3] - 0.25).abs() < 1e-6);
+    assert!(
+        (last[1] - 2.0).abs() < 1e-6
+            && (last[2] - 1.0).abs() < 1e-6
+            && (last[3] - 0.25).abs() < 1e-6
+    );
     assert!(stderr(&o).contains("kf*                350 steps"));
 }
 
 #[test]
 fn table_reports_recovery_and_proposition_one() {
     let o = itersteer(&[
-        "plan", "--start", "0,0.9,0.5", "--goal", "3,0,0", "--v-max", "1", "--a-max", "1",
-        "--j-max", "1", "--ts", "0.01",
+        "plan",
+        "--start",
+        "0,0.9,0.5",
+        "--goal",
+        "3,0,0",
+        "--v-max",
+        "1",
+        "--a-max",
+        "1",
+        "--j-max",
+        "1",
+        "--ts",
+        "0.01",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = stdout(&o);
-    assert!(text.contains("Proposition 1      fails (14): v0 + a0^2/(2 j_max) = 1.025 against bound 1"), "{text}");
+    assert!(
+        text.contains("Proposition 1      fails (14): v0 + a0^2/(2 j_max) = 1.025 against bound 1"),
+        "{text}"
+    );
     assert!(text.contains("recovery           "), "{text}");
-    assert!(text.contains("after (14); excess: v 2.500e-2 above v_max"), "{text}");
+    assert!(
+        text.contains("after (14); excess: v 2.500e-2 above v_max"),
+        "{text}"
+    );
 }
 
 #[test]
 fn out_file_is_written_and_its_directory_created() {
     let dir = scratch_dir("plan_out");
     let path = dir.join("nested/plan.json");
-    let o = itersteer(&["plan", "--example", "2", "--format", "json", "--out", path.to_str().unwrap()]);
+    let o = itersteer(&[
+        "plan",
+        "--example",
+        "2",
+        "--format",
+        "json",
+        "--out",
+        path.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
     assert_eq!(doc["kf_star"], 350);
     let leftovers: Vec<_> = std::fs::read_dir(path.parent().unwrap()).unwrap().collect();
     assert_eq!(leftovers.len(), 1, "only the output file remains");
@@ -109,10 +143,21 @@ fn planning_error_exits_1_with_the_message_and_writes_no_file() {
     let dir = scratch_dir("plan_error");
     let path = dir.join("plan.json");
     let o = itersteer(&[
-        "plan", "--example", "1", "--v-max", "-1", "--format", "json", "--out", path.to_str().unwrap(),
+        "plan",
+        "--example",
+        "1",
+        "--v-max",
+        "-1",
+        "--format",
+        "json",
+        "--out",
+        path.to_str().unwrap(),
     ]);
     assert_eq!(o.status.code(), Some(1));
-    assert_eq!(stderr(&o), "error: invalid limits.v_max = -1: must be positive\n");
+    assert_eq!(
+        stderr(&o),
+        "error: invalid limits.v_max = -1: must be positive\n"
+    );
     assert!(!path.exists());
     assert!(!dir.exists(), "nothing is created for a refused request");
 }
@@ -120,18 +165,24 @@ fn planning_error_exits_1_with_the_message_and_writes_no_file() {
 #[test]
 fn nan_in_a_state_is_named() {
     let o = itersteer(&[
-        "plan", "--start", "0,nan,0", "--goal", "1,0,0", "--v-max", "1", "--a-max", "1", "--j-max", "1",
-        "--ts", "0.01",
+        "plan", "--start", "0,nan,0", "--goal", "1,0,0", "--v-max", "1", "--a-max", "1", "--j-max",
+        "1", "--ts", "0.01",
     ]);
     assert_eq!(o.status.code(), Some(1));
-    assert_eq!(stderr(&o), "error: invalid start.v = NaN: must be a finite number\n");
+    assert_eq!(
+        stderr(&o),
+        "error: invalid start.v = NaN: must be a finite number\n"
+    );
 }
 
 #[test]
 fn missing_problem_data_is_named() {
     let o = itersteer(&["plan", "--goal", "1,0,0"]);
     assert_eq!(o.status.code(), Some(1));
-    assert_eq!(stderr(&o), "error: missing --start S,V,A (or give --example 1|2|3)\n");
+    assert_eq!(
+        stderr(&o),
+        "error: missing --start S,V,A (or give --example 1|2|3)\n"
+    );
 }
 
 #[test]
@@ -147,7 +198,17 @@ fn malformed_state_is_a_usage_error() {
 
 #[test]
 fn negative_values_are_accepted() {
-    let o = itersteer(&["plan", "--example", "1", "--start", "-1,0,0", "--a-min", "-0.8", "--format", "json"]);
+    let o = itersteer(&[
+        "plan",
+        "--example",
+        "1",
+        "--start",
+        "-1,0,0",
+        "--a-min",
+        "-0.8",
+        "--format",
+        "json",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let doc: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert_eq!(doc["request"]["start"]["s"], -1.0);

@@ -11,12 +11,22 @@ fn continuous_velocity_limit_holds_between_samples_for_at_most_one_step() {
     for n in 1..=3 {
         let r = paper_example(n, 0.05).unwrap();
         let loose = plan(&r, &PlannerSettings::default()).unwrap();
-        let tight = plan(&r, &PlannerSettings::default().continuous_velocity_limit(true)).unwrap();
+        let tight = plan(
+            &r,
+            &PlannerSettings::default().continuous_velocity_limit(true),
+        )
+        .unwrap();
         let bump = r.limits.j_max * r.ts * r.ts / 8.0;
         let loose_peak = loose.continuous_extremes().v_abs_max();
         let tight_peak = tight.continuous_extremes().v_abs_max();
-        assert!(loose_peak <= r.limits.v_max + bump + 1e-6, "example {n}: {loose_peak}");
-        assert!(tight_peak <= r.limits.v_max + 1e-6, "example {n}: {tight_peak}");
+        assert!(
+            loose_peak <= r.limits.v_max + bump + 1e-6,
+            "example {n}: {loose_peak}"
+        );
+        assert!(
+            tight_peak <= r.limits.v_max + 1e-6,
+            "example {n}: {tight_peak}"
+        );
         assert!(
             tight.kf_star >= loose.kf_star && tight.kf_star <= loose.kf_star + 1,
             "example {n}: {} vs {}",

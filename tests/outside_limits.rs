@@ -23,7 +23,11 @@ fn assert_planned_part_within_limits(r: &PlanRequest, p: &Plan) {
 
 #[test]
 fn unavoidable_overshoot_of_proposition_14_is_recovered_with_minimal_excess() {
-    let r = request(State::new(0.0, 0.9, 0.5), State::at_rest(3.0), Limits::symmetric(1.0, 1.0, 1.0));
+    let r = request(
+        State::new(0.0, 0.9, 0.5),
+        State::at_rest(3.0),
+        Limits::symmetric(1.0, 1.0, 1.0),
+    );
     let p = plan(&r, &PlannerSettings::default()).unwrap();
     assert!(!p.proposition1.holds);
     let rec = p.recovery.as_ref().expect("recovery reported");
@@ -31,7 +35,11 @@ fn unavoidable_overshoot_of_proposition_14_is_recovered_with_minimal_excess() {
     // v0 + a0²/(2 j_max) − v_max = 0.9 + 0.125 − 1 is the least excess possible.
     assert!(rec.excess.v_above_max >= 0.025 - 1e-9, "{:?}", rec.excess);
     assert!(rec.excess.v_above_max <= 0.025 + 1e-3, "{:?}", rec.excess);
-    assert!(rec.handover.v <= 1.0 && rec.handover.a.abs() < 1e-9, "{:?}", rec.handover);
+    assert!(
+        rec.handover.v <= 1.0 && rec.handover.a.abs() < 1e-9,
+        "{:?}",
+        rec.handover
+    );
     assert_reaches_goal(&r, &p, 1e-6);
     assert_planned_part_within_limits(&r, &p);
     assert_eq!(p.steps(), rec.steps + p.kf_star);
@@ -39,7 +47,11 @@ fn unavoidable_overshoot_of_proposition_14_is_recovered_with_minimal_excess() {
 
 #[test]
 fn start_above_velocity_limit_brakes_back_inside() {
-    let r = request(State::new(0.0, 1.2, 0.0), State::at_rest(5.0), Limits::symmetric(1.0, 1.0, 1.0));
+    let r = request(
+        State::new(0.0, 1.2, 0.0),
+        State::at_rest(5.0),
+        Limits::symmetric(1.0, 1.0, 1.0),
+    );
     let p = plan(&r, &PlannerSettings::default()).unwrap();
     let rec = p.recovery.as_ref().unwrap();
     assert_eq!(rec.cause.condition, "start.v <= limits.v_max");
@@ -50,14 +62,20 @@ fn start_above_velocity_limit_brakes_back_inside() {
 
 #[test]
 fn start_above_acceleration_limit_ramps_back_at_full_jerk() {
-    let r = request(State::new(0.0, 0.0, 1.3), State::at_rest(5.0), Limits::symmetric(2.0, 1.0, 2.0));
+    let r = request(
+        State::new(0.0, 0.0, 1.3),
+        State::at_rest(5.0),
+        Limits::symmetric(2.0, 1.0, 2.0),
+    );
     let p = plan(&r, &PlannerSettings::default()).unwrap();
     let rec = p.recovery.as_ref().unwrap();
     assert_eq!(rec.cause.condition, "start.a <= limits.a_max");
     assert!((rec.excess.a_above_max - 0.3).abs() < 1e-12);
     // 0.3 m/s² at 2 m/s³ takes 0.15 s: 15 steps.
     assert_eq!(rec.steps, 15);
-    assert!(p.trajectory.jerk()[..15].iter().all(|j| (*j + 2.0).abs() < 1e-9));
+    assert!(p.trajectory.jerk()[..15]
+        .iter()
+        .all(|j| (*j + 2.0).abs() < 1e-9));
     assert_reaches_goal(&r, &p, 1e-6);
     assert_planned_part_within_limits(&r, &p);
 }
@@ -76,7 +94,11 @@ fn reversing_start_of_a_forward_only_robot_is_brought_back_to_forward() {
 
 #[test]
 fn state_on_the_limit_needs_no_recovery() {
-    let r = request(State::new(0.0, 1.0, 0.0), State::at_rest(3.0), Limits::symmetric(1.0, 1.0, 1.0));
+    let r = request(
+        State::new(0.0, 1.0, 0.0),
+        State::at_rest(3.0),
+        Limits::symmetric(1.0, 1.0, 1.0),
+    );
     let p = plan(&r, &PlannerSettings::default()).unwrap();
     assert!(p.recovery.is_none());
     assert!(p.proposition1.holds);

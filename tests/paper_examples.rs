@@ -61,7 +61,11 @@ fn trivial_bound_search_agrees_with_guided_search() {
     for n in 1..=3 {
         let request = paper_example(n, 0.05).unwrap();
         let guided = plan(&request, &PlannerSettings::default()).unwrap();
-        let blind = plan(&request, &PlannerSettings::default().continuous_time_hint(false)).unwrap();
+        let blind = plan(
+            &request,
+            &PlannerSettings::default().continuous_time_hint(false),
+        )
+        .unwrap();
         assert_eq!(guided.kf_star, blind.kf_star);
         assert!(blind.lp_solves() > guided.lp_solves());
     }

@@ -30,7 +30,10 @@ fn zero_sampling_period_is_refused() {
 
 #[test]
 fn nan_sampling_period_is_refused() {
-    assert_eq!(refused(|r| r.ts = f64::NAN), "invalid ts = NaN: must be a finite number");
+    assert_eq!(
+        refused(|r| r.ts = f64::NAN),
+        "invalid ts = NaN: must be a finite number"
+    );
 }
 
 #[test]
@@ -177,7 +180,10 @@ fn continuous_limit_with_too_long_period_is_refused() {
     r.goal.s = 0.1;
     r.goal.v = 0.0;
     assert_eq!(
-        message(r, PlannerSettings::default().continuous_velocity_limit(true)),
+        message(
+            r,
+            PlannerSettings::default().continuous_velocity_limit(true)
+        ),
         "invalid ts = 1: is too long for settings.continuous_velocity_limit: \
          j_max Ts^2/8 = 0.0625 leaves no velocity range"
     );
@@ -189,7 +195,10 @@ fn start_beyond_proposition_one_is_refused_when_recovery_is_off() {
     r.limits = Limits::symmetric(1.0, 1.0, 1.0);
     r.start = State::new(0.0, 0.9, 0.5);
     assert_eq!(
-        message(r, PlannerSettings::default().recovery(RecoveryPolicy::Reject)),
+        message(
+            r,
+            PlannerSettings::default().recovery(RecoveryPolicy::Reject)
+        ),
         "start state violates (14): v0 + a0^2/(2 j_max) = 1.025 exceeds its bound 1, \
          and recovery is disabled"
     );
@@ -200,7 +209,10 @@ fn start_above_velocity_limit_is_refused_when_recovery_is_off() {
     let mut r = base();
     r.start = State::new(0.0, 1.2, 0.0);
     assert_eq!(
-        message(r, PlannerSettings::default().recovery(RecoveryPolicy::Reject)),
+        message(
+            r,
+            PlannerSettings::default().recovery(RecoveryPolicy::Reject)
+        ),
         "start state violates start.v <= limits.v_max: v0 = 1.2 exceeds its bound 1, \
          and recovery is disabled"
     );

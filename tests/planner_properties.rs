@@ -9,7 +9,12 @@ use itersteer::mtc::{plan, Limits, PlanRequest, PlannerSettings, State};
 use proptest::prelude::*;
 
 fn request() -> impl Strategy<Value = PlanRequest> {
-    (0.3f64..2.0, 0.3f64..2.0, 0.3f64..3.0, prop_oneof![Just(0.02), Just(0.05)])
+    (
+        0.3f64..2.0,
+        0.3f64..2.0,
+        0.3f64..3.0,
+        prop_oneof![Just(0.02), Just(0.05)],
+    )
         .prop_flat_map(|(v, a, j, ts)| {
             (
                 Just(Limits::symmetric(v, a, j)),

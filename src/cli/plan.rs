@@ -112,11 +112,26 @@ fn build_request(args: &PlanArgs) -> Result<PlanRequest> {
         None => None,
     };
     let need = |name: &str| anyhow!("missing --{name} (or give --example 1|2|3)");
-    let start = args.start.or(base.map(|b| b.start)).ok_or_else(|| need("start S,V,A"))?;
-    let goal = args.goal.or(base.map(|b| b.goal)).ok_or_else(|| need("goal S,V,A"))?;
-    let v_max = args.v_max.or(base.map(|b| b.limits.v_max)).ok_or_else(|| need("v-max"))?;
-    let a_max = args.a_max.or(base.map(|b| b.limits.a_max)).ok_or_else(|| need("a-max"))?;
-    let j_max = args.j_max.or(base.map(|b| b.limits.j_max)).ok_or_else(|| need("j-max"))?;
+    let start = args
+        .start
+        .or(base.map(|b| b.start))
+        .ok_or_else(|| need("start S,V,A"))?;
+    let goal = args
+        .goal
+        .or(base.map(|b| b.goal))
+        .ok_or_else(|| need("goal S,V,A"))?;
+    let v_max = args
+        .v_max
+        .or(base.map(|b| b.limits.v_max))
+        .ok_or_else(|| need("v-max"))?;
+    let a_max = args
+        .a_max
+        .or(base.map(|b| b.limits.a_max))
+        .ok_or_else(|| need("a-max"))?;
+    let j_max = args
+        .j_max
+        .or(base.map(|b| b.limits.j_max))
+        .ok_or_else(|| need("j-max"))?;
     let ts = args.ts.or(base.map(|b| b.ts)).ok_or_else(|| need("ts"))?;
     let mut limits = Limits::symmetric(v_max, a_max, j_max);
     if let Some(v_min) = args.v_min {
@@ -219,7 +234,11 @@ fn table(request: &PlanRequest, settings: &PlannerSettings, plan: &Plan, seconds
         Formulation::Sparse => "sparse",
         Formulation::Dense => "dense",
     };
-    let _ = writeln!(out, "MTC minimum-time plan ({formulation} LP, Ts = {} s)", request.ts);
+    let _ = writeln!(
+        out,
+        "MTC minimum-time plan ({formulation} LP, Ts = {} s)",
+        request.ts
+    );
     let _ = writeln!(out, "  kf*                {} steps", plan.kf_star);
     let estimate = stats
         .continuous_time
@@ -228,12 +247,12 @@ fn table(request: &PlanRequest, settings: &PlannerSettings, plan: &Plan, seconds
     let _ = writeln!(out, "  tf                 {:.6} s{estimate}", plan.tf());
     let _ = writeln!(
         out,
-        "  LP solves          {} ({} interior-point iterations; first guess {} from {:?}; kf*-1 infeasible: {:?})",
+        "  LP solves          {} ({} interior-point iterations; first guess {} from {}; kf*-1 infeasible: {})",
         plan.lp_solves(),
         stats.iterations(),
         stats.first_guess,
-        stats.guess_source,
-        stats.minimality
+        snake(&stats.guess_source),
+        snake(&stats.minimality)
     );
     let _ = writeln!(out, "  solve time         {:.3} ms", seconds * 1e3);
     if plan.proposition1.holds {
@@ -269,10 +288,15 @@ fn table(request: &PlanRequest, settings: &PlannerSettings, plan: &Plan, seconds
     let _ = writeln!(
         out,
         "  end state          s = {:.9} m, v = {:.9} m/s, a = {:.9} m/s²",
-        end.s, end.v, end.a
+        printable(end.s),
+        printable(end.v),
+        printable(end.a)
     );
     let (sampled, cont) = (plan.sampled_extremes(), plan.continuous_extremes());
-    let _ = writeln!(out, "                     at samples      continuous      limit");
+    let _ = writeln!(
+        out,
+        "                     at samples      continuous      limit"
+    );
     let _ = writeln!(
         out,
         "  max |v|            {:<15.9} {:<15.9} {} m/s",
@@ -295,11 +319,32 @@ fn table(request: &PlanRequest, settings: &PlannerSettings, plan: &Plan, seconds
     out
 }
 
+/// The serde name of a unit enum variant, as the JSON has it.
+fn snake(value: &impl Serialize) -> String {
+    serde_json::to_value(value)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_owned))
+        .unwrap_or_default()
+}
+
+/// Rounds what prints as ±0.000000000 to 0, so the table does not show "-0".
+fn printable(x: f64) -> f64 {
+    if x.abs() < 5e-10 {
+        0.0
+    } else {
+        x
+    }
+}
+
 fn csv(plan: &Plan) -> String {
     let p = profile(plan);
     let mut out = String::from("t,s,v,a,j\n");
     for k in 0..p.t.len() {
-        let _ = writeln!(out, "{},{},{},{},{}", p.t[k], p.s[k], p.v[k], p.a[k], p.j[k]);
+        let _ = writeln!(
+            out,
+            "{},{},{},{},{}",
+            p.t[k], p.s[k], p.v[k], p.a[k], p.j[k]
+        );
     }
     out
 }

@@ -295,8 +295,9 @@ fn solve3(mut m: [[f64; 3]; 3], mut b: [f64; 3]) -> Option<[f64; 3]> {
         b.swap(col, pivot);
         for row in col + 1..3 {
             let f = m[row][col] / m[col][col];
-            for c in col..3 {
-                m[row][c] -= f * m[col][c];
+            let pivot_row = m[col];
+            for (value, p) in m[row].iter_mut().zip(pivot_row).skip(col) {
+                *value -= f * p;
             }
             b[row] -= f * b[col];
         }

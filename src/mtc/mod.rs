@@ -18,15 +18,15 @@
 //! ```
 //!
 //! Layout, after the pipeline:
-//! - [`input`]: what is asked ([`PlanRequest`], [`State`], [`Limits`]);
-//! - [`settings`]: how ([`PlannerSettings`]);
-//! - [`dynamics`]: the exact discretization;
-//! - [`lp`]: one horizon's feasibility test and its outcome ([`Feasibility`]);
-//! - [`continuous`]: the continuous-time minimum time (first guess, oracle);
-//! - [`outside_limits`]: Proposition 1 and the recovery of states outside the limits;
-//! - [`planner`]: the search and the result ([`Plan`]);
-//! - [`trajectory`]: the output motion and its exact evaluation;
-//! - [`error`]: [`PlanError`].
+//! - [`input`] — what is asked ([`PlanRequest`], [`State`], [`Limits`]);
+//! - [`settings`] — how ([`PlannerSettings`]);
+//! - [`dynamics`] — the exact discretization;
+//! - [`lp`] — one horizon's feasibility test and its outcome ([`Feasibility`]);
+//! - [`continuous`] — the continuous-time minimum time (first guess, oracle);
+//! - [`outside_limits`] — Proposition 1 and the recovery of states outside the limits;
+//! - [`planner`] — the search and the result ([`Plan`]);
+//! - [`trajectory`] — the output motion and its exact evaluation;
+//! - [`error`] — the error type, [`PlanError`].
 
 pub mod continuous;
 pub mod dynamics;

@@ -518,9 +518,10 @@ pub fn plan(request: &PlanRequest, settings: &PlannerSettings) -> Result<Plan, P
     let mut recovery = None;
     let mut prefix: Option<Trajectory> = None;
     let mut start = request.start;
-    if let Some(cause) = start_violations(request.start, &request.limits, &limits, settings.tolerance)
-        .into_iter()
-        .next()
+    if let Some(cause) =
+        start_violations(request.start, &request.limits, &limits, settings.tolerance)
+            .into_iter()
+            .next()
     {
         match settings.recovery {
             RecoveryPolicy::Reject => {

@@ -18,17 +18,31 @@ pub fn assert_reaches_goal(request: &PlanRequest, plan: &Plan, tol: f64) {
 pub fn assert_sampled_limits(request: &PlanRequest, plan: &Plan, tol: f64) {
     let l = request.limits;
     for (k, x) in plan.trajectory.states().iter().enumerate() {
-        assert!(x.v <= l.v_max + tol && x.v >= l.v_min - tol, "v[{k}] = {} outside limits", x.v);
-        assert!(x.a <= l.a_max + tol && x.a >= l.a_min - tol, "a[{k}] = {} outside limits", x.a);
+        assert!(
+            x.v <= l.v_max + tol && x.v >= l.v_min - tol,
+            "v[{k}] = {} outside limits",
+            x.v
+        );
+        assert!(
+            x.a <= l.a_max + tol && x.a >= l.a_min - tol,
+            "a[{k}] = {} outside limits",
+            x.a
+        );
     }
     for (k, j) in plan.trajectory.jerk().iter().enumerate() {
-        assert!(j.abs() <= l.j_max * (1.0 + 1e-12), "j[{k}] = {j} above j_max");
+        assert!(
+            j.abs() <= l.j_max * (1.0 + 1e-12),
+            "j[{k}] = {j} above j_max"
+        );
     }
 }
 
 /// `kf* − 1` steps cannot do it: the LP at that horizon is infeasible.
 pub fn assert_minimal(request: &PlanRequest, plan: &Plan, settings: &PlannerSettings) {
-    assert!(plan.recovery.is_none(), "minimality is checked on plans without recovery");
+    assert!(
+        plan.recovery.is_none(),
+        "minimality is checked on plans without recovery"
+    );
     if plan.kf_star == 0 {
         return;
     }
