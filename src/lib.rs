@@ -1,2 +1,3 @@
 pub mod mtc;
 pub mod path;
+pub mod world;

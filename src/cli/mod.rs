@@ -1,6 +1,7 @@
 //! Subcommands. Each returns `Ok(())` or an error whose text goes to stderr
 //! with exit code 1; clap's own usage errors exit with 2.
 
+mod check;
 mod output;
 mod plan;
 
@@ -20,12 +21,15 @@ struct Cli {
 enum Command {
     /// Plan a minimum-time velocity profile with the MTC planner.
     Plan(plan::PlanArgs),
+    /// Validate a world file and summarize it.
+    Check(check::CheckArgs),
 }
 
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Plan(args) => plan::run(args),
+        Command::Check(args) => check::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,92 @@
+//! `itersteer check WORLD`: validate a world file and summarize it.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use anyhow::Result;
+use clap::{Args, ValueEnum};
+
+use itersteer::world::{World, WorldSummary};
+
+#[derive(Debug, Clone, Copy, ValueEnum, PartialEq)]
+enum Format {
+    Text,
+    Json,
+}
+
+/// Validate a world file and print its summary (exit code 1 on any error).
+#[derive(Debug, Args)]
+pub struct CheckArgs {
+    /// The world file; without it, the embedded default world.
+    world: Option<PathBuf>,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "text")]
+    format: Format,
+}
+
+fn text(world: &World, s: &WorldSummary) -> String {
+    let mut out = String::new();
+    let l = &s.limits;
+    let _ = writeln!(out, "{}: valid world \"{}\"", world.file, s.name);
+    let kind = if s.closed {
+        format!("closed, {} lap(s)", s.laps)
+    } else {
+        "open".to_string()
+    };
+    let _ = writeln!(out, "  path               {:.3} m ({kind}); start s = {:.3} m, goal s = {:.3} m", s.path_length, s.start_s, s.goal_s);
+    let _ = writeln!(out, "  curvature          {:.4} .. {:.4} 1/m", s.curvature_range.0, s.curvature_range.1);
+    let _ = writeln!(
+        out,
+        "  limits             v in [{}, {}] m/s, a in [{}, {}] m/s², |j| <= {} m/s³",
+        l.v_min, l.v_max, l.a_min, l.a_max, l.j_max
+    );
+    let _ = writeln!(out, "  wheel speed cap    {:.3} m/s", s.wheel_speed_cap);
+    if s.speed_caps.is_empty() {
+        let _ = writeln!(out, "  lateral cap        none below v_max (a_lat_max {:.3} m/s²)", s.a_lat_max);
+    } else {
+        for c in &s.speed_caps {
+            let _ = writeln!(
+                out,
+                "  lateral cap        {:.3} m/s on s = {:.2} .. {:.2} m (a_lat_max {:.3} m/s²)",
+                c.v_cap, c.s_start, c.s_end, s.a_lat_max
+            );
+        }
+    }
+    match s.min_clearance {
+        Some((d, at, k)) => {
+            let _ = writeln!(
+                out,
+                "  clearance          {d:.3} m to obstacles[{k}] at s = {at:.2} m (half-width {} m)",
+                s.half_width
+            );
+        }
+        None => {
+            let _ = writeln!(out, "  clearance          no obstacles");
+        }
+    }
+    if s.proposition1.holds {
+        let _ = writeln!(out, "  Proposition 1      holds for the nominal start and goal");
+    } else {
+        for v in &s.proposition1.violations {
+            let _ = writeln!(
+                out,
+                "  Proposition 1      fails {}: {} = {} against bound {}",
+                v.condition, v.quantity, v.value, v.bound
+            );
+        }
+    }
+    out
+}
+
+pub fn run(args: CheckArgs) -> Result<()> {
+    let world = match &args.world {
+        Some(path) => World::load(path)?,
+        None => World::default_world(),
+    };
+    let summary = world.summary();
+    match args.format {
+        Format::Text => print!("{}", text(&world, &summary)),
+        Format::Json => println!("{}", serde_json::to_string_pretty(&summary)?),
+    }
+    Ok(())
+}

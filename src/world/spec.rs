@@ -1,0 +1,439 @@
+//! The world file's schema: what a `worlds/*.toml` file may say. Every
+//! field, its unit and its default is documented in `worlds/README.md`;
+//! unknown keys are errors.
+
+use serde::{Deserialize, Serialize};
+
+/// A whole world file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorldSpec {
+    /// Short name, used in reports and file names.
+    pub name: String,
+    /// What the world is for.
+    #[serde(default)]
+    pub description: String,
+    /// The robot.
+    pub robot: RobotSpec,
+    /// The fixed path.
+    pub path: PathSpec,
+    /// Velocity, acceleration and jerk limits along the path.
+    pub limits: LimitsSpec,
+    /// The start state.
+    #[serde(default)]
+    pub start: StartSpec,
+    /// The goal state and arrival conditions.
+    #[serde(default)]
+    pub goal: GoalSpec,
+    /// The iterative-steering supervisor and its tracking controller.
+    #[serde(default)]
+    pub supervisor: SupervisorSpec,
+    /// The physics simulation.
+    #[serde(default)]
+    pub sim: SimSpec,
+    /// Fixed obstacles.
+    #[serde(default)]
+    pub obstacles: Vec<ObstacleSpec>,
+    /// Things that happen to the robot.
+    #[serde(default)]
+    pub disturbances: Vec<DisturbanceSpec>,
+    /// Pass/fail thresholds of the scenario runner.
+    #[serde(default)]
+    pub criteria: CriteriaSpec,
+}
+
+/// The robot's body and drive.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSpec {
+    /// Mass, kg.
+    pub mass: f64,
+    /// Yaw moment of inertia, kg·m²; derived from the footprint as a uniform
+    /// body when absent.
+    #[serde(default)]
+    pub yaw_inertia: Option<f64>,
+    /// Outline of the body.
+    pub footprint: Footprint,
+    /// Distance between the two wheels' contact points, m.
+    pub wheel_track: f64,
+    /// Wheel radius, m.
+    pub wheel_radius: f64,
+    /// Largest longitudinal force of one wheel, N.
+    pub wheel_force_max: f64,
+    /// Largest wheel speed, rad/s.
+    pub wheel_speed_max: f64,
+    /// Tyre–ground friction coefficient (dimensionless).
+    pub tyre_friction: f64,
+}
+
+/// Outline of the robot, centred on its reference point.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Footprint {
+    /// A rectangle: `length` along the heading, `width` across, m.
+    Box {
+        /// Along the heading, m.
+        length: f64,
+        /// Across, m.
+        width: f64,
+    },
+    /// A disc, m.
+    Circle {
+        /// Radius, m.
+        radius: f64,
+    },
+}
+
+impl Footprint {
+    /// Half the width across the direction of travel, m.
+    pub fn half_width(&self) -> f64 {
+        match *self {
+            Footprint::Box { width, .. } => width / 2.0,
+            Footprint::Circle { radius } => radius,
+        }
+    }
+}
+
+/// The fixed path through waypoints.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PathSpec {
+    /// Waypoints `[x, y]` in the world frame, m.
+    pub waypoints: Vec<[f64; 2]>,
+    /// Join the last waypoint back to the first. Default false.
+    #[serde(default)]
+    pub closed: bool,
+    /// Laps to drive on a closed path before the goal. Default 1.
+    #[serde(default = "one")]
+    pub laps: u32,
+}
+
+fn one() -> u32 {
+    1
+}
+
+/// Limits along the path.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LimitsSpec {
+    /// Largest velocity, m/s.
+    pub v_max: f64,
+    /// Largest acceleration, m/s².
+    pub a_max: f64,
+    /// Largest jerk, m/s³.
+    pub j_max: f64,
+    /// Smallest velocity, m/s. Default 0: the robot does not reverse.
+    #[serde(default)]
+    pub v_min: f64,
+    /// Smallest acceleration, m/s². Default `-a_max`.
+    #[serde(default)]
+    pub a_min: Option<f64>,
+    /// Largest lateral acceleration `κ v²`, m/s². Default: tyre friction × g.
+    #[serde(default)]
+    pub a_lat_max: Option<f64>,
+}
+
+/// The start state.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct StartSpec {
+    /// Start position, m. Default: the path's start.
+    #[serde(default)]
+    pub x: Option<f64>,
+    /// Start position, m. Default: the path's start.
+    #[serde(default)]
+    pub y: Option<f64>,
+    /// Start heading, rad. Default: the path's heading there.
+    #[serde(default)]
+    pub theta: Option<f64>,
+    /// Start velocity along the path, m/s. Default 0.
+    #[serde(default)]
+    pub v: f64,
+    /// Start acceleration along the path, m/s². Default 0.
+    #[serde(default)]
+    pub a: f64,
+}
+
+/// The goal: the path's end (or the end of the last lap).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GoalSpec {
+    /// Velocity at the goal, m/s. Default 0.
+    #[serde(default)]
+    pub v: f64,
+    /// Acceleration at the goal, m/s². Default 0.
+    #[serde(default)]
+    pub a: f64,
+    /// Arrival tolerance along the path, m. Default 0.05.
+    #[serde(default = "GoalSpec::default_tolerance")]
+    pub tolerance: f64,
+    /// Simulated time after which the run is a time-out, s. Default 60.
+    #[serde(default = "GoalSpec::default_timeout")]
+    pub timeout: f64,
+}
+
+impl GoalSpec {
+    fn default_tolerance() -> f64 {
+        0.05
+    }
+    fn default_timeout() -> f64 {
+        60.0
+    }
+}
+
+impl Default for GoalSpec {
+    fn default() -> Self {
+        Self {
+            v: 0.0,
+            a: 0.0,
+            tolerance: Self::default_tolerance(),
+            timeout: Self::default_timeout(),
+        }
+    }
+}
+
+/// The supervisor and its tracking controller.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SupervisorSpec {
+    /// Time between replans, s. Default 0.2.
+    #[serde(default = "SupervisorSpec::default_replan_period")]
+    pub replan_period: f64,
+    /// Planner sampling period `Ts`, s. Default 0.01.
+    #[serde(default = "SupervisorSpec::default_ts")]
+    pub ts: f64,
+    /// No replan closer to the goal than this, m. Default 0.2.
+    #[serde(default = "SupervisorSpec::default_min_replan_distance")]
+    pub min_replan_distance: f64,
+    /// Tracking-controller gains.
+    #[serde(default)]
+    pub gains: GainsSpec,
+}
+
+impl SupervisorSpec {
+    fn default_replan_period() -> f64 {
+        0.2
+    }
+    fn default_ts() -> f64 {
+        0.01
+    }
+    fn default_min_replan_distance() -> f64 {
+        0.2
+    }
+}
+
+impl Default for SupervisorSpec {
+    fn default() -> Self {
+        Self {
+            replan_period: Self::default_replan_period(),
+            ts: Self::default_ts(),
+            min_replan_distance: Self::default_min_replan_distance(),
+            gains: GainsSpec::default(),
+        }
+    }
+}
+
+/// Gains of the path-following feedback.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GainsSpec {
+    /// Lateral-error gain, 1/m². Default 4.
+    #[serde(default = "GainsSpec::default_lateral")]
+    pub k_lateral: f64,
+    /// Heading-error gain, 1/m. Default 3.
+    #[serde(default = "GainsSpec::default_heading")]
+    pub k_heading: f64,
+    /// Along-track error gain, 1/s. Default 1.
+    #[serde(default = "GainsSpec::default_along")]
+    pub k_along: f64,
+}
+
+impl GainsSpec {
+    fn default_lateral() -> f64 {
+        4.0
+    }
+    fn default_heading() -> f64 {
+        3.0
+    }
+    fn default_along() -> f64 {
+        1.0
+    }
+}
+
+impl Default for GainsSpec {
+    fn default() -> Self {
+        Self {
+            k_lateral: Self::default_lateral(),
+            k_heading: Self::default_heading(),
+            k_along: Self::default_along(),
+        }
+    }
+}
+
+/// The physics simulation.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimSpec {
+    /// Physics time step, s. Default 0.001.
+    #[serde(default = "SimSpec::default_dt")]
+    pub dt: f64,
+    /// Seed of every random draw (sensor noise). Default 0.
+    #[serde(default)]
+    pub seed: u64,
+}
+
+impl SimSpec {
+    fn default_dt() -> f64 {
+        0.001
+    }
+}
+
+impl Default for SimSpec {
+    fn default() -> Self {
+        Self {
+            dt: Self::default_dt(),
+            seed: 0,
+        }
+    }
+}
+
+/// A fixed obstacle, world frame.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ObstacleSpec {
+    /// A rectangle centred at `(x, y)` (m), turned by `theta` (rad).
+    Box {
+        /// Centre, m.
+        x: f64,
+        /// Centre, m.
+        y: f64,
+        /// Rotation, rad. Default 0.
+        #[serde(default)]
+        theta: f64,
+        /// Along its own x axis, m.
+        length: f64,
+        /// Along its own y axis, m.
+        width: f64,
+    },
+    /// A disc centred at `(x, y)`, m.
+    Circle {
+        /// Centre, m.
+        x: f64,
+        /// Centre, m.
+        y: f64,
+        /// Radius, m.
+        radius: f64,
+    },
+    /// A polyline wall through `points` (m) of `thickness` (m, default 0.05).
+    Wall {
+        /// Vertices, m.
+        points: Vec<[f64; 2]>,
+        /// Thickness, m.
+        #[serde(default = "default_wall_thickness")]
+        thickness: f64,
+    },
+}
+
+fn default_wall_thickness() -> f64 {
+    0.05
+}
+
+/// Something that happens to the robot.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum DisturbanceSpec {
+    /// A push: a linear impulse (N·s, world frame) and an angular one
+    /// (N·m·s) applied at simulated time `time` (s).
+    Impulse {
+        /// When, s.
+        time: f64,
+        /// Linear impulse `[x, y]`, N·s.
+        impulse: [f64; 2],
+        /// Angular impulse, N·m·s. Default 0.
+        #[serde(default)]
+        angular: f64,
+    },
+    /// A polygon of ground (m) with its own tyre friction coefficient.
+    FrictionZone {
+        /// Vertices, m.
+        polygon: Vec<[f64; 2]>,
+        /// Friction coefficient there.
+        friction: f64,
+    },
+    /// Noise and bias on what the supervisor measures.
+    SensorNoise {
+        /// Standard deviation of measured position, m. Default 0.
+        #[serde(default)]
+        position_std: f64,
+        /// Standard deviation of measured heading, rad. Default 0.
+        #[serde(default)]
+        heading_std: f64,
+        /// Standard deviation of measured velocity, m/s. Default 0.
+        #[serde(default)]
+        velocity_std: f64,
+        /// Standard deviation of measured acceleration, m/s². Default 0.
+        #[serde(default)]
+        acceleration_std: f64,
+        /// Constant velocity bias, m/s. Default 0.
+        #[serde(default)]
+        velocity_bias: f64,
+        /// Constant acceleration bias, m/s². Default 0.
+        #[serde(default)]
+        acceleration_bias: f64,
+        /// Measurement delay, s. Default 0.
+        #[serde(default)]
+        delay: f64,
+    },
+    /// A delay between a wheel command and its effect, s.
+    ActuatorDelay {
+        /// Delay, s.
+        delay: f64,
+    },
+}
+
+/// Pass/fail thresholds of the scenario runner.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CriteriaSpec {
+    /// The goal must be reached before the time-out. Default true.
+    #[serde(default = "yes")]
+    pub reach_goal: bool,
+    /// Largest cross-track error, m. Default 0.1.
+    #[serde(default = "CriteriaSpec::default_cross_track")]
+    pub max_cross_track_error: f64,
+    /// Largest true `|v|`, `|a|`, `|j|` over their limits, as a fraction of
+    /// the limit. Default 0.1.
+    #[serde(default = "CriteriaSpec::default_limit_tolerance")]
+    pub limit_tolerance: f64,
+    /// No contact with an obstacle. Default true.
+    #[serde(default = "yes")]
+    pub no_collision: bool,
+    /// Largest number of failed replans. Default 0.
+    #[serde(default)]
+    pub max_planner_failures: u32,
+}
+
+fn yes() -> bool {
+    true
+}
+
+impl CriteriaSpec {
+    fn default_cross_track() -> f64 {
+        0.1
+    }
+    fn default_limit_tolerance() -> f64 {
+        0.1
+    }
+}
+
+impl Default for CriteriaSpec {
+    fn default() -> Self {
+        Self {
+            reach_goal: true,
+            max_cross_track_error: Self::default_cross_track(),
+            limit_tolerance: Self::default_limit_tolerance(),
+            no_collision: true,
+            max_planner_failures: 0,
+        }
+    }
+}

@@ -1,0 +1,467 @@
+//! From a parsed [`WorldSpec`] to a [`World`]: every check names the file,
+//! the field (with its line), the value and the reason.
+
+use parry2d::math::{Pose as ParryPose, Vector as ParryVector};
+use parry2d::shape::{Ball, Cuboid, Polyline, Shape};
+
+use super::{line_column, ObstacleSpec, DisturbanceSpec, Footprint, World, WorldError, WorldSpec};
+use crate::path::{Path, PathError, Pose};
+
+/// Largest coordinate magnitude accepted, m: keeps the f32 collision
+/// geometry accurate to well under a millimetre.
+const MAX_COORDINATE: f64 = 1e4;
+/// Largest heading error of a start pose, rad.
+const MAX_START_HEADING_ERROR: f64 = std::f64::consts::FRAC_PI_4;
+
+/// Collects the context every error needs.
+struct Checker<'a> {
+    text: &'a str,
+    file: &'a str,
+    table: Option<toml::Spanned<toml::de::DeTable<'a>>>,
+}
+
+enum Seg<'a> {
+    Key(&'a str),
+    Index(usize),
+}
+
+fn segments(field: &str) -> Vec<Seg<'_>> {
+    let mut out = Vec::new();
+    for part in field.split('.') {
+        let mut rest = part;
+        if let Some(open) = rest.find('[') {
+            out.push(Seg::Key(&rest[..open]));
+            rest = &rest[open..];
+            while let Some(close) = rest.find(']') {
+                if let Ok(i) = rest[1..close].parse() {
+                    out.push(Seg::Index(i));
+                }
+                rest = &rest[close + 1..];
+            }
+        } else {
+            out.push(Seg::Key(rest));
+        }
+    }
+    out
+}
+
+impl<'a> Checker<'a> {
+    fn new(text: &'a str, file: &'a str) -> Self {
+        Self {
+            text,
+            file,
+            table: toml::de::DeTable::parse(text).ok(),
+        }
+    }
+
+    /// Line of the deepest part of `field` the file spells out.
+    fn line(&self, field: &str) -> Option<usize> {
+        use toml::de::DeValue;
+        let root = self.table.as_ref()?;
+        let mut span: Option<std::ops::Range<usize>> = None;
+        let mut table = Some(root.get_ref());
+        let mut array: Option<&[toml::Spanned<DeValue>]> = None;
+        for seg in segments(field) {
+            let value = match seg {
+                Seg::Key(k) => table.and_then(|t| t.get(k)),
+                Seg::Index(i) => array.and_then(|a| a.get(i)),
+            };
+            let Some(value) = value else { break };
+            span = Some(value.span());
+            table = None;
+            array = None;
+            match value.get_ref() {
+                DeValue::Table(t) => table = Some(t),
+                DeValue::Array(a) => array = Some(a),
+                _ => {}
+            }
+        }
+        span.map(|s| line_column(self.text, s.start).0)
+    }
+
+    fn error(&self, field: &str, value: impl std::fmt::Display, reason: impl Into<String>) -> WorldError {
+        WorldError::Invalid {
+            file: self.file.to_string(),
+            line: self.line(field),
+            field: field.to_string(),
+            value: value.to_string(),
+            reason: reason.into(),
+        }
+    }
+
+    fn finite(&self, field: &str, v: f64) -> Result<f64, WorldError> {
+        if !v.is_finite() {
+            return Err(self.error(field, v, "must be a finite number"));
+        }
+        if v.abs() > MAX_COORDINATE * 100.0 {
+            return Err(self.error(field, v, "is implausibly large"));
+        }
+        Ok(v)
+    }
+    fn positive(&self, field: &str, v: f64) -> Result<f64, WorldError> {
+        self.finite(field, v)?;
+        if v <= 0.0 {
+            return Err(self.error(field, v, "must be positive"));
+        }
+        Ok(v)
+    }
+    fn non_negative(&self, field: &str, v: f64) -> Result<f64, WorldError> {
+        self.finite(field, v)?;
+        if v < 0.0 {
+            return Err(self.error(field, v, "must not be negative"));
+        }
+        Ok(v)
+    }
+    fn coordinate(&self, field: &str, v: f64) -> Result<f64, WorldError> {
+        self.finite(field, v)?;
+        if v.abs() > MAX_COORDINATE {
+            return Err(self.error(field, v, format!("lies beyond the ±{MAX_COORDINATE} m the world may span")));
+        }
+        Ok(v)
+    }
+    /// `v` must be a whole multiple of `step`.
+    fn multiple(&self, field: &str, v: f64, step: f64, step_name: &str) -> Result<(), WorldError> {
+        let ratio = v / step;
+        if (ratio - ratio.round()).abs() > 1e-6 * ratio.max(1.0) || ratio.round() < 1.0 {
+            return Err(self.error(field, v, format!("must be a whole multiple of {step_name} = {step} s")));
+        }
+        Ok(())
+    }
+}
+
+fn fmt_point(p: [f64; 2]) -> String {
+    format!("[{}, {}]", p[0], p[1])
+}
+
+pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World, WorldError> {
+    let c = Checker::new(text, file);
+
+    // Robot.
+    let r = &spec.robot;
+    c.positive("robot.mass", r.mass)?;
+    if let Some(i) = r.yaw_inertia {
+        c.positive("robot.yaw_inertia", i)?;
+    }
+    match r.footprint {
+        Footprint::Box { length, width } => {
+            c.positive("robot.footprint.length", length)?;
+            c.positive("robot.footprint.width", width)?;
+        }
+        Footprint::Circle { radius } => {
+            c.positive("robot.footprint.radius", radius)?;
+        }
+    }
+    c.positive("robot.wheel_track", r.wheel_track)?;
+    c.positive("robot.wheel_radius", r.wheel_radius)?;
+    c.positive("robot.wheel_force_max", r.wheel_force_max)?;
+    c.positive("robot.wheel_speed_max", r.wheel_speed_max)?;
+    c.positive("robot.tyre_friction", r.tyre_friction)?;
+    if r.tyre_friction > 3.0 {
+        return Err(c.error("robot.tyre_friction", r.tyre_friction, "is above 3, beyond any tyre"));
+    }
+    let yaw_inertia = r.yaw_inertia.unwrap_or(match r.footprint {
+        Footprint::Box { length, width } => r.mass * (length * length + width * width) / 12.0,
+        Footprint::Circle { radius } => r.mass * radius * radius / 2.0,
+    });
+    let half_width = r.footprint.half_width();
+
+    // Limits.
+    let l = &spec.limits;
+    c.positive("limits.v_max", l.v_max)?;
+    c.positive("limits.a_max", l.a_max)?;
+    c.positive("limits.j_max", l.j_max)?;
+    c.finite("limits.v_min", l.v_min)?;
+    if l.v_min >= l.v_max {
+        return Err(c.error("limits.v_min", l.v_min, format!("must be below limits.v_max = {}", l.v_max)));
+    }
+    if let Some(a_min) = l.a_min {
+        c.finite("limits.a_min", a_min)?;
+        if a_min >= 0.0 {
+            return Err(c.error("limits.a_min", a_min, "must be negative (the robot must be able to slow down)"));
+        }
+    }
+    if let Some(a_lat) = l.a_lat_max {
+        c.positive("limits.a_lat_max", a_lat)?;
+    }
+    let wheel_cap = r.wheel_speed_max * r.wheel_radius;
+    if l.v_max > wheel_cap {
+        return Err(c.error(
+            "limits.v_max",
+            l.v_max,
+            format!(
+                "is above the {wheel_cap} m/s the wheels reach (robot.wheel_speed_max {} rad/s × robot.wheel_radius {} m)",
+                r.wheel_speed_max, r.wheel_radius
+            ),
+        ));
+    }
+    let push_cap = 2.0 * r.wheel_force_max / r.mass;
+    let a_lo = l.a_min.unwrap_or(-l.a_max);
+    for (field, a) in [("limits.a_max", l.a_max), ("limits.a_min", -a_lo)] {
+        if a > push_cap {
+            return Err(c.error(
+                field,
+                if field == "limits.a_max" { a } else { -a },
+                format!(
+                    "needs more than the {push_cap} m/s² two wheels can push (2 × robot.wheel_force_max {} N / robot.mass {} kg)",
+                    r.wheel_force_max, r.mass
+                ),
+            ));
+        }
+    }
+
+    // Path.
+    for (k, w) in spec.path.waypoints.iter().enumerate() {
+        c.coordinate(&format!("path.waypoints[{k}]"), w[0])?;
+        c.coordinate(&format!("path.waypoints[{k}]"), w[1])?;
+    }
+    if spec.path.laps == 0 {
+        return Err(c.error("path.laps", 0, "must be at least 1"));
+    }
+    if spec.path.laps > 1 && !spec.path.closed {
+        return Err(c.error("path.laps", spec.path.laps, "more than one lap needs path.closed = true"));
+    }
+    let path = Path::through(&spec.path.waypoints, spec.path.closed).map_err(|e| {
+        let index = match &e {
+            PathError::TooClose { next, .. } => Some(*next),
+            PathError::DoublesBack { index, .. } | PathError::Cusp { index, .. } | PathError::NotFinite { index, .. } => {
+                Some(*index)
+            }
+            _ => None,
+        };
+        match index {
+            Some(k) => c.error(&format!("path.waypoints[{k}]"), fmt_point(spec.path.waypoints[k]), e.to_string()),
+            None => c.error("path.waypoints", format!("{} points", spec.path.waypoints.len()), e.to_string()),
+        }
+    })?;
+    let goal_s = path.length() * spec.path.laps as f64;
+
+    // Start.
+    let st = &spec.start;
+    let path_start = path.pose(0.0);
+    let start_pose = Pose {
+        x: c.coordinate("start.x", st.x.unwrap_or(path_start.x))?,
+        y: c.coordinate("start.y", st.y.unwrap_or(path_start.y))?,
+        theta: c.finite("start.theta", st.theta.unwrap_or(path_start.theta))?,
+    };
+    let start_proj = path.project_pose(start_pose, Some(0.0));
+    if start_proj.lateral.abs() > half_width {
+        return Err(c.error(
+            "start",
+            format!("({}, {})", start_pose.x, start_pose.y),
+            format!(
+                "is {:.3} m off the path, more than the robot's half-width {half_width} m",
+                start_proj.lateral.abs()
+            ),
+        ));
+    }
+    if start_proj.heading_error.abs() > MAX_START_HEADING_ERROR {
+        return Err(c.error(
+            "start.theta",
+            start_pose.theta,
+            format!(
+                "points {:.1}° away from the path, more than {:.0}°",
+                start_proj.heading_error.abs().to_degrees(),
+                MAX_START_HEADING_ERROR.to_degrees()
+            ),
+        ));
+    }
+    let (v_lo, v_hi, a_lo_lim, a_hi) = (l.v_min, l.v_max, a_lo, l.a_max);
+    for (field, v, lo, hi) in [
+        ("start.v", c.finite("start.v", st.v)?, v_lo, v_hi),
+        ("start.a", c.finite("start.a", st.a)?, a_lo_lim, a_hi),
+        ("goal.v", c.finite("goal.v", spec.goal.v)?, v_lo, v_hi),
+        ("goal.a", c.finite("goal.a", spec.goal.a)?, a_lo_lim, a_hi),
+    ] {
+        if v > hi || v < lo {
+            return Err(c.error(field, v, format!("is outside the limits [{lo}, {hi}]")));
+        }
+    }
+    c.positive("goal.tolerance", spec.goal.tolerance)?;
+    c.positive("goal.timeout", spec.goal.timeout)?;
+    if start_proj.s > goal_s - spec.goal.tolerance {
+        return Err(c.error(
+            "start",
+            format!("({}, {})", start_pose.x, start_pose.y),
+            format!("lies at s = {:.3} m, already at the goal s = {goal_s:.3} m", start_proj.s),
+        ));
+    }
+
+    // Time: everything is counted in whole physics steps.
+    let dt = spec.sim.dt;
+    c.positive("sim.dt", dt)?;
+    if dt > 0.05 {
+        return Err(c.error("sim.dt", dt, "is above 0.05 s, too coarse for the wheel dynamics"));
+    }
+    let sup = &spec.supervisor;
+    c.positive("supervisor.ts", sup.ts)?;
+    c.positive("supervisor.replan_period", sup.replan_period)?;
+    c.multiple("supervisor.ts", sup.ts, dt, "sim.dt")?;
+    c.multiple("supervisor.replan_period", sup.replan_period, dt, "sim.dt")?;
+    c.non_negative("supervisor.min_replan_distance", sup.min_replan_distance)?;
+    c.positive("supervisor.gains.k_lateral", sup.gains.k_lateral)?;
+    c.positive("supervisor.gains.k_heading", sup.gains.k_heading)?;
+    c.positive("supervisor.gains.k_along", sup.gains.k_along)?;
+
+    // Obstacles.
+    for (k, o) in spec.obstacles.iter().enumerate() {
+        let f = |name: &str| format!("obstacles[{k}].{name}");
+        match o {
+            ObstacleSpec::Box { x, y, theta, length, width } => {
+                c.coordinate(&f("x"), *x)?;
+                c.coordinate(&f("y"), *y)?;
+                c.finite(&f("theta"), *theta)?;
+                c.positive(&f("length"), *length)?;
+                c.positive(&f("width"), *width)?;
+            }
+            ObstacleSpec::Circle { x, y, radius } => {
+                c.coordinate(&f("x"), *x)?;
+                c.coordinate(&f("y"), *y)?;
+                c.positive(&f("radius"), *radius)?;
+            }
+            ObstacleSpec::Wall { points, thickness } => {
+                if points.len() < 2 {
+                    return Err(c.error(&f("points"), format!("{} points", points.len()), "a wall needs at least 2"));
+                }
+                for (i, p) in points.iter().enumerate() {
+                    c.coordinate(&format!("obstacles[{k}].points[{i}]"), p[0])?;
+                    c.coordinate(&format!("obstacles[{k}].points[{i}]"), p[1])?;
+                }
+                c.positive(&f("thickness"), *thickness)?;
+            }
+        }
+    }
+    if let Some((clearance, s, k)) = min_clearance(&path, &spec.obstacles) {
+        if clearance < half_width {
+            return Err(c.error(
+                &format!("obstacles[{k}]"),
+                describe(&spec.obstacles[k]),
+                format!(
+                    "is {clearance:.3} m from the path at s = {s:.2} m, less than the robot's half-width {half_width} m"
+                ),
+            ));
+        }
+    }
+
+    // Disturbances.
+    for (k, d) in spec.disturbances.iter().enumerate() {
+        let f = |name: &str| format!("disturbances[{k}].{name}");
+        match d {
+            DisturbanceSpec::Impulse { time, impulse, angular } => {
+                c.non_negative(&f("time"), *time)?;
+                c.finite(&f("impulse"), impulse[0])?;
+                c.finite(&f("impulse"), impulse[1])?;
+                c.finite(&f("angular"), *angular)?;
+                if *time > spec.goal.timeout {
+                    return Err(c.error(&f("time"), time, format!("comes after goal.timeout = {} s", spec.goal.timeout)));
+                }
+            }
+            DisturbanceSpec::FrictionZone { polygon, friction } => {
+                if polygon.len() < 3 {
+                    return Err(c.error(&f("polygon"), format!("{} points", polygon.len()), "a zone needs at least 3"));
+                }
+                for (i, p) in polygon.iter().enumerate() {
+                    c.coordinate(&format!("disturbances[{k}].polygon[{i}]"), p[0])?;
+                    c.coordinate(&format!("disturbances[{k}].polygon[{i}]"), p[1])?;
+                }
+                c.non_negative(&f("friction"), *friction)?;
+                if *friction > 3.0 {
+                    return Err(c.error(&f("friction"), friction, "is above 3, beyond any tyre"));
+                }
+            }
+            DisturbanceSpec::SensorNoise {
+                position_std,
+                heading_std,
+                velocity_std,
+                acceleration_std,
+                velocity_bias,
+                acceleration_bias,
+                delay,
+            } => {
+                c.non_negative(&f("position_std"), *position_std)?;
+                c.non_negative(&f("heading_std"), *heading_std)?;
+                c.non_negative(&f("velocity_std"), *velocity_std)?;
+                c.non_negative(&f("acceleration_std"), *acceleration_std)?;
+                c.finite(&f("velocity_bias"), *velocity_bias)?;
+                c.finite(&f("acceleration_bias"), *acceleration_bias)?;
+                c.non_negative(&f("delay"), *delay)?;
+                if *delay > 0.0 {
+                    c.multiple(&f("delay"), *delay, dt, "sim.dt")?;
+                }
+            }
+            DisturbanceSpec::ActuatorDelay { delay } => {
+                c.non_negative(&f("delay"), *delay)?;
+                if *delay > 0.0 {
+                    c.multiple(&f("delay"), *delay, dt, "sim.dt")?;
+                }
+            }
+        }
+    }
+
+    // Criteria.
+    c.non_negative("criteria.max_cross_track_error", spec.criteria.max_cross_track_error)?;
+    c.non_negative("criteria.limit_tolerance", spec.criteria.limit_tolerance)?;
+
+    Ok(World {
+        file: file.to_string(),
+        source: text.to_string(),
+        start_s: start_proj.s,
+        goal_s,
+        start_pose,
+        yaw_inertia,
+        path,
+        spec,
+    })
+}
+
+fn describe(o: &ObstacleSpec) -> String {
+    match o {
+        ObstacleSpec::Box { x, y, .. } => format!("box at ({x}, {y})"),
+        ObstacleSpec::Circle { x, y, .. } => format!("circle at ({x}, {y})"),
+        ObstacleSpec::Wall { points, .. } => format!("wall from {}", fmt_point(points[0])),
+    }
+}
+
+/// An obstacle as a parry2d shape, its pose, and how much to subtract from
+/// a point distance (a wall's half thickness).
+fn obstacle_shape(o: &ObstacleSpec) -> (Box<dyn Shape>, ParryPose, f64) {
+    match *o {
+        ObstacleSpec::Box { x, y, theta, length, width } => (
+            Box::new(Cuboid::new(ParryVector::new(length as f32 / 2.0, width as f32 / 2.0))),
+            ParryPose::new(ParryVector::new(x as f32, y as f32), theta as f32),
+            0.0,
+        ),
+        ObstacleSpec::Circle { x, y, radius } => (
+            Box::new(Ball::new(radius as f32)),
+            ParryPose::new(ParryVector::new(x as f32, y as f32), 0.0),
+            0.0,
+        ),
+        ObstacleSpec::Wall { ref points, thickness } => (
+            Box::new(Polyline::new(
+                points.iter().map(|p| ParryVector::new(p[0] as f32, p[1] as f32)).collect(),
+                None,
+            )),
+            ParryPose::new(ParryVector::new(0.0, 0.0), 0.0),
+            thickness / 2.0,
+        ),
+    }
+}
+
+/// Smallest distance between the path (sampled every centimetre) and an
+/// obstacle: `(distance m, s m, obstacle index)`.
+pub(super) fn min_clearance(path: &Path, obstacles: &[ObstacleSpec]) -> Option<(f64, f64, usize)> {
+    if obstacles.is_empty() {
+        return None;
+    }
+    let samples = path.samples(0.01);
+    let mut best: Option<(f64, f64, usize)> = None;
+    for (k, o) in obstacles.iter().enumerate() {
+        let (shape, pose, shrink) = obstacle_shape(o);
+        for (s, p) in &samples {
+            let d = shape.distance_to_point(&pose, ParryVector::new(p.x as f32, p.y as f32), true) as f64 - shrink;
+            if best.is_none_or(|b| d < b.0) {
+                best = Some((d.max(0.0), *s, k));
+            }
+        }
+    }
+    best
+}
