@@ -335,9 +335,13 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
             return Err(c.error(
                 &format!("obstacles[{k}]"),
                 describe(&spec.obstacles[k]),
-                format!(
-                    "is {clearance:.3} m from the path at s = {s:.2} m, less than the robot's half-width {half_width} m"
-                ),
+                if clearance <= 0.0 {
+                    format!("lies on the path: the path enters it at s = {s:.2} m")
+                } else {
+                    format!(
+                        "is {clearance:.3} m from the path at s = {s:.2} m, less than the robot's half-width {half_width} m"
+                    )
+                },
             ));
         }
     }

@@ -1,0 +1,238 @@
+//! World files: every shipped world validates, and every malformed case
+//! is refused with its exact message (file, line, field, value, reason).
+
+use itersteer::world::{World, DEFAULT_WORLD};
+
+const BASE: &str = include_str!("fixtures/base_world.toml");
+
+/// The base world with the first `from` replaced by `to`, parsed as `bad.toml`.
+fn refused_edit(from: &str, to: &str) -> String {
+    assert!(BASE.contains(from), "fixture lacks {from:?}");
+    let text = BASE.replacen(from, to, 1);
+    match World::parse(&text, "bad.toml") {
+        Ok(_) => panic!("the edit {to:?} was accepted"),
+        Err(e) => e.to_string(),
+    }
+}
+
+/// The base world with `extra` appended.
+fn refused_extra(extra: &str) -> String {
+    match World::parse(&format!("{BASE}{extra}"), "bad.toml") {
+        Ok(_) => panic!("the addition {extra:?} was accepted"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn every_shipped_world_parses_and_validates() {
+    let mut count = 0;
+    for entry in std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            let world = World::load(&path).unwrap_or_else(|e| panic!("{e}"));
+            let text = std::fs::read_to_string(&path).unwrap();
+            assert!(text.starts_with("# "), "{} lacks its comment block", path.display());
+            assert!(world.path.length() > 0.0);
+            let summary = world.summary();
+            assert!(summary.proposition1.holds, "{}", path.display());
+            count += 1;
+        }
+    }
+    assert!(count >= 9, "{count} worlds");
+}
+
+#[test]
+fn embedded_default_world_is_the_s_curve() {
+    let world = World::default_world();
+    assert_eq!(world.spec.name, "s-curve");
+    assert_eq!(
+        DEFAULT_WORLD,
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/s_curve.toml")).unwrap()
+    );
+}
+
+#[test]
+fn fixture_itself_is_valid() {
+    World::parse(BASE, "base.toml").unwrap();
+}
+
+#[test]
+fn unknown_key_is_refused() {
+    assert_eq!(
+        refused_edit("mass = 20.0              # kg", "mass = 20.0\ncolour = \"red\""),
+        "bad.toml:11:1: in [robot]: unknown field `colour`, expected one of `mass`, `yaw_inertia`, \
+         `footprint`, `wheel_track`, `wheel_radius`, `wheel_force_max`, `wheel_speed_max`, `tyre_friction`"
+    );
+}
+
+#[test]
+fn unknown_top_level_section_is_refused() {
+    assert!(refused_extra("\n[weather]\nrain = true\n").starts_with("bad.toml:"));
+    assert!(refused_extra("\n[weather]\nrain = true\n").contains("unknown field `weather`"));
+}
+
+#[test]
+fn negative_mass_is_refused() {
+    assert_eq!(
+        refused_edit("mass = 20.0              # kg", "mass = -5.0"),
+        "bad.toml:10: robot.mass = -5: must be positive"
+    );
+}
+
+#[test]
+fn zero_wheel_radius_is_refused() {
+    assert_eq!(
+        refused_edit("wheel_radius = 0.08      # m", "wheel_radius = 0.0"),
+        "bad.toml:13: robot.wheel_radius = 0: must be positive"
+    );
+}
+
+#[test]
+fn nan_is_refused() {
+    assert_eq!(
+        refused_edit("mass = 20.0              # kg", "mass = nan"),
+        "bad.toml:10: robot.mass = NaN: must be a finite number"
+    );
+}
+
+#[test]
+fn wrong_type_is_refused() {
+    assert_eq!(
+        refused_edit("mass = 20.0              # kg", "mass = \"heavy\""),
+        "bad.toml:10:8: in [robot]: invalid type: string \"heavy\", expected f64"
+    );
+}
+
+#[test]
+fn missing_key_is_refused() {
+    assert_eq!(
+        refused_edit("j_max = 1.0       # m/s³", ""),
+        "bad.toml:21:1: in [limits]: missing field `j_max`"
+    );
+}
+
+#[test]
+fn toml_syntax_error_is_refused() {
+    assert_eq!(
+        refused_edit("name = \"s-curve\"", "name = \"s-curve"),
+        "bad.toml:6:16: invalid basic string, expected `\"`"
+    );
+}
+
+#[test]
+fn waypoints_too_close_are_refused() {
+    assert_eq!(
+        refused_edit("[[0.0, 0.0], [2.0, 0.0], [4.0, 1.5]", "[[0.0, 0.0], [0.02, 0.0], [4.0, 1.5]"),
+        "bad.toml:19: path.waypoints[1] = [0.02, 0]: waypoints 0 and 1 are 0.02 m apart, \
+         closer than the 0.05 m minimum"
+    );
+}
+
+#[test]
+fn path_doubling_back_is_refused() {
+    assert_eq!(
+        refused_edit("[6.0, 1.5], [8.0, 0.0]", "[6.0, 1.5], [3.0, 1.4]"),
+        "bad.toml:19: path.waypoints[3] = [6, 1.5]: the path turns by 178.1° at waypoint 3, \
+         more than 120°: it doubles back on itself"
+    );
+}
+
+#[test]
+fn path_through_an_obstacle_is_refused() {
+    assert_eq!(
+        refused_extra("\n[[obstacles]]\nshape = \"circle\"\nx = 6.0\ny = 1.5\nradius = 0.1\n"),
+        "bad.toml:44: obstacles[0] = circle at (6, 1.5): lies on the path: the path enters it at s = 6.50 m"
+    );
+}
+
+#[test]
+fn obstacle_closer_than_half_width_is_refused() {
+    assert_eq!(
+        refused_extra("\n[[obstacles]]\nshape = \"box\"\nx = 1.2\ny = -0.35\nlength = 1.0\nwidth = 0.2\n"),
+        "bad.toml:44: obstacles[0] = box at (1.2, -0.35): is 0.116 m from the path at s = 1.22 m, \
+         less than the robot's half-width 0.2 m"
+    );
+}
+
+#[test]
+fn unknown_obstacle_shape_is_refused() {
+    assert_eq!(
+        refused_extra("\n[[obstacles]]\nshape = \"hexagon\"\nx = 5.0\n"),
+        "bad.toml:45:9: in [[obstacles]]: unknown variant `hexagon`, expected one of `box`, `circle`, `wall`"
+    );
+}
+
+#[test]
+fn start_pose_off_the_path_is_refused() {
+    assert_eq!(
+        refused_extra("\n[start]\nx = 1.0\ny = 0.6\n"),
+        "bad.toml:44: start = (1, 0.6): is 0.727 m off the path, more than the robot's half-width 0.2 m"
+    );
+}
+
+#[test]
+fn start_heading_across_the_path_is_refused() {
+    assert_eq!(
+        refused_extra("\n[start]\ntheta = 1.2\n"),
+        "bad.toml:45: start.theta = 1.2: points 78.1° away from the path, more than 45°"
+    );
+}
+
+#[test]
+fn velocity_limit_above_the_wheels_is_refused() {
+    assert_eq!(
+        refused_edit("v_max = 0.8       # m/s", "v_max = 3.0"),
+        "bad.toml:22: limits.v_max = 3: is above the 2 m/s the wheels reach \
+         (robot.wheel_speed_max 25 rad/s × robot.wheel_radius 0.08 m)"
+    );
+}
+
+#[test]
+fn acceleration_limit_above_the_wheel_force_is_refused() {
+    assert_eq!(
+        refused_edit("a_max = 0.5       # m/s²", "a_max = 5.0"),
+        "bad.toml:23: limits.a_max = 5: needs more than the 4 m/s² two wheels can push \
+         (2 × robot.wheel_force_max 40 N / robot.mass 20 kg)"
+    );
+}
+
+#[test]
+fn goal_outside_the_limits_is_refused() {
+    assert_eq!(
+        refused_edit("tolerance = 0.05  # m", "tolerance = 0.05\nv = 1.0"),
+        "bad.toml:29: goal.v = 1: is outside the limits [0, 0.8]"
+    );
+}
+
+#[test]
+fn replan_period_off_the_physics_step_is_refused() {
+    assert_eq!(
+        refused_edit("replan_period = 0.2      # s", "replan_period = 0.2005"),
+        "bad.toml:32: supervisor.replan_period = 0.2005: must be a whole multiple of sim.dt = 0.001 s"
+    );
+}
+
+#[test]
+fn laps_on_an_open_path_are_refused() {
+    assert_eq!(
+        refused_edit("[path]\n", "[path]\nlaps = 2\n"),
+        "bad.toml:19: path.laps = 2: more than one lap needs path.closed = true"
+    );
+}
+
+#[test]
+fn negative_disturbance_time_is_refused() {
+    assert_eq!(
+        refused_extra("\n[[disturbances]]\nkind = \"impulse\"\ntime = -1.0\nimpulse = [1.0, 0.0]\n"),
+        "bad.toml:46: disturbances[0].time = -1: must not be negative"
+    );
+}
+
+#[test]
+fn missing_file_is_refused() {
+    let err = World::load(std::path::Path::new("worlds/no-such-world.toml")).unwrap_err();
+    assert!(
+        err.to_string().starts_with("worlds/no-such-world.toml: cannot read the world file: "),
+        "{err}"
+    );
+}
