@@ -4,7 +4,10 @@ use std::path::PathBuf;
 use std::process::{Command, Output};
 
 fn itersteer(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_itersteer")).args(args).output().expect("the binary runs")
+    Command::new(env!("CARGO_BIN_EXE_itersteer"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
 }
 
 fn scratch(name: &str, text: &str) -> PathBuf {
@@ -22,10 +25,26 @@ fn every_shipped_world_checks_clean() {
         if path.extension().is_some_and(|e| e == "toml") {
             let o = itersteer(&["check", path.to_str().unwrap()]);
             let out = String::from_utf8(o.stdout).unwrap();
-            assert!(o.status.success(), "{}: {}", path.display(), String::from_utf8_lossy(&o.stderr));
+            assert!(
+                o.status.success(),
+                "{}: {}",
+                path.display(),
+                String::from_utf8_lossy(&o.stderr)
+            );
             assert!(out.contains(": valid world \""), "{out}");
-            for line in ["path ", "curvature ", "limits ", "lateral cap ", "clearance ", "Proposition 1 "] {
-                assert!(out.contains(&format!("  {line}")), "{}: no {line:?} line in\n{out}", path.display());
+            for line in [
+                "path ",
+                "curvature ",
+                "limits ",
+                "lateral cap ",
+                "clearance ",
+                "Proposition 1 ",
+            ] {
+                assert!(
+                    out.contains(&format!("  {line}")),
+                    "{}: no {line:?} line in\n{out}",
+                    path.display()
+                );
             }
         }
     }
@@ -36,8 +55,14 @@ fn check_without_a_file_checks_the_embedded_default() {
     let o = itersteer(&["check"]);
     assert!(o.status.success());
     let out = String::from_utf8(o.stdout).unwrap();
-    assert!(out.starts_with("<embedded>/s_curve.toml: valid world \"s-curve\""), "{out}");
-    assert!(out.contains("lateral cap        0.624 m/s on s = 1.44 .. 2.44 m"), "{out}");
+    assert!(
+        out.starts_with("<embedded>/s_curve.toml: valid world \"s-curve\""),
+        "{out}"
+    );
+    assert!(
+        out.contains("lateral cap        0.624 m/s on s = 1.44 .. 2.44 m"),
+        "{out}"
+    );
 }
 
 #[test]
@@ -55,13 +80,20 @@ fn json_summary_has_the_figures() {
 
 #[test]
 fn invalid_world_exits_1_with_the_message() {
-    let text = include_str!("fixtures/base_world.toml").replacen("mass = 20.0              # kg", "mass = -5.0", 1);
+    let text = include_str!("fixtures/base_world.toml").replacen(
+        "mass = 20.0              # kg",
+        "mass = -5.0",
+        1,
+    );
     let path = scratch("negative_mass.toml", &text);
     let o = itersteer(&["check", path.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
     assert_eq!(
         String::from_utf8(o.stderr).unwrap(),
-        format!("error: {}:10: robot.mass = -5: must be positive\n", path.display())
+        format!(
+            "error: {}:10: robot.mass = -5: must be positive\n",
+            path.display()
+        )
     );
     assert!(o.stdout.is_empty());
 }
@@ -70,12 +102,19 @@ fn invalid_world_exits_1_with_the_message() {
 fn missing_world_exits_1() {
     let o = itersteer(&["check", "worlds/absent.toml"]);
     assert_eq!(o.status.code(), Some(1));
-    assert!(String::from_utf8(o.stderr).unwrap().starts_with("error: worlds/absent.toml: cannot read the world file: "));
+    assert!(String::from_utf8(o.stderr)
+        .unwrap()
+        .starts_with("error: worlds/absent.toml: cannot read the world file: "));
 }
 
 #[test]
 fn binary_garbage_exits_1_without_panicking() {
     let path = scratch("garbage.toml", "\u{0}\u{1}[[[\nmass = = 3\n\u{7f}");
     let o = itersteer(&["check", path.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
 }

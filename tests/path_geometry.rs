@@ -6,7 +6,18 @@ use itersteer::path::{Path, Pose};
 use nalgebra::Point2;
 
 fn s_curve() -> Path {
-    Path::through(&[[0.0, 0.0], [2.0, 0.0], [4.0, 1.5], [6.0, 1.5], [8.0, 0.0], [10.0, 0.0]], false).unwrap()
+    Path::through(
+        &[
+            [0.0, 0.0],
+            [2.0, 0.0],
+            [4.0, 1.5],
+            [6.0, 1.5],
+            [8.0, 0.0],
+            [10.0, 0.0],
+        ],
+        false,
+    )
+    .unwrap()
 }
 
 /// A figure-eight (lemniscate of Gerono) through 32 waypoints; it crosses itself at the origin.
@@ -93,7 +104,11 @@ fn pose_derivatives_agree_with_tangent_and_curvature() {
         assert!((dtheta - path.curvature(s)).abs() < 1e-6, "s = {s}");
         if path.knot_s().iter().all(|k| (k - s).abs() > 2.0 * h) {
             let dk = (path.curvature(s + h) - path.curvature(s - h)) / (2.0 * h);
-            assert!((dk - path.curvature_derivative(s)).abs() < 1e-4, "s = {s}: {dk} vs {}", path.curvature_derivative(s));
+            assert!(
+                (dk - path.curvature_derivative(s)).abs() < 1e-4,
+                "s = {s}: {dk} vs {}",
+                path.curvature_derivative(s)
+            );
         }
     }
 }
@@ -111,7 +126,10 @@ fn projection_round_trips_offset_points() {
                 } else {
                     (proj.s - s).abs()
                 };
-                assert!(ds < 1e-9 && (proj.lateral - d).abs() < 1e-9, "s = {s}, d = {d}: {proj:?}");
+                assert!(
+                    ds < 1e-9 && (proj.lateral - d).abs() < 1e-9,
+                    "s = {s}, d = {d}: {proj:?}"
+                );
             }
         }
     }
@@ -128,12 +146,19 @@ fn projection_at_the_figure_eight_crossing_stays_on_its_branch() {
         .map(|(s, _)| s)
         .collect();
     let first = crossings[0];
-    let second = crossings.iter().copied().find(|s| (s - first).abs() > 1.0).unwrap();
+    let second = crossings
+        .iter()
+        .copied()
+        .find(|s| (s - first).abs() > 1.0)
+        .unwrap();
     for &branch in &[first, second] {
         for d in [-0.05, 0.0, 0.05] {
             let p = path.point(branch) + d * path.normal(branch);
             let proj = path.project(p, Some(branch - 0.3));
-            assert!(lap_distance(&path, proj.s, branch) < 1e-9, "branch {branch}: {proj:?}");
+            assert!(
+                lap_distance(&path, proj.s, branch) < 1e-9,
+                "branch {branch}: {proj:?}"
+            );
             assert!((proj.lateral - d).abs() < 1e-9);
         }
     }
@@ -150,7 +175,10 @@ fn pose_projection_reports_heading_error() {
     let path = s_curve();
     let s = 5.0;
     let pose = path.pose(s);
-    let turned = Pose { theta: pose.theta + 0.3, ..pose };
+    let turned = Pose {
+        theta: pose.theta + 0.3,
+        ..pose
+    };
     let proj = path.project_pose(turned, Some(s));
     assert!((proj.s - s).abs() < 1e-9 && proj.lateral.abs() < 1e-9);
     assert!((proj.heading_error - 0.3).abs() < 1e-12);

@@ -31,7 +31,11 @@ fn every_shipped_world_parses_and_validates() {
         if path.extension().is_some_and(|e| e == "toml") {
             let world = World::load(&path).unwrap_or_else(|e| panic!("{e}"));
             let text = std::fs::read_to_string(&path).unwrap();
-            assert!(text.starts_with("# "), "{} lacks its comment block", path.display());
+            assert!(
+                text.starts_with("# "),
+                "{} lacks its comment block",
+                path.display()
+            );
             assert!(world.path.length() > 0.0);
             let summary = world.summary();
             assert!(summary.proposition1.holds, "{}", path.display());
@@ -47,7 +51,8 @@ fn embedded_default_world_is_the_s_curve() {
     assert_eq!(world.spec.name, "s-curve");
     assert_eq!(
         DEFAULT_WORLD,
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/s_curve.toml")).unwrap()
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/s_curve.toml"))
+            .unwrap()
     );
 }
 
@@ -122,7 +127,10 @@ fn toml_syntax_error_is_refused() {
 #[test]
 fn waypoints_too_close_are_refused() {
     assert_eq!(
-        refused_edit("[[0.0, 0.0], [2.0, 0.0], [4.0, 1.5]", "[[0.0, 0.0], [0.02, 0.0], [4.0, 1.5]"),
+        refused_edit(
+            "[[0.0, 0.0], [2.0, 0.0], [4.0, 1.5]",
+            "[[0.0, 0.0], [0.02, 0.0], [4.0, 1.5]"
+        ),
         "bad.toml:19: path.waypoints[1] = [0.02, 0]: waypoints 0 and 1 are 0.02 m apart, \
          closer than the 0.05 m minimum"
     );
@@ -148,7 +156,9 @@ fn path_through_an_obstacle_is_refused() {
 #[test]
 fn obstacle_closer_than_half_width_is_refused() {
     assert_eq!(
-        refused_extra("\n[[obstacles]]\nshape = \"box\"\nx = 1.2\ny = -0.35\nlength = 1.0\nwidth = 0.2\n"),
+        refused_extra(
+            "\n[[obstacles]]\nshape = \"box\"\nx = 1.2\ny = -0.35\nlength = 1.0\nwidth = 0.2\n"
+        ),
         "bad.toml:44: obstacles[0] = box at (1.2, -0.35): is 0.116 m from the path at s = 1.22 m, \
          less than the robot's half-width 0.2 m"
     );
@@ -223,7 +233,9 @@ fn laps_on_an_open_path_are_refused() {
 #[test]
 fn negative_disturbance_time_is_refused() {
     assert_eq!(
-        refused_extra("\n[[disturbances]]\nkind = \"impulse\"\ntime = -1.0\nimpulse = [1.0, 0.0]\n"),
+        refused_extra(
+            "\n[[disturbances]]\nkind = \"impulse\"\ntime = -1.0\nimpulse = [1.0, 0.0]\n"
+        ),
         "bad.toml:46: disturbances[0].time = -1: must not be negative"
     );
 }
@@ -232,7 +244,8 @@ fn negative_disturbance_time_is_refused() {
 fn missing_file_is_refused() {
     let err = World::load(std::path::Path::new("worlds/no-such-world.toml")).unwrap_err();
     assert!(
-        err.to_string().starts_with("worlds/no-such-world.toml: cannot read the world file: "),
+        err.to_string()
+            .starts_with("worlds/no-such-world.toml: cannot read the world file: "),
         "{err}"
     );
 }

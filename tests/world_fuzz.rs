@@ -8,12 +8,18 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 fn shipped() -> Vec<String> {
-    let mut texts: Vec<(String, String)> = std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-        .map(|p| (p.display().to_string(), std::fs::read_to_string(&p).unwrap()))
-        .collect();
+    let mut texts: Vec<(String, String)> =
+        std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds"))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+            .map(|p| {
+                (
+                    p.display().to_string(),
+                    std::fs::read_to_string(&p).unwrap(),
+                )
+            })
+            .collect();
     texts.sort();
     texts.into_iter().map(|(_, t)| t).collect()
 }
@@ -34,8 +40,29 @@ fn check_does_not_panic(text: &str) -> bool {
 }
 
 const TOKENS: &[&str] = &[
-    "nan", "inf", "-inf", "-1", "0", "1e308", "-1e308", "1e-320", "\"x\"", "[]", "[[]]", "{}", "true",
-    "[1.0]", "[0.0, 0.0]", "4294967296", "-0.0", "[[0.0, 0.0]]", "\"box\"", "\"wall\"", "=", "[", "]",
+    "nan",
+    "inf",
+    "-inf",
+    "-1",
+    "0",
+    "1e308",
+    "-1e308",
+    "1e-320",
+    "\"x\"",
+    "[]",
+    "[[]]",
+    "{}",
+    "true",
+    "[1.0]",
+    "[0.0, 0.0]",
+    "4294967296",
+    "-0.0",
+    "[[0.0, 0.0]]",
+    "\"box\"",
+    "\"wall\"",
+    "=",
+    "[",
+    "]",
 ];
 
 fn mutate(rng: &mut ChaCha8Rng, text: &str) -> String {
@@ -63,7 +90,11 @@ fn mutate(rng: &mut ChaCha8Rng, text: &str) -> String {
             3 => {
                 // Replace one number anywhere on the line.
                 let line = lines[i].clone();
-                let digits: Vec<usize> = line.char_indices().filter(|(_, c)| c.is_ascii_digit()).map(|(k, _)| k).collect();
+                let digits: Vec<usize> = line
+                    .char_indices()
+                    .filter(|(_, c)| c.is_ascii_digit())
+                    .map(|(k, _)| k)
+                    .collect();
                 if !digits.is_empty() {
                     let k = digits[rng.random_range(0..digits.len())];
                     let token = TOKENS[rng.random_range(0..TOKENS.len())];
@@ -72,7 +103,10 @@ fn mutate(rng: &mut ChaCha8Rng, text: &str) -> String {
             }
             4 => {
                 let cut = rng.random_range(0..=lines[i].len());
-                let cut = (0..=cut).rev().find(|c| lines[i].is_char_boundary(*c)).unwrap_or(0);
+                let cut = (0..=cut)
+                    .rev()
+                    .find(|c| lines[i].is_char_boundary(*c))
+                    .unwrap_or(0);
                 lines[i].truncate(cut);
             }
             _ => {

@@ -33,8 +33,16 @@ fn text(world: &World, s: &WorldSummary) -> String {
     } else {
         "open".to_string()
     };
-    let _ = writeln!(out, "  path               {:.3} m ({kind}); start s = {:.3} m, goal s = {:.3} m", s.path_length, s.start_s, s.goal_s);
-    let _ = writeln!(out, "  curvature          {:.4} .. {:.4} 1/m", s.curvature_range.0, s.curvature_range.1);
+    let _ = writeln!(
+        out,
+        "  path               {:.3} m ({kind}); start s = {:.3} m, goal s = {:.3} m",
+        s.path_length, s.start_s, s.goal_s
+    );
+    let _ = writeln!(
+        out,
+        "  curvature          {:.4} .. {:.4} 1/m",
+        s.curvature_range.0, s.curvature_range.1
+    );
     let _ = writeln!(
         out,
         "  limits             v in [{}, {}] m/s, a in [{}, {}] m/s², |j| <= {} m/s³",
@@ -42,7 +50,11 @@ fn text(world: &World, s: &WorldSummary) -> String {
     );
     let _ = writeln!(out, "  wheel speed cap    {:.3} m/s", s.wheel_speed_cap);
     if s.speed_caps.is_empty() {
-        let _ = writeln!(out, "  lateral cap        none below v_max (a_lat_max {:.3} m/s²)", s.a_lat_max);
+        let _ = writeln!(
+            out,
+            "  lateral cap        none below v_max (a_lat_max {:.3} m/s²)",
+            s.a_lat_max
+        );
     } else {
         for c in &s.speed_caps {
             let _ = writeln!(
@@ -65,7 +77,10 @@ fn text(world: &World, s: &WorldSummary) -> String {
         }
     }
     if s.proposition1.holds {
-        let _ = writeln!(out, "  Proposition 1      holds for the nominal start and goal");
+        let _ = writeln!(
+            out,
+            "  Proposition 1      holds for the nominal start and goal"
+        );
     } else {
         for v in &s.proposition1.violations {
             let _ = writeln!(

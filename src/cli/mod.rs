@@ -20,7 +20,7 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Plan a minimum-time velocity profile with the MTC planner.
-    Plan(plan::PlanArgs),
+    Plan(Box<plan::PlanArgs>),
     /// Validate a world file and summarize it.
     Check(check::CheckArgs),
 }
@@ -28,7 +28,7 @@ enum Command {
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Plan(args) => plan::run(args),
+        Command::Plan(args) => plan::run(*args),
         Command::Check(args) => check::run(args),
     };
     match result {

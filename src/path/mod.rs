@@ -143,7 +143,8 @@ pub struct Path {
 const INDEX_SPACING: f64 = 0.02;
 
 fn wrap_angle(a: f64) -> f64 {
-    let w = (a + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) - std::f64::consts::PI;
+    let w =
+        (a + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) - std::f64::consts::PI;
     if w <= -std::f64::consts::PI {
         w + 2.0 * std::f64::consts::PI
     } else {
@@ -164,7 +165,11 @@ impl Path {
         }
         for (index, w) in waypoints.iter().enumerate() {
             if !(w[0].is_finite() && w[1].is_finite()) {
-                return Err(PathError::NotFinite { index, x: w[0], y: w[1] });
+                return Err(PathError::NotFinite {
+                    index,
+                    x: w[0],
+                    y: w[1],
+                });
             }
         }
         let points: Vec<Point2<f64>> = waypoints.iter().map(|w| Point2::new(w[0], w[1])).collect();
@@ -173,16 +178,25 @@ impl Path {
             let next = (i + 1) % count;
             let distance = (points[next] - points[i]).norm();
             if distance < MIN_WAYPOINT_SPACING {
-                return Err(PathError::TooClose { index: i, next, distance });
+                return Err(PathError::TooClose {
+                    index: i,
+                    next,
+                    distance,
+                });
             }
         }
-        let corners: Vec<usize> = if closed { (0..count).collect() } else { (1..count - 1).collect() };
+        let corners: Vec<usize> = if closed {
+            (0..count).collect()
+        } else {
+            (1..count - 1).collect()
+        };
         for index in corners {
             let prev = points[(index + count - 1) % count];
             let next = points[(index + 1) % count];
             let incoming = points[index] - prev;
             let outgoing = next - points[index];
-            let cos = (incoming.dot(&outgoing) / (incoming.norm() * outgoing.norm())).clamp(-1.0, 1.0);
+            let cos =
+                (incoming.dot(&outgoing) / (incoming.norm() * outgoing.norm())).clamp(-1.0, 1.0);
             let angle_deg = cos.acos().to_degrees();
             if angle_deg > MAX_TURN_DEG {
                 return Err(PathError::DoublesBack { index, angle_deg });
@@ -193,8 +207,12 @@ impl Path {
             let min_speed = (0..=64)
                 .map(|k| piece.dr(piece.h * k as f64 / 64.0).norm())
                 .fold(f64::INFINITY, f64::min);
-            if !(min_speed > 0.05) {
-                return Err(PathError::Cusp { index, next: (index + 1) % count });
+            // In the chord-length parameter |r'| is about 1; far below it is a cusp.
+            if min_speed.is_nan() || min_speed <= 0.05 {
+                return Err(PathError::Cusp {
+                    index,
+                    next: (index + 1) % count,
+                });
             }
         }
         let length = pieces.last().map_or(0.0, |p| p.s0 + p.table[spline::SUB]);
@@ -258,7 +276,11 @@ impl Path {
 
     /// The piece, its parameter and any straight extension beyond the ends.
     fn locate(&self, s: f64) -> (&Piece, f64, f64) {
-        let s = if self.closed { s.rem_euclid(self.length) } else { s };
+        let s = if self.closed {
+            s.rem_euclid(self.length)
+        } else {
+            s
+        };
         if s <= 0.0 {
             let first = &self.pieces[0];
             return (first, 0.0, s);
@@ -300,7 +322,11 @@ impl Path {
     /// Pose (position and heading) at `s`.
     pub fn pose(&self, s: f64) -> Pose {
         let p = self.point(s);
-        Pose { x: p.x, y: p.y, theta: self.heading(s) }
+        Pose {
+            x: p.x,
+            y: p.y,
+            theta: self.heading(s),
+        }
     }
     /// Signed curvature `κ(s)`, 1/m (positive turning left); 0 on the straight extensions.
     pub fn curvature(&self, s: f64) -> f64 {
@@ -342,7 +368,11 @@ impl Path {
         };
         let s = self.refine(point, coarse);
         let lateral = (point - self.point(s)).dot(&self.normal(s));
-        let s = if self.closed { s.rem_euclid(self.length) } else { s };
+        let s = if self.closed {
+            s.rem_euclid(self.length)
+        } else {
+            s
+        };
         Projection { s, lateral }
     }
 
@@ -371,7 +401,9 @@ impl Path {
                     self.index_s[b]
                 }
             }
-            SegmentPointLocation::OnEdge(w) => self.index_s[a] * w[0] as f64 + self.index_s[b] * w[1] as f64,
+            SegmentPointLocation::OnEdge(w) => {
+                self.index_s[a] * w[0] as f64 + self.index_s[b] * w[1] as f64
+            }
         };
         // The f32 index is only coarse: finish on the f64 samples around it.
         self.nearest_in_range(point, s - 4.0 * INDEX_SPACING, s + 4.0 * INDEX_SPACING)
@@ -380,7 +412,8 @@ impl Path {
 
     fn nearest_in_window(&self, point: Point2<f64>, hint: f64) -> f64 {
         let w = self.search_window;
-        self.nearest_in_range(point, hint - w, hint + w).unwrap_or(hint)
+        self.nearest_in_range(point, hint - w, hint + w)
+            .unwrap_or(hint)
     }
 
     /// Nearest point of the index segments whose arc length lies in `[lo, hi]`
@@ -399,7 +432,11 @@ impl Path {
             let mut v = Vec::new();
             let mut offset = (lo / self.length).floor() * self.length;
             while offset < hi {
-                v.push(((lo - offset).max(0.0), (hi - offset).min(self.length), offset));
+                v.push((
+                    (lo - offset).max(0.0),
+                    (hi - offset).min(self.length),
+                    offset,
+                ));
                 offset += self.length;
             }
             v
@@ -413,7 +450,11 @@ impl Path {
                 let (p, q) = (self.index_points[k], self.index_points[k + 1]);
                 let seg = q - p;
                 let len2 = seg.norm_squared();
-                let t = if len2 > 0.0 { ((point - p).dot(&seg) / len2).clamp(0.0, 1.0) } else { 0.0 };
+                let t = if len2 > 0.0 {
+                    ((point - p).dot(&seg) / len2).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
                 let s = self.index_s[k] + t * (self.index_s[k + 1] - self.index_s[k]);
                 consider(s + offset, p + t * seg);
             }
@@ -421,11 +462,15 @@ impl Path {
         // Beyond the ends of an open path, the straight extensions.
         if !self.closed {
             if lo < 0.0 {
-                let along = (point - self.point(0.0)).dot(&self.tangent(0.0)).clamp(lo, 0.0);
+                let along = (point - self.point(0.0))
+                    .dot(&self.tangent(0.0))
+                    .clamp(lo, 0.0);
                 consider(along, self.point(along));
             }
             if hi > self.length {
-                let along = (point - self.point(self.length)).dot(&self.tangent(self.length)).clamp(0.0, hi - self.length);
+                let along = (point - self.point(self.length))
+                    .dot(&self.tangent(self.length))
+                    .clamp(0.0, hi - self.length);
                 consider(self.length + along, self.point(self.length + along));
             }
         }
@@ -457,26 +502,43 @@ impl Path {
         let n = ((self.length / spacing).ceil() as usize).max(1);
         (0..=n)
             .map(|k| self.curvature(self.length * k as f64 / n as f64))
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), k| (lo.min(k), hi.max(k)))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), k| {
+                (lo.min(k), hi.max(k))
+            })
     }
 
     /// The stretches where `sqrt(a_lat / |κ|) < v_max`, sampled every
     /// `spacing` m.
-    pub fn speed_cap_stretches(&self, a_lat: f64, v_max: f64, spacing: f64) -> Vec<SpeedCapStretch> {
+    pub fn speed_cap_stretches(
+        &self,
+        a_lat: f64,
+        v_max: f64,
+        spacing: f64,
+    ) -> Vec<SpeedCapStretch> {
         let n = ((self.length / spacing).ceil() as usize).max(1);
         let mut out: Vec<SpeedCapStretch> = Vec::new();
         let mut open: Option<SpeedCapStretch> = None;
         for k in 0..=n {
             let s = self.length * k as f64 / n as f64;
             let kappa = self.curvature(s).abs();
-            let cap = if kappa > 0.0 { (a_lat / kappa).sqrt() } else { f64::INFINITY };
+            let cap = if kappa > 0.0 {
+                (a_lat / kappa).sqrt()
+            } else {
+                f64::INFINITY
+            };
             if cap < v_max {
                 match open.as_mut() {
                     Some(st) => {
                         st.s_end = s;
                         st.v_cap = st.v_cap.min(cap);
                     }
-                    None => open = Some(SpeedCapStretch { s_start: s, s_end: s, v_cap: cap }),
+                    None => {
+                        open = Some(SpeedCapStretch {
+                            s_start: s,
+                            s_end: s,
+                            v_cap: cap,
+                        })
+                    }
                 }
             } else if let Some(st) = open.take() {
                 out.push(st);

@@ -48,8 +48,18 @@ impl Piece {
     /// Arc length from `u0` to `u1` (8-point Gauss–Legendre; the speed is
     /// the square root of a quartic, smooth on one sub-interval).
     pub fn arc(&self, u0: f64, u1: f64) -> f64 {
-        const X: [f64; 4] = [0.183_434_642_495_649_8, 0.525_532_409_916_329, 0.796_666_477_413_626_7, 0.960_289_856_497_536_3];
-        const W: [f64; 4] = [0.362_683_783_378_362, 0.313_706_645_877_887_3, 0.222_381_034_453_374_5, 0.101_228_536_290_376_3];
+        const X: [f64; 4] = [
+            0.183_434_642_495_649_8,
+            0.525_532_409_916_329,
+            0.796_666_477_413_626_7,
+            0.960_289_856_497_536_3,
+        ];
+        const W: [f64; 4] = [
+            0.362_683_783_378_362,
+            0.313_706_645_877_887_3,
+            0.222_381_034_453_374_5,
+            0.101_228_536_290_376_3,
+        ];
         let mid = 0.5 * (u0 + u1);
         let half = 0.5 * (u1 - u0);
         let mut sum = 0.0;
@@ -64,7 +74,10 @@ impl Piece {
             Ok(j) => j.min(SUB - 1),
             Err(j) => j.saturating_sub(1).min(SUB - 1),
         };
-        let (lo, hi) = (self.h * j as f64 / SUB as f64, self.h * (j + 1) as f64 / SUB as f64);
+        let (lo, hi) = (
+            self.h * j as f64 / SUB as f64,
+            self.h * (j + 1) as f64 / SUB as f64,
+        );
         let span = self.table[j + 1] - self.table[j];
         let mut u = if span > 0.0 {
             lo + (hi - lo) * ((ds - self.table[j]) / span)
@@ -122,7 +135,8 @@ fn second_derivatives(values: &[f64], h: &[f64], closed: bool) -> Vec<f64> {
         for i in 1..n {
             diag[i - 1] = 2.0 * (h[i - 1] + h[i]);
             upper[i - 1] = h[i];
-            rhs[i - 1] = 6.0 * ((values[i + 1] - values[i]) / h[i] - (values[i] - values[i - 1]) / h[i - 1]);
+            rhs[i - 1] =
+                6.0 * ((values[i + 1] - values[i]) / h[i] - (values[i] - values[i - 1]) / h[i - 1]);
         }
         // Thomas algorithm; the system is diagonally dominant.
         for i in 1..k {
@@ -154,7 +168,10 @@ pub(crate) fn build(points: &[Point2<f64>], closed: bool) -> Vec<Piece> {
             second_derivatives(&ys[..ys.len() - 1], &h, true),
         )
     } else {
-        (second_derivatives(&xs, &h, false), second_derivatives(&ys, &h, false))
+        (
+            second_derivatives(&xs, &h, false),
+            second_derivatives(&ys, &h, false),
+        )
     };
     let mut pieces = Vec::with_capacity(h.len());
     let mut s0 = 0.0;

@@ -130,7 +130,8 @@ impl World {
 
     /// The embedded default world.
     pub fn default_world() -> World {
-        World::parse(DEFAULT_WORLD, DEFAULT_WORLD_NAME).expect("the embedded default world is valid")
+        World::parse(DEFAULT_WORLD, DEFAULT_WORLD_NAME)
+            .expect("the embedded default world is valid")
     }
 
     /// Parses and validates world text; `file` names it in errors.
@@ -176,7 +177,9 @@ impl World {
             laps: self.spec.path.laps,
             curvature_range: self.path.curvature_range(0.01),
             a_lat_max: self.a_lat_max(),
-            speed_caps: self.path.speed_cap_stretches(self.a_lat_max(), limits.v_max, 0.01),
+            speed_caps: self
+                .path
+                .speed_cap_stretches(self.a_lat_max(), limits.v_max, 0.01),
             wheel_speed_cap: self.wheel_speed_cap(),
             min_clearance: validate::min_clearance(&self.path, &self.spec.obstacles),
             half_width: self.spec.robot.footprint.half_width(),
@@ -206,7 +209,8 @@ fn syntax_error(text: &str, file: &str, e: &toml::de::Error) -> WorldError {
         .take(line)
         .filter_map(|l| {
             let t = l.trim();
-            t.starts_with('[').then(|| t.split('#').next().unwrap_or(t).trim().to_string())
+            t.starts_with('[')
+                .then(|| t.split('#').next().unwrap_or(t).trim().to_string())
         })
         .last()
         .map(|h| format!("in {h}: "))

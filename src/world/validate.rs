@@ -4,7 +4,7 @@
 use parry2d::math::{Pose as ParryPose, Vector as ParryVector};
 use parry2d::shape::{Ball, Cuboid, Polyline, Shape};
 
-use super::{line_column, ObstacleSpec, DisturbanceSpec, Footprint, World, WorldError, WorldSpec};
+use super::{line_column, DisturbanceSpec, Footprint, ObstacleSpec, World, WorldError, WorldSpec};
 use crate::path::{Path, PathError, Pose};
 
 /// Largest coordinate magnitude accepted, m: keeps the f32 collision
@@ -79,7 +79,12 @@ impl<'a> Checker<'a> {
         span.map(|s| line_column(self.text, s.start).0)
     }
 
-    fn error(&self, field: &str, value: impl std::fmt::Display, reason: impl Into<String>) -> WorldError {
+    fn error(
+        &self,
+        field: &str,
+        value: impl std::fmt::Display,
+        reason: impl Into<String>,
+    ) -> WorldError {
         WorldError::Invalid {
             file: self.file.to_string(),
             line: self.line(field),
@@ -115,7 +120,11 @@ impl<'a> Checker<'a> {
     fn coordinate(&self, field: &str, v: f64) -> Result<f64, WorldError> {
         self.finite(field, v)?;
         if v.abs() > MAX_COORDINATE {
-            return Err(self.error(field, v, format!("lies beyond the ±{MAX_COORDINATE} m the world may span")));
+            return Err(self.error(
+                field,
+                v,
+                format!("lies beyond the ±{MAX_COORDINATE} m the world may span"),
+            ));
         }
         Ok(v)
     }
@@ -123,7 +132,11 @@ impl<'a> Checker<'a> {
     fn multiple(&self, field: &str, v: f64, step: f64, step_name: &str) -> Result<(), WorldError> {
         let ratio = v / step;
         if (ratio - ratio.round()).abs() > 1e-6 * ratio.max(1.0) || ratio.round() < 1.0 {
-            return Err(self.error(field, v, format!("must be a whole multiple of {step_name} = {step} s")));
+            return Err(self.error(
+                field,
+                v,
+                format!("must be a whole multiple of {step_name} = {step} s"),
+            ));
         }
         Ok(())
     }
@@ -157,7 +170,11 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
     c.positive("robot.wheel_speed_max", r.wheel_speed_max)?;
     c.positive("robot.tyre_friction", r.tyre_friction)?;
     if r.tyre_friction > 3.0 {
-        return Err(c.error("robot.tyre_friction", r.tyre_friction, "is above 3, beyond any tyre"));
+        return Err(c.error(
+            "robot.tyre_friction",
+            r.tyre_friction,
+            "is above 3, beyond any tyre",
+        ));
     }
     let yaw_inertia = r.yaw_inertia.unwrap_or(match r.footprint {
         Footprint::Box { length, width } => r.mass * (length * length + width * width) / 12.0,
@@ -172,12 +189,20 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
     c.positive("limits.j_max", l.j_max)?;
     c.finite("limits.v_min", l.v_min)?;
     if l.v_min >= l.v_max {
-        return Err(c.error("limits.v_min", l.v_min, format!("must be below limits.v_max = {}", l.v_max)));
+        return Err(c.error(
+            "limits.v_min",
+            l.v_min,
+            format!("must be below limits.v_max = {}", l.v_max),
+        ));
     }
     if let Some(a_min) = l.a_min {
         c.finite("limits.a_min", a_min)?;
         if a_min >= 0.0 {
-            return Err(c.error("limits.a_min", a_min, "must be negative (the robot must be able to slow down)"));
+            return Err(c.error(
+                "limits.a_min",
+                a_min,
+                "must be negative (the robot must be able to slow down)",
+            ));
         }
     }
     if let Some(a_lat) = l.a_lat_max {
@@ -218,19 +243,31 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
         return Err(c.error("path.laps", 0, "must be at least 1"));
     }
     if spec.path.laps > 1 && !spec.path.closed {
-        return Err(c.error("path.laps", spec.path.laps, "more than one lap needs path.closed = true"));
+        return Err(c.error(
+            "path.laps",
+            spec.path.laps,
+            "more than one lap needs path.closed = true",
+        ));
     }
     let path = Path::through(&spec.path.waypoints, spec.path.closed).map_err(|e| {
         let index = match &e {
             PathError::TooClose { next, .. } => Some(*next),
-            PathError::DoublesBack { index, .. } | PathError::Cusp { index, .. } | PathError::NotFinite { index, .. } => {
-                Some(*index)
-            }
+            PathError::DoublesBack { index, .. }
+            | PathError::Cusp { index, .. }
+            | PathError::NotFinite { index, .. } => Some(*index),
             _ => None,
         };
         match index {
-            Some(k) => c.error(&format!("path.waypoints[{k}]"), fmt_point(spec.path.waypoints[k]), e.to_string()),
-            None => c.error("path.waypoints", format!("{} points", spec.path.waypoints.len()), e.to_string()),
+            Some(k) => c.error(
+                &format!("path.waypoints[{k}]"),
+                fmt_point(spec.path.waypoints[k]),
+                e.to_string(),
+            ),
+            None => c.error(
+                "path.waypoints",
+                format!("{} points", spec.path.waypoints.len()),
+                e.to_string(),
+            ),
         }
     })?;
     let goal_s = path.length() * spec.path.laps as f64;
@@ -282,7 +319,10 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
         return Err(c.error(
             "start",
             format!("({}, {})", start_pose.x, start_pose.y),
-            format!("lies at s = {:.3} m, already at the goal s = {goal_s:.3} m", start_proj.s),
+            format!(
+                "lies at s = {:.3} m, already at the goal s = {goal_s:.3} m",
+                start_proj.s
+            ),
         ));
     }
 
@@ -290,7 +330,11 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
     let dt = spec.sim.dt;
     c.positive("sim.dt", dt)?;
     if dt > 0.05 {
-        return Err(c.error("sim.dt", dt, "is above 0.05 s, too coarse for the wheel dynamics"));
+        return Err(c.error(
+            "sim.dt",
+            dt,
+            "is above 0.05 s, too coarse for the wheel dynamics",
+        ));
     }
     let sup = &spec.supervisor;
     c.positive("supervisor.ts", sup.ts)?;
@@ -306,7 +350,13 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
     for (k, o) in spec.obstacles.iter().enumerate() {
         let f = |name: &str| format!("obstacles[{k}].{name}");
         match o {
-            ObstacleSpec::Box { x, y, theta, length, width } => {
+            ObstacleSpec::Box {
+                x,
+                y,
+                theta,
+                length,
+                width,
+            } => {
                 c.coordinate(&f("x"), *x)?;
                 c.coordinate(&f("y"), *y)?;
                 c.finite(&f("theta"), *theta)?;
@@ -320,7 +370,11 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
             }
             ObstacleSpec::Wall { points, thickness } => {
                 if points.len() < 2 {
-                    return Err(c.error(&f("points"), format!("{} points", points.len()), "a wall needs at least 2"));
+                    return Err(c.error(
+                        &f("points"),
+                        format!("{} points", points.len()),
+                        "a wall needs at least 2",
+                    ));
                 }
                 for (i, p) in points.iter().enumerate() {
                     c.coordinate(&format!("obstacles[{k}].points[{i}]"), p[0])?;
@@ -350,18 +404,30 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
     for (k, d) in spec.disturbances.iter().enumerate() {
         let f = |name: &str| format!("disturbances[{k}].{name}");
         match d {
-            DisturbanceSpec::Impulse { time, impulse, angular } => {
+            DisturbanceSpec::Impulse {
+                time,
+                impulse,
+                angular,
+            } => {
                 c.non_negative(&f("time"), *time)?;
                 c.finite(&f("impulse"), impulse[0])?;
                 c.finite(&f("impulse"), impulse[1])?;
                 c.finite(&f("angular"), *angular)?;
                 if *time > spec.goal.timeout {
-                    return Err(c.error(&f("time"), time, format!("comes after goal.timeout = {} s", spec.goal.timeout)));
+                    return Err(c.error(
+                        &f("time"),
+                        time,
+                        format!("comes after goal.timeout = {} s", spec.goal.timeout),
+                    ));
                 }
             }
             DisturbanceSpec::FrictionZone { polygon, friction } => {
                 if polygon.len() < 3 {
-                    return Err(c.error(&f("polygon"), format!("{} points", polygon.len()), "a zone needs at least 3"));
+                    return Err(c.error(
+                        &f("polygon"),
+                        format!("{} points", polygon.len()),
+                        "a zone needs at least 3",
+                    ));
                 }
                 for (i, p) in polygon.iter().enumerate() {
                     c.coordinate(&format!("disturbances[{k}].polygon[{i}]"), p[0])?;
@@ -402,7 +468,10 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
     }
 
     // Criteria.
-    c.non_negative("criteria.max_cross_track_error", spec.criteria.max_cross_track_error)?;
+    c.non_negative(
+        "criteria.max_cross_track_error",
+        spec.criteria.max_cross_track_error,
+    )?;
     c.non_negative("criteria.limit_tolerance", spec.criteria.limit_tolerance)?;
 
     Ok(World {
@@ -429,8 +498,17 @@ fn describe(o: &ObstacleSpec) -> String {
 /// a point distance (a wall's half thickness).
 fn obstacle_shape(o: &ObstacleSpec) -> (Box<dyn Shape>, ParryPose, f64) {
     match *o {
-        ObstacleSpec::Box { x, y, theta, length, width } => (
-            Box::new(Cuboid::new(ParryVector::new(length as f32 / 2.0, width as f32 / 2.0))),
+        ObstacleSpec::Box {
+            x,
+            y,
+            theta,
+            length,
+            width,
+        } => (
+            Box::new(Cuboid::new(ParryVector::new(
+                length as f32 / 2.0,
+                width as f32 / 2.0,
+            ))),
             ParryPose::new(ParryVector::new(x as f32, y as f32), theta as f32),
             0.0,
         ),
@@ -439,9 +517,15 @@ fn obstacle_shape(o: &ObstacleSpec) -> (Box<dyn Shape>, ParryPose, f64) {
             ParryPose::new(ParryVector::new(x as f32, y as f32), 0.0),
             0.0,
         ),
-        ObstacleSpec::Wall { ref points, thickness } => (
+        ObstacleSpec::Wall {
+            ref points,
+            thickness,
+        } => (
             Box::new(Polyline::new(
-                points.iter().map(|p| ParryVector::new(p[0] as f32, p[1] as f32)).collect(),
+                points
+                    .iter()
+                    .map(|p| ParryVector::new(p[0] as f32, p[1] as f32))
+                    .collect(),
                 None,
             )),
             ParryPose::new(ParryVector::new(0.0, 0.0), 0.0),
@@ -461,7 +545,9 @@ pub(super) fn min_clearance(path: &Path, obstacles: &[ObstacleSpec]) -> Option<(
     for (k, o) in obstacles.iter().enumerate() {
         let (shape, pose, shrink) = obstacle_shape(o);
         for (s, p) in &samples {
-            let d = shape.distance_to_point(&pose, ParryVector::new(p.x as f32, p.y as f32), true) as f64 - shrink;
+            let d = shape.distance_to_point(&pose, ParryVector::new(p.x as f32, p.y as f32), true)
+                as f64
+                - shrink;
             if best.is_none_or(|b| d < b.0) {
                 best = Some((d.max(0.0), *s, k));
             }
