@@ -1,3 +1,6 @@
 pub mod mtc;
 pub mod path;
+pub mod scenario;
+pub mod sim;
+pub mod steer;
 pub mod world;

@@ -4,6 +4,7 @@
 mod check;
 mod output;
 mod plan;
+mod run;
 
 use std::process::ExitCode;
 
@@ -23,16 +24,20 @@ enum Command {
     Plan(Box<plan::PlanArgs>),
     /// Validate a world file and summarize it.
     Check(check::CheckArgs),
+    /// Run a world in closed loop and judge it against its criteria.
+    Run(run::RunArgs),
 }
 
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Plan(args) => plan::run(*args),
-        Command::Check(args) => check::run(args),
+        Command::Plan(args) => plan::run(*args).map(|()| true),
+        Command::Check(args) => check::run(args).map(|()| true),
+        Command::Run(args) => run::run(args),
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::from(3),
         Err(err) => {
             eprintln!("error: {err:#}");
             ExitCode::FAILURE

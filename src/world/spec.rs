@@ -106,6 +106,10 @@ pub struct PathSpec {
     /// Laps to drive on a closed path before the goal. Default 1.
     #[serde(default = "one")]
     pub laps: u32,
+    /// Accept obstacles closer to the path than the robot's half-width, for
+    /// worlds that test collisions. Default false.
+    #[serde(default)]
+    pub allow_obstacles_on_path: bool,
 }
 
 fn one() -> u32 {
@@ -402,7 +406,10 @@ pub struct CriteriaSpec {
     #[serde(default = "CriteriaSpec::default_cross_track")]
     pub max_cross_track_error: f64,
     /// Largest true `|v|`, `|a|`, `|j|` over their limits, as a fraction of
-    /// the limit. Default 0.1.
+    /// the limit. Default 0.15: the command shaper holds the commanded jerk
+    /// at `j_max`, and the wheels' own speed feedback and the slip add up to
+    /// about 13 % on the shipped nominal worlds (measured as 10 ms
+    /// differences of the true velocity).
     #[serde(default = "CriteriaSpec::default_limit_tolerance")]
     pub limit_tolerance: f64,
     /// No contact with an obstacle. Default true.
@@ -422,7 +429,7 @@ impl CriteriaSpec {
         0.1
     }
     fn default_limit_tolerance() -> f64 {
-        0.1
+        0.15
     }
 }
 

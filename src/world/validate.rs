@@ -385,7 +385,7 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
         }
     }
     if let Some((clearance, s, k)) = min_clearance(&path, &spec.obstacles) {
-        if clearance < half_width {
+        if clearance < half_width && !spec.path.allow_obstacles_on_path {
             return Err(c.error(
                 &format!("obstacles[{k}]"),
                 describe(&spec.obstacles[k]),

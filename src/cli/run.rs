@@ -1,0 +1,167 @@
+//! `itersteer run [WORLD]`: one closed-loop run and its summary.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use anyhow::Result;
+use clap::Args;
+
+use itersteer::scenario::{
+    self, Event, Outcome, Recorder, ReplanRecord, RunOptions, RunSummary, StepRecord,
+};
+use itersteer::world::World;
+
+/// Run a world in closed loop (without a world: the embedded default).
+///
+/// Exit code 0 when every criterion holds, 3 when one fails, 1 on an error.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// The world file.
+    world: Option<PathBuf>,
+    /// Override the world's seed.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Only the verdict line.
+    #[arg(long)]
+    quiet: bool,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Prints a line every 10 s of simulated time.
+struct Progress {
+    quiet: bool,
+    next: f64,
+    goal_s: f64,
+    replans: u32,
+}
+
+impl Recorder for Progress {
+    fn step(&mut self, r: &StepRecord) {
+        if !self.quiet && r.t >= self.next {
+            eprintln!(
+                "t = {:6.1} s  s = {:7.2} / {:.2} m  v = {:5.2} m/s  replans {}",
+                r.t, r.s_true, self.goal_s, r.truth.v_forward, self.replans
+            );
+            self.next += 10.0;
+        }
+    }
+    fn replan(&mut self, _r: &ReplanRecord) {
+        self.replans += 1;
+    }
+    fn event(&mut self, e: &Event) {
+        if !self.quiet {
+            if let Event::Recovery {
+                t, cause, excess_v, ..
+            } = e
+            {
+                eprintln!(
+                    "t = {t:6.3} s  recovery after {cause} (velocity excess {excess_v:.3} m/s)"
+                );
+            }
+        }
+    }
+}
+
+pub fn summary_text(file: &str, s: &RunSummary) -> String {
+    let mut out = String::new();
+    let _ = writeln!(out, "{file}: world \"{}\", seed {}", s.world, s.seed);
+    let end = match s.outcome {
+        Some(Outcome::GoalReached { time }) => format!("goal reached at {time:.3} s"),
+        Some(Outcome::Collision { time }) => format!("collision at {time:.3} s"),
+        Some(Outcome::Timeout { time }) => format!("time-out at {time:.3} s"),
+        None => "not run".into(),
+    };
+    let first = s.first_plan_tf.map_or("-".into(), |t| format!("{t:.3} s"));
+    let _ = writeln!(out, "  outcome            {end} (first plan's tf {first})");
+    let _ = writeln!(
+        out,
+        "  cross-track        max {:.4} m, RMS {:.4} m; slip max {:.4} m/s",
+        s.cross_track_max, s.cross_track_rms, s.slip_max
+    );
+    let _ = writeln!(
+        out,
+        "                     limit       measured max  true max    time above"
+    );
+    for (name, unit, l) in [
+        ("|v|", "m/s", &s.velocity),
+        ("|a|", "m/s²", &s.acceleration),
+        ("|j|", "m/s³", &s.jerk),
+    ] {
+        let _ = writeln!(
+            out,
+            "  {name:<18} {:<11.4} {:<13.4} {:<11.4} {:.2} %  ({unit})",
+            l.limit,
+            l.measured_max,
+            l.true_max,
+            l.share_above * 100.0
+        );
+    }
+    let _ = writeln!(
+        out,
+        "  replans            {} ({} recoveries, {} failures, {} skipped on the final approach)",
+        s.replans, s.recoveries, s.planner_failures, s.final_approach_skips
+    );
+    let t = &s.timing;
+    let _ = writeln!(
+        out,
+        "  planner            {:.2} LP solves per replan (max {}); solve time p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms",
+        s.lp_solves_mean,
+        s.lp_solves_max,
+        t.solve_quantile(0.5) * 1e3,
+        t.solve_quantile(0.99) * 1e3,
+        t.solve_quantile(1.0) * 1e3
+    );
+    let wall = t.wall.as_secs_f64();
+    let _ = writeln!(
+        out,
+        "  speed              {:.1}x real time ({:.2} s wall, planner {:.0} %)",
+        s.duration / wall.max(1e-9),
+        wall,
+        100.0 * t.planner_total() / wall.max(1e-9)
+    );
+    let _ = writeln!(
+        out,
+        "  collisions         {} steps in contact",
+        s.contact_steps
+    );
+    for c in &s.checks {
+        let _ = writeln!(
+            out,
+            "  {} {:<22} {} (expected {})",
+            if c.passed { "pass" } else { "FAIL" },
+            c.name,
+            c.actual,
+            c.expected
+        );
+    }
+    let _ = writeln!(out, "verdict: {}", if s.passed { "PASS" } else { "FAIL" });
+    out
+}
+
+pub fn run(args: RunArgs) -> Result<bool> {
+    let world = match &args.world {
+        Some(path) => World::load(path)?,
+        None => World::default_world(),
+    };
+    let mut progress = Progress {
+        quiet: args.quiet,
+        next: 10.0,
+        goal_s: world.goal_s,
+        replans: 0,
+    };
+    let summary = scenario::run(&world, RunOptions { seed: args.seed }, &mut progress);
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else if args.quiet {
+        println!(
+            "{}: {}",
+            world.file,
+            if summary.passed { "PASS" } else { "FAIL" }
+        );
+    } else {
+        print!("{}", summary_text(&world.file, &summary));
+    }
+    Ok(summary.passed)
+}

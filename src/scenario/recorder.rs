@@ -1,0 +1,139 @@
+//! The one interface through which a run hands out everything it computes;
+//! the MCAP writer implements it, tests collect into memory.
+
+use std::time::Duration;
+
+use crate::mtc::{Plan, State};
+use crate::sim::{Measurement, TrueState};
+use crate::steer::{Replan, TrackingCommand, TrackingErrors};
+
+/// Everything about one physics step.
+#[derive(Clone, Debug)]
+pub struct StepRecord {
+    /// Physics step index.
+    pub step: u64,
+    /// Simulated time, s.
+    pub t: f64,
+    /// The true state.
+    pub truth: TrueState,
+    /// True arc length, m.
+    pub s_true: f64,
+    /// Errors of the true pose against the path and the reference.
+    pub true_errors: TrackingErrors,
+    /// True acceleration (10 ms difference), m/s².
+    pub a_true: f64,
+    /// True jerk (10 ms difference), m/s³.
+    pub j_true: f64,
+    /// What the supervisor measured.
+    pub measurement: Measurement,
+    /// Measured arc length, m.
+    pub s_measured: f64,
+    /// Measured jerk (10 ms difference of the measured acceleration), m/s³.
+    pub j_measured: f64,
+    /// The active plan's state now.
+    pub reference: State,
+    /// The active plan's jerk now, m/s³.
+    pub reference_jerk: f64,
+    /// Errors of the measured pose, which the controller acts on.
+    pub errors: TrackingErrors,
+    /// The controller's command.
+    pub command: TrackingCommand,
+    /// Whether the robot touched an obstacle in the step before.
+    pub in_contact: bool,
+}
+
+/// One replan and its wall-clock solve time.
+pub struct ReplanRecord<'a> {
+    /// Simulated time, s.
+    pub t: f64,
+    /// What the supervisor did.
+    pub replan: &'a Replan,
+    /// The plan active after it.
+    pub plan: Option<&'a Plan>,
+    /// Wall-clock solve time: nondeterministic, keep it apart.
+    pub solve_time: Duration,
+}
+
+/// Something worth a log line.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Event {
+    /// The measured state was outside the limits; the planner recovered.
+    Recovery {
+        /// Simulated time, s.
+        t: f64,
+        /// The condition that failed.
+        cause: String,
+        /// Velocity excess, m/s.
+        excess_v: f64,
+        /// Acceleration excess, m/s².
+        excess_a: f64,
+    },
+    /// The planner failed; the previous plan stays.
+    PlannerFailure {
+        /// Simulated time, s.
+        t: f64,
+        /// The planner's message.
+        error: String,
+    },
+    /// The robot touched an obstacle.
+    Collision {
+        /// Simulated time, s.
+        t: f64,
+    },
+    /// The goal was reached.
+    GoalReached {
+        /// Simulated time, s.
+        t: f64,
+    },
+    /// The time-out passed.
+    Timeout {
+        /// Simulated time, s.
+        t: f64,
+    },
+}
+
+/// Receives a run's data.
+pub trait Recorder {
+    /// Every physics step.
+    fn step(&mut self, _record: &StepRecord) {}
+    /// Every replan.
+    fn replan(&mut self, _record: &ReplanRecord) {}
+    /// Every event.
+    fn event(&mut self, _event: &Event) {}
+}
+
+/// Records nothing.
+pub struct NullRecorder;
+
+impl Recorder for NullRecorder {}
+
+/// Keeps replans and events (and, when asked, every step) in memory.
+#[derive(Default)]
+pub struct MemoryRecorder {
+    /// Keep every step record.
+    pub keep_steps: bool,
+    /// Step records, when kept.
+    pub steps: Vec<StepRecord>,
+    /// Replans, with the plan they produced (if any).
+    pub replans: Vec<(Replan, Option<Plan>)>,
+    /// Events.
+    pub events: Vec<Event>,
+}
+
+impl Recorder for MemoryRecorder {
+    fn step(&mut self, record: &StepRecord) {
+        if self.keep_steps {
+            self.steps.push(record.clone());
+        }
+    }
+    fn replan(&mut self, record: &ReplanRecord) {
+        let plan = match record.replan.outcome {
+            crate::steer::ReplanOutcome::Planned { .. } => record.plan.cloned(),
+            _ => None,
+        };
+        self.replans.push((record.replan.clone(), plan));
+    }
+    fn event(&mut self, event: &Event) {
+        self.events.push(event.clone());
+    }
+}

@@ -1,0 +1,305 @@
+//! The run's figures and its verdict against the world's criteria.
+
+use std::time::Duration;
+
+use serde::Serialize;
+
+use super::{seconds, StepRecord};
+use crate::mtc::Limits;
+use crate::steer::{Replan, ReplanOutcome};
+use crate::world::World;
+
+/// Time after an impulse disturbance left out of the limit statistics, s.
+pub const PUSH_EXCLUSION: f64 = 0.5;
+
+/// How the run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Outcome {
+    /// At the goal.
+    GoalReached {
+        /// Simulated time, s.
+        time: f64,
+    },
+    /// Touched an obstacle.
+    Collision {
+        /// Simulated time, s.
+        time: f64,
+    },
+    /// Out of time.
+    Timeout {
+        /// Simulated time, s.
+        time: f64,
+    },
+}
+
+/// One quantity against its limit.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct LimitStat {
+    /// The limit.
+    pub limit: f64,
+    /// Largest measured magnitude.
+    pub measured_max: f64,
+    /// Largest true magnitude.
+    pub true_max: f64,
+    /// Share of steps with the true magnitude above the limit.
+    pub share_above: f64,
+    #[serde(skip)]
+    above: u64,
+}
+
+impl LimitStat {
+    fn add(&mut self, measured: f64, truth: f64) {
+        self.measured_max = self.measured_max.max(measured.abs());
+        self.true_max = self.true_max.max(truth.abs());
+        if truth.abs() > self.limit {
+            self.above += 1;
+        }
+    }
+}
+
+/// One criterion's check.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CheckResult {
+    /// The criterion.
+    pub name: String,
+    /// What it asks, as text.
+    pub expected: String,
+    /// What the run did.
+    pub actual: String,
+    /// Whether it holds.
+    pub passed: bool,
+}
+
+/// Wall-clock figures: never part of a determinism comparison.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Timing {
+    /// Each replan's solve time, s.
+    pub solve_times: Vec<f64>,
+    /// The whole run, s.
+    #[serde(skip)]
+    pub wall: Duration,
+}
+
+impl Timing {
+    pub(super) fn add_solve(&mut self, d: Duration) {
+        self.solve_times.push(seconds(d));
+    }
+    /// Quantile `q` of the solve times, s.
+    pub fn solve_quantile(&self, q: f64) -> f64 {
+        if self.solve_times.is_empty() {
+            return 0.0;
+        }
+        let mut v = self.solve_times.clone();
+        v.sort_by(f64::total_cmp);
+        v[((v.len() - 1) as f64 * q).round() as usize]
+    }
+    /// Total planner time, s.
+    pub fn planner_total(&self) -> f64 {
+        self.solve_times.iter().sum()
+    }
+}
+
+/// Everything `itersteer run` reports.
+#[derive(Clone, Debug, Serialize)]
+pub struct RunSummary {
+    /// World name.
+    pub world: String,
+    /// The seed used.
+    pub seed: u64,
+    /// How it ended.
+    pub outcome: Option<Outcome>,
+    /// The first plan's `tf`, s.
+    pub first_plan_tf: Option<f64>,
+    /// Simulated time at the end, s.
+    pub duration: f64,
+    /// Largest true cross-track error, m.
+    pub cross_track_max: f64,
+    /// RMS true cross-track error, m.
+    pub cross_track_rms: f64,
+    /// Largest true lateral slip velocity, m/s.
+    pub slip_max: f64,
+    /// Velocity against its limit.
+    pub velocity: LimitStat,
+    /// Acceleration against its limit.
+    pub acceleration: LimitStat,
+    /// Jerk against its limit.
+    pub jerk: LimitStat,
+    /// Replans that produced a plan.
+    pub replans: u32,
+    /// Replans that needed a recovery.
+    pub recoveries: u32,
+    /// Replans that failed.
+    pub planner_failures: u32,
+    /// Replans skipped on the final approach.
+    pub final_approach_skips: u32,
+    /// LP solves per replan: mean.
+    pub lp_solves_mean: f64,
+    /// LP solves per replan: largest.
+    pub lp_solves_max: usize,
+    /// Steps in contact with an obstacle.
+    pub contact_steps: u64,
+    /// Each criterion.
+    pub checks: Vec<CheckResult>,
+    /// Whether every criterion holds.
+    pub passed: bool,
+    /// Wall-clock figures.
+    #[serde(skip)]
+    pub timing: Timing,
+    #[serde(skip)]
+    steps: u64,
+    #[serde(skip)]
+    cross_track_sq: f64,
+    #[serde(skip)]
+    lp_solves_total: usize,
+}
+
+impl RunSummary {
+    pub(super) fn new(world: &World, seed: u64) -> Self {
+        let l = world.limits();
+        let stat = |limit| LimitStat {
+            limit,
+            ..Default::default()
+        };
+        RunSummary {
+            world: world.spec.name.clone(),
+            seed,
+            outcome: None,
+            first_plan_tf: None,
+            duration: 0.0,
+            cross_track_max: 0.0,
+            cross_track_rms: 0.0,
+            slip_max: 0.0,
+            velocity: stat(l.v_max.max(-l.v_min)),
+            acceleration: stat(l.a_abs_max()),
+            jerk: stat(l.j_max),
+            replans: 0,
+            recoveries: 0,
+            planner_failures: 0,
+            final_approach_skips: 0,
+            lp_solves_mean: 0.0,
+            lp_solves_max: 0,
+            contact_steps: 0,
+            checks: Vec::new(),
+            passed: false,
+            timing: Timing::default(),
+            steps: 0,
+            cross_track_sq: 0.0,
+            lp_solves_total: 0,
+        }
+    }
+
+    pub(super) fn count_replan(&mut self, replan: &Replan) {
+        match &replan.outcome {
+            ReplanOutcome::Planned {
+                tf,
+                lp_solves,
+                recovery,
+                ..
+            } => {
+                if self.first_plan_tf.is_none() {
+                    self.first_plan_tf = Some(*tf);
+                }
+                self.replans += 1;
+                self.lp_solves_total += lp_solves;
+                self.lp_solves_max = self.lp_solves_max.max(*lp_solves);
+                if recovery.is_some() {
+                    self.recoveries += 1;
+                }
+            }
+            ReplanOutcome::FinalApproach => self.final_approach_skips += 1,
+            ReplanOutcome::Failed { .. } => self.planner_failures += 1,
+        }
+    }
+
+    /// `judged`: the step counts for limit compliance (the 10 ms differences
+    /// have a full window, and no impulse happened in the last
+    /// [`PUSH_EXCLUSION`] s).
+    pub(super) fn add_step(&mut self, r: &StepRecord, _limits: &Limits, judged: bool) {
+        self.steps += 1;
+        let d = r.true_errors.lateral.abs();
+        self.cross_track_max = self.cross_track_max.max(d);
+        self.cross_track_sq += d * d;
+        self.slip_max = self.slip_max.max(r.truth.v_lateral.abs());
+        if judged {
+            self.velocity.add(r.measurement.v, r.truth.v_forward);
+            self.acceleration.add(r.measurement.a, r.a_true);
+            self.jerk.add(r.j_measured, r.j_true);
+        }
+        if r.in_contact {
+            self.contact_steps += 1;
+        }
+    }
+
+    pub(super) fn finish(&mut self, outcome: Outcome, world: &World, timing: Timing) {
+        let time = match outcome {
+            Outcome::GoalReached { time }
+            | Outcome::Collision { time }
+            | Outcome::Timeout { time } => time,
+        };
+        self.outcome = Some(outcome);
+        self.duration = time;
+        let n = self.steps.max(1) as f64;
+        self.cross_track_rms = (self.cross_track_sq / n).sqrt();
+        for s in [&mut self.velocity, &mut self.acceleration, &mut self.jerk] {
+            s.share_above = s.above as f64 / n;
+        }
+        let attempts = (self.replans + self.planner_failures).max(1) as f64;
+        self.lp_solves_mean = self.lp_solves_total as f64 / attempts;
+        self.timing = timing;
+
+        let c = &world.spec.criteria;
+        let mut checks = Vec::new();
+        if c.reach_goal {
+            checks.push(CheckResult {
+                name: "reach_goal".into(),
+                expected: format!("goal reached before {} s", world.spec.goal.timeout),
+                actual: match outcome {
+                    Outcome::GoalReached { time } => format!("reached at {time:.3} s"),
+                    Outcome::Collision { time } => format!("collision at {time:.3} s"),
+                    Outcome::Timeout { time } => format!("time-out at {time:.3} s"),
+                },
+                passed: matches!(outcome, Outcome::GoalReached { .. }),
+            });
+        }
+        checks.push(CheckResult {
+            name: "max_cross_track_error".into(),
+            expected: format!("<= {} m", c.max_cross_track_error),
+            actual: format!("{:.4} m", self.cross_track_max),
+            passed: self.cross_track_max <= c.max_cross_track_error,
+        });
+        for (name, s) in [
+            ("velocity_limit", &self.velocity),
+            ("acceleration_limit", &self.acceleration),
+            ("jerk_limit", &self.jerk),
+        ] {
+            let bound = s.limit * (1.0 + c.limit_tolerance);
+            checks.push(CheckResult {
+                name: name.into(),
+                expected: format!(
+                    "true max <= {bound:.4} ({} + {:.0} %)",
+                    s.limit,
+                    c.limit_tolerance * 100.0
+                ),
+                actual: format!("{:.4}", s.true_max),
+                passed: s.true_max <= bound,
+            });
+        }
+        if c.no_collision {
+            checks.push(CheckResult {
+                name: "no_collision".into(),
+                expected: "no contact".into(),
+                actual: format!("{} steps in contact", self.contact_steps),
+                passed: self.contact_steps == 0 && !matches!(outcome, Outcome::Collision { .. }),
+            });
+        }
+        checks.push(CheckResult {
+            name: "max_planner_failures".into(),
+            expected: format!("<= {}", c.max_planner_failures),
+            actual: self.planner_failures.to_string(),
+            passed: self.planner_failures <= c.max_planner_failures,
+        });
+        self.passed = checks.iter().all(|c| c.passed);
+        self.checks = checks;
+    }
+}

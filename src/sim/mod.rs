@@ -1,0 +1,453 @@
+//! The rapier2d adapter: the robot as a dynamic body driven by two
+//! force-limited wheels, the obstacles, friction zones and pushes, and the
+//! sensors the supervisor reads.
+//!
+//! # Robot model
+//! Top view, no gravity in the plane. Each wheel's speed controller pushes
+//! with `F = m/2 · (a_ff + k_wheel · (v_wheel_cmd − v_contact))` (the
+//! feedforward `a_ff` is the plan's acceleration), clamped by the wheel's
+//! force limit and by friction `μ m g / 2` (μ from the friction zone under
+//! the robot, else the tyre's). The two forces act along the heading at the
+//! wheels' contact points: a net force and a yaw torque `(F_r − F_l) track/2`.
+//! Sideways slip at the axle is resisted by an impulse that would cancel it,
+//! limited by friction `μ m g dt`: on ice the robot slides; against a wall it
+//! stalls. Forces are reset every step (rapier keeps user forces otherwise).
+//!
+//! # Determinism
+//! Fixed 1 ms step (from the world), fixed insertion order (robot, then
+//! obstacles in file order), no parallel solver. rapier2d's
+//! `enhanced-determinism` feature is left off: it makes results identical
+//! *across platforms* by routing math through libm, at a cost in speed;
+//! runs here must be identical for the same binary on the same machine,
+//! which the default build already is (tested).
+//!
+//! # Sensors
+//! The supervisor never sees the true state. [`Sensors`] adds the world's
+//! seeded Gaussian noise and bias to pose, velocity and acceleration, delays
+//! them by the configured number of steps, and low-pass filters velocity and
+//! acceleration with a first-order filter of time constant
+//! [`SENSOR_FILTER_TAU`] (what a wheel-odometry/IMU fusion with a short
+//! window does), compensating the velocity filter's lag with the filtered
+//! acceleration. The true state is kept for metrics.
+
+use std::collections::VecDeque;
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use rapier2d::prelude::*;
+
+use crate::path::Pose;
+use crate::world::{DisturbanceSpec, Footprint, ObstacleSpec, World, GRAVITY};
+
+/// Bandwidth of each wheel's speed controller, 1/s.
+pub const WHEEL_SPEED_GAIN: f64 = 40.0;
+/// Time constant of the velocity and acceleration filter, s.
+pub const SENSOR_FILTER_TAU: f64 = 0.02;
+
+/// Wheel speed setpoints (rad/s) and the acceleration feedforward of the
+/// drive (m/s²), which the wheel controllers add to their speed feedback.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WheelCommand {
+    /// Left wheel, rad/s.
+    pub left: f64,
+    /// Right wheel, rad/s.
+    pub right: f64,
+    /// Forward acceleration feedforward, m/s².
+    pub accel: f64,
+}
+
+/// The robot's true state, world frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrueState {
+    /// Pose.
+    pub pose: Pose,
+    /// Velocity along the heading, m/s.
+    pub v_forward: f64,
+    /// Velocity across the heading (slip), m/s, positive to the left.
+    pub v_lateral: f64,
+    /// Yaw rate, rad/s.
+    pub omega: f64,
+    /// Acceleration along the heading over the last step, m/s².
+    pub a_forward: f64,
+}
+
+/// What the supervisor measures.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Measurement {
+    /// Measured pose.
+    pub pose: Pose,
+    /// Measured, filtered velocity along the heading, m/s.
+    pub v: f64,
+    /// Measured, filtered acceleration along the heading, m/s².
+    pub a: f64,
+}
+
+struct Push {
+    step: u64,
+    impulse: Vector,
+    angular: f32,
+}
+
+/// The physics world around one robot.
+pub struct Sim {
+    physics: PhysicsWorld,
+    robot: RigidBodyHandle,
+    robot_collider: ColliderHandle,
+    mass: f64,
+    track: f64,
+    wheel_radius: f64,
+    wheel_force_max: f64,
+    wheel_speed_max: f64,
+    tyre_friction: f64,
+    zones: Vec<(Vec<parry2d::math::Vector>, f64)>,
+    pushes: Vec<Push>,
+    actuator_delay: VecDeque<WheelCommand>,
+    delay_steps: usize,
+    dt: f64,
+    step: u64,
+    v_forward_prev: f64,
+    a_forward: f64,
+}
+
+fn vec2(x: f64, y: f64) -> Vector {
+    Vector::new(x as f32, y as f32)
+}
+
+impl Sim {
+    /// Builds the physics world of `world`, robot at its start pose.
+    pub fn new(world: &World) -> Sim {
+        let spec = &world.spec;
+        let r = &spec.robot;
+        let dt = spec.sim.dt;
+        let mut physics = PhysicsWorld::new();
+        physics.gravity = Vector::ZERO;
+        physics.integration_parameters.dt = dt as f32;
+
+        let start = world.start_pose;
+        let body = RigidBodyBuilder::dynamic()
+            .translation(vec2(start.x, start.y))
+            .rotation(start.theta as f32)
+            .additional_mass_properties(MassProperties::new(
+                Vector::ZERO,
+                r.mass as f32,
+                world.yaw_inertia as f32,
+            ))
+            .can_sleep(false);
+        let robot = physics.bodies.insert(body);
+        let collider = match r.footprint {
+            Footprint::Box { length, width } => {
+                ColliderBuilder::cuboid(length as f32 / 2.0, width as f32 / 2.0)
+            }
+            Footprint::Circle { radius } => ColliderBuilder::ball(radius as f32),
+        }
+        .density(0.0)
+        .friction(0.3);
+        let robot_collider =
+            physics
+                .colliders
+                .insert_with_parent(collider, robot, &mut physics.bodies);
+
+        let ground = physics.bodies.insert(RigidBodyBuilder::fixed());
+        for o in &spec.obstacles {
+            let builder = match o {
+                ObstacleSpec::Box {
+                    x,
+                    y,
+                    theta,
+                    length,
+                    width,
+                } => ColliderBuilder::cuboid(*length as f32 / 2.0, *width as f32 / 2.0)
+                    .translation(vec2(*x, *y))
+                    .rotation(*theta as f32),
+                ObstacleSpec::Circle { x, y, radius } => {
+                    ColliderBuilder::ball(*radius as f32).translation(vec2(*x, *y))
+                }
+                ObstacleSpec::Wall { points, thickness } => {
+                    // A wall is a chain of thin boxes, one per segment.
+                    for w in points.windows(2) {
+                        let (a, b) = (w[0], w[1]);
+                        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+                        let len = (dx * dx + dy * dy).sqrt();
+                        let seg = ColliderBuilder::cuboid(
+                            (len / 2.0 + thickness / 2.0) as f32,
+                            (*thickness / 2.0) as f32,
+                        )
+                        .translation(vec2((a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0))
+                        .rotation(dy.atan2(dx) as f32);
+                        physics
+                            .colliders
+                            .insert_with_parent(seg, ground, &mut physics.bodies);
+                    }
+                    continue;
+                }
+            };
+            physics
+                .colliders
+                .insert_with_parent(builder, ground, &mut physics.bodies);
+        }
+
+        let mut zones = Vec::new();
+        let mut pushes = Vec::new();
+        let mut delay_steps = 0;
+        for d in &spec.disturbances {
+            match d {
+                DisturbanceSpec::FrictionZone { polygon, friction } => zones.push((
+                    polygon
+                        .iter()
+                        .map(|p| parry2d::math::Vector::new(p[0] as f32, p[1] as f32))
+                        .collect(),
+                    *friction,
+                )),
+                DisturbanceSpec::Impulse {
+                    time,
+                    impulse,
+                    angular,
+                } => pushes.push(Push {
+                    step: (time / dt).round() as u64,
+                    impulse: vec2(impulse[0], impulse[1]),
+                    angular: *angular as f32,
+                }),
+                DisturbanceSpec::ActuatorDelay { delay } => {
+                    delay_steps = (delay / dt).round() as usize
+                }
+                DisturbanceSpec::SensorNoise { .. } => {}
+            }
+        }
+        pushes.sort_by_key(|p| p.step);
+        Sim {
+            physics,
+            robot,
+            robot_collider,
+            mass: r.mass,
+            track: r.wheel_track,
+            wheel_radius: r.wheel_radius,
+            wheel_force_max: r.wheel_force_max,
+            wheel_speed_max: r.wheel_speed_max,
+            tyre_friction: r.tyre_friction,
+            zones,
+            pushes,
+            actuator_delay: VecDeque::from(vec![WheelCommand::default(); delay_steps]),
+            delay_steps,
+            dt,
+            step: 0,
+            v_forward_prev: world.spec.start.v,
+            a_forward: world.spec.start.a,
+        }
+        .with_start_velocity(world)
+    }
+
+    fn with_start_velocity(mut self, world: &World) -> Self {
+        let theta = world.start_pose.theta;
+        let v = world.spec.start.v;
+        let body = &mut self.physics.bodies[self.robot];
+        body.set_linvel(vec2(v * theta.cos(), v * theta.sin()), true);
+        self
+    }
+
+    /// Physics steps taken so far.
+    pub fn step_index(&self) -> u64 {
+        self.step
+    }
+
+    /// The friction coefficient under the robot.
+    pub fn friction_here(&self) -> f64 {
+        let p = self.physics.bodies[self.robot].translation();
+        for (poly, mu) in &self.zones {
+            if parry2d::utils::point_in_poly2d(p, poly) {
+                return *mu;
+            }
+        }
+        self.tyre_friction
+    }
+
+    /// Advances one physics step with `command` (after the actuator delay).
+    pub fn step(&mut self, command: WheelCommand) {
+        let command = if self.delay_steps > 0 {
+            self.actuator_delay.push_back(command);
+            self.actuator_delay.pop_front().unwrap_or_default()
+        } else {
+            command
+        };
+        let mu = self.friction_here();
+        let (mass, track, dt) = (self.mass, self.track, self.dt);
+        let body = &mut self.physics.bodies[self.robot];
+        body.reset_forces(false);
+        body.reset_torques(false);
+        let theta = body.rotation().angle() as f64;
+        let (c, s) = (theta.cos(), theta.sin());
+        let linvel = body.linvel();
+        let (vx, vy) = (linvel.x as f64, linvel.y as f64);
+        let omega = body.angvel() as f64;
+        let v_forward = vx * c + vy * s;
+        let v_lateral = -vx * s + vy * c;
+
+        // Wheels: speed control, force and friction limits.
+        let grip = mu * mass * GRAVITY / 2.0;
+        let limit = self.wheel_force_max.min(grip);
+        let accel = command.accel;
+        let wheel = |cmd: f64, contact: f64| {
+            let cmd = cmd.clamp(-self.wheel_speed_max, self.wheel_speed_max) * self.wheel_radius;
+            (mass / 2.0 * (accel + WHEEL_SPEED_GAIN * (cmd - contact))).clamp(-limit, limit)
+        };
+        let f_left = wheel(command.left, v_forward - omega * track / 2.0);
+        let f_right = wheel(command.right, v_forward + omega * track / 2.0);
+        let force = f_left + f_right;
+        body.add_force(vec2(force * c, force * s), true);
+        body.add_torque(((f_right - f_left) * track / 2.0) as f32, true);
+
+        // Sideways grip: cancel the slip, up to friction.
+        let lateral =
+            (-mass * v_lateral).clamp(-mu * mass * GRAVITY * dt, mu * mass * GRAVITY * dt);
+        body.apply_impulse(vec2(-lateral * s, lateral * c), true);
+
+        while let Some(push) = self.pushes.first() {
+            if push.step > self.step {
+                break;
+            }
+            let push = self.pushes.remove(0);
+            body.apply_impulse(push.impulse, true);
+            body.apply_torque_impulse(push.angular, true);
+        }
+
+        self.physics.step();
+        self.step += 1;
+        let v_new = self.true_state_raw().1;
+        self.a_forward = (v_new - self.v_forward_prev) / dt;
+        self.v_forward_prev = v_new;
+    }
+
+    fn true_state_raw(&self) -> (Pose, f64, f64, f64) {
+        let body = &self.physics.bodies[self.robot];
+        let p = body.translation();
+        let theta = body.rotation().angle() as f64;
+        let v = body.linvel();
+        let (c, s) = (theta.cos(), theta.sin());
+        let (vx, vy) = (v.x as f64, v.y as f64);
+        (
+            Pose {
+                x: p.x as f64,
+                y: p.y as f64,
+                theta,
+            },
+            vx * c + vy * s,
+            -vx * s + vy * c,
+            body.angvel() as f64,
+        )
+    }
+
+    /// The true state, for metrics only.
+    pub fn true_state(&self) -> TrueState {
+        let (pose, v_forward, v_lateral, omega) = self.true_state_raw();
+        TrueState {
+            pose,
+            v_forward,
+            v_lateral,
+            omega,
+            a_forward: self.a_forward,
+        }
+    }
+
+    /// Whether the robot touches an obstacle.
+    pub fn in_contact(&self) -> bool {
+        self.physics
+            .narrow_phase
+            .contact_pairs_with(self.robot_collider)
+            .any(|pair| pair.has_any_active_contact())
+    }
+}
+
+/// Noise, bias, delay and filtering between the true state and the supervisor.
+pub struct Sensors {
+    rng: ChaCha8Rng,
+    position: Option<Normal<f64>>,
+    heading: Option<Normal<f64>>,
+    velocity: Option<Normal<f64>>,
+    acceleration: Option<Normal<f64>>,
+    velocity_bias: f64,
+    acceleration_bias: f64,
+    delayed: VecDeque<Measurement>,
+    delay_steps: usize,
+    filtered: Option<(f64, f64)>,
+    alpha: f64,
+}
+
+fn normal(std: f64) -> Option<Normal<f64>> {
+    (std > 0.0).then(|| Normal::new(0.0, std).expect("a positive standard deviation"))
+}
+
+impl Sensors {
+    /// The sensors of `world`, seeded with `seed`.
+    pub fn new(world: &World, seed: u64) -> Sensors {
+        let mut s = Sensors {
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            position: None,
+            heading: None,
+            velocity: None,
+            acceleration: None,
+            velocity_bias: 0.0,
+            acceleration_bias: 0.0,
+            delayed: VecDeque::new(),
+            delay_steps: 0,
+            filtered: None,
+            alpha: world.spec.sim.dt / (SENSOR_FILTER_TAU + world.spec.sim.dt),
+        };
+        for d in &world.spec.disturbances {
+            if let DisturbanceSpec::SensorNoise {
+                position_std,
+                heading_std,
+                velocity_std,
+                acceleration_std,
+                velocity_bias,
+                acceleration_bias,
+                delay,
+            } = d
+            {
+                s.position = normal(*position_std);
+                s.heading = normal(*heading_std);
+                s.velocity = normal(*velocity_std);
+                s.acceleration = normal(*acceleration_std);
+                s.velocity_bias = *velocity_bias;
+                s.acceleration_bias = *acceleration_bias;
+                s.delay_steps = (delay / world.spec.sim.dt).round() as usize;
+            }
+        }
+        s
+    }
+
+    /// Takes one reading of `truth`; returns what the supervisor sees now.
+    pub fn read(&mut self, truth: &TrueState) -> Measurement {
+        let mut draw = |n: &Option<Normal<f64>>| n.map_or(0.0, |n| n.sample(&mut self.rng));
+        let dx = draw(&self.position);
+        let dy = draw(&self.position);
+        let dtheta = draw(&self.heading);
+        let dv = draw(&self.velocity);
+        let da = draw(&self.acceleration);
+        let raw_v = truth.v_forward + dv + self.velocity_bias;
+        let raw_a = truth.a_forward + da + self.acceleration_bias;
+        let (v, a) = match self.filtered {
+            None => (raw_v, raw_a),
+            Some((v, a)) => (v + self.alpha * (raw_v - v), a + self.alpha * (raw_a - a)),
+        };
+        self.filtered = Some((v, a));
+        // A first-order filter lags a ramp by exactly tau times its slope:
+        // adding that back keeps the velocity estimate unbiased while the
+        // robot accelerates (otherwise every replan would start a few mm/s
+        // behind the robot and the drive would jerk to catch up).
+        let v = v + SENSOR_FILTER_TAU * a;
+        let now = Measurement {
+            pose: Pose {
+                x: truth.pose.x + dx,
+                y: truth.pose.y + dy,
+                theta: truth.pose.theta + dtheta,
+            },
+            v,
+            a,
+        };
+        self.delayed.push_back(now);
+        if self.delayed.len() > self.delay_steps + 1 {
+            self.delayed.pop_front();
+        }
+        self.delayed[0]
+    }
+}

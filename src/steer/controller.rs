@@ -1,0 +1,174 @@
+//! Path following by dynamic path inversion plus feedback.
+//!
+//! The nominal inputs come from the profile and the path: `v = v_ref(t)`
+//! and `ω = κ(s) v` (the paper's dynamic path inversion). Feedback is a
+//! Samson-type path-following law in the Frenet frame of the path, with the
+//! lateral offset `d` (m, left positive) and heading error `e_θ` (rad):
+//!
+//! ```text
+//! v = v_ref + k_along (s_ref − s)
+//! ω = v ( κ cos e_θ / (1 − κ d) − k_lateral d sinc(e_θ) − k_heading e_θ )
+//! ```
+//!
+//! `k_along` (1/s) pulls the robot back onto the profile's arc length;
+//! `k_lateral` (1/m²) and `k_heading` (1/m) are per metre travelled, so the
+//! convergence to the path is the same in distance at any speed (the
+//! closed-loop lateral dynamics is `d'' + k_heading d' + k_lateral d = 0` in
+//! arc length, for small errors). The wheel speeds are the unicycle's
+//! inverse kinematics `(v ∓ ω track/2) / r`.
+
+use crate::mtc::State;
+use crate::sim::WheelCommand;
+use crate::world::GainsSpec;
+
+/// Errors against the path and the active plan.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct TrackingErrors {
+    /// Reference arc length minus measured arc length, m.
+    pub along: f64,
+    /// Signed lateral offset, m (left positive).
+    pub lateral: f64,
+    /// Heading minus the path's heading, rad.
+    pub heading: f64,
+}
+
+/// What the controller asks for.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TrackingCommand {
+    /// Forward velocity, m/s.
+    pub v: f64,
+    /// Yaw rate, rad/s.
+    pub omega: f64,
+    /// The wheel speeds, rad/s.
+    pub wheels: WheelCommand,
+}
+
+/// The control law of the module docs. `reference` is the active plan's
+/// state now; `curvature` is `κ` at the measured `s`; `v_bounds` clamps the
+/// commanded velocity.
+pub fn track(
+    reference: State,
+    errors: TrackingErrors,
+    curvature: f64,
+    gains: &GainsSpec,
+    v_bounds: (f64, f64),
+    track_width: f64,
+    wheel_radius: f64,
+) -> TrackingCommand {
+    let v = (reference.v + gains.k_along * errors.along).clamp(v_bounds.0, v_bounds.1);
+    let e = errors.heading;
+    let sinc = if e.abs() < 1e-6 { 1.0 } else { e.sin() / e };
+    let denom = (1.0 - curvature * errors.lateral).max(0.2);
+    let omega = v
+        * (curvature * e.cos() / denom
+            - gains.k_lateral * errors.lateral * sinc
+            - gains.k_heading * e);
+    TrackingCommand {
+        v,
+        omega,
+        wheels: WheelCommand {
+            left: (v - omega * track_width / 2.0) / wheel_radius,
+            right: (v + omega * track_width / 2.0) / wheel_radius,
+            accel: reference.a,
+        },
+    }
+}
+
+/// Shapes the forward command so that the drive never sees a jump: the
+/// commanded velocity follows the controller's through an acceleration that
+/// moves by at most `j_max·(1 + JERK_MARGIN)·dt` per step, with the plan's
+/// acceleration as feedforward. A replan restarts the reference from the
+/// measured state, which differs from the old reference by tracking error and
+/// noise; without shaping, that difference reaches the wheels as a force step,
+/// an unbounded jerk.
+#[derive(Clone, Copy, Debug)]
+pub struct CommandShaper {
+    v: f64,
+    a: f64,
+    gain: f64,
+    j_max: f64,
+    a_bounds: (f64, f64),
+}
+
+/// Slack of the shaped command's jerk over the limit (fraction).
+pub const JERK_MARGIN: f64 = 0.0;
+/// Gain of the shaped velocity towards the controller's, 1/s.
+pub const SHAPER_GAIN: f64 = 8.0;
+
+impl CommandShaper {
+    /// Starts at velocity `v` (m/s) and acceleration `a` (m/s²).
+    pub fn new(v: f64, a: f64, j_max: f64, a_bounds: (f64, f64)) -> Self {
+        Self {
+            v,
+            a,
+            gain: SHAPER_GAIN,
+            j_max: j_max * (1.0 + JERK_MARGIN),
+            a_bounds,
+        }
+    }
+
+    /// One step of `dt` towards `command` with feedforward `a_ff`; returns
+    /// the shaped command.
+    pub fn shape(
+        &mut self,
+        mut command: TrackingCommand,
+        a_ff: f64,
+        dt: f64,
+        track_width: f64,
+        wheel_radius: f64,
+    ) -> TrackingCommand {
+        let wanted =
+            (a_ff + self.gain * (command.v - self.v)).clamp(self.a_bounds.0, self.a_bounds.1);
+        let step = self.j_max * dt;
+        self.a += (wanted - self.a).clamp(-step, step);
+        self.v += self.a * dt;
+        command.v = self.v;
+        command.wheels = WheelCommand {
+            left: (self.v - command.omega * track_width / 2.0) / wheel_radius,
+            right: (self.v + command.omega * track_width / 2.0) / wheel_radius,
+            accel: self.a,
+        };
+        command
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn on_path_and_on_profile_is_pure_path_inversion() {
+        let gains = GainsSpec::default();
+        let cmd = track(
+            State::new(1.0, 0.5, 0.0),
+            TrackingErrors::default(),
+            0.4,
+            &gains,
+            (0.0, 1.0),
+            0.4,
+            0.1,
+        );
+        assert!((cmd.v - 0.5).abs() < 1e-12);
+        assert!((cmd.omega - 0.2).abs() < 1e-12);
+        assert!((cmd.wheels.right - cmd.wheels.left - 0.2 * 0.4 / 0.1).abs() < 1e-12);
+    }
+
+    #[test]
+    fn left_offset_steers_right() {
+        let gains = GainsSpec::default();
+        let errors = TrackingErrors {
+            lateral: 0.1,
+            ..Default::default()
+        };
+        let cmd = track(
+            State::new(1.0, 0.5, 0.0),
+            errors,
+            0.0,
+            &gains,
+            (0.0, 1.0),
+            0.4,
+            0.1,
+        );
+        assert!(cmd.omega < 0.0);
+    }
+}

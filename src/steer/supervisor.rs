@@ -1,0 +1,324 @@
+//! The iterative-steering supervisor: every replan period it takes the
+//! measured state along the path and replans the rest of the velocity
+//! profile to the goal with the MTC planner.
+//!
+//! # What closed loop adds to the planner
+//! - **Deviation-triggered replans**: besides every replan period, a replan
+//!   happens as soon as the measured state leaves the active plan (see
+//!   [`Supervisor::due`]).
+//! - **Bracket hint**: each replan passes the previous plan's steps minus
+//!   the steps elapsed since, so a nominal replan costs two LP solves.
+//! - **States outside the limits** (a push, noise, a curve cap that just
+//!   dropped below the current speed): the planner's recovery brakes back
+//!   inside as fast as the jerk limit allows; the supervisor logs it.
+//! - **Measurement noise at the limits**: a measured state outside the
+//!   limits (or failing Proposition 1) by less than [`CLAMP_MARGIN`] of the
+//!   limit is moved onto the limit before planning — tracking error and
+//!   sensor noise put a robot that cruises at `v_max` a hair above it at
+//!   every other replan, and braking "as fast as the jerk allows" for that
+//!   would be worse than the excess. Larger excursions go to the recovery.
+//! - **Planner failure**: when no horizon is feasible within the planner's
+//!   tolerance (a measured state that cannot quite stop at the goal), the
+//!   supervisor retries once with the tolerance [`RELAXED_TOLERANCE`], i.e.
+//!   accepts the least-violating plan if its violation is that small; if
+//!   that fails too the previous plan stays active and the failure is
+//!   logged and counted.
+//! - **Final approach**: no replan closer to the goal than
+//!   `min_replan_distance`; the last plan brings the robot to the goal and
+//!   its zero-jerk extrapolation (standstill for a goal at rest) holds it.
+//! - **Lateral-acceleration cap**: the MTC planner has one `v_max`. For a
+//!   replan at `s` it uses `min(v_max, sqrt(a_lat / |κ|))` over the window
+//!   `[s, s + W]`, with `W` the distance covered in one replan period plus
+//!   the braking distance from `v_max` (plus 0.5 m). A curve therefore
+//!   enters the window while there is still room to brake for it, and the
+//!   plan holds its speed under the cap from then on; the parts of the path
+//!   beyond the window are capped by later replans. When the cap drops below
+//!   the current speed, the planner's recovery does the braking. The cost
+//!   is conservatism: the robot slows at the window's distance before a
+//!   curve rather than exactly at it.
+
+use crate::mtc::{plan, Limits, Plan, PlanRequest, PlannerSettings, Recovery, State};
+use crate::world::World;
+
+/// Spacing of the precomputed lateral speed cap, m.
+const CAP_SPACING: f64 = 0.05;
+/// The cap is rounded down to this grid, m/s, so that consecutive replans
+/// mostly share one `v_max` and the bracket hint stays exact.
+const CAP_GRID: f64 = 0.02;
+/// Excursions beyond a limit up to this fraction of it are clamped, not recovered.
+pub const CLAMP_MARGIN: f64 = 0.05;
+/// Velocity deviation from the active plan that triggers a replan, m/s.
+pub const DEVIATION_V: f64 = 0.05;
+/// Acceleration deviation that triggers a replan, as a fraction of `a_max`.
+pub const DEVIATION_A: f64 = 0.5;
+/// Least time between two deviation-triggered replans, s.
+pub const DEVIATION_HOLDOFF: f64 = 0.05;
+/// Tolerance of the retry after a failed replan, in SI units.
+pub const RELAXED_TOLERANCE: f64 = 5e-3;
+
+/// The plan being tracked.
+#[derive(Clone, Debug)]
+pub struct ActivePlan {
+    /// The plan.
+    pub plan: Plan,
+    /// The physics step at which it starts.
+    pub start_step: u64,
+}
+
+/// What one replan did.
+#[derive(Clone, Debug)]
+pub enum ReplanOutcome {
+    /// A new plan replaced the old one.
+    Planned {
+        /// Its `kf*`.
+        kf_star: usize,
+        /// Its duration, recovery included, s.
+        tf: f64,
+        /// LP solves it took.
+        lp_solves: usize,
+        /// The recovery, when the measured state was outside the limits.
+        recovery: Option<Recovery>,
+        /// Whether Proposition 1 held for the measured state.
+        proposition1_holds: bool,
+    },
+    /// Too close to the goal to replan.
+    FinalApproach,
+    /// The planner failed; the previous plan stays active.
+    Failed {
+        /// The planner's message.
+        error: String,
+    },
+}
+
+/// One replan.
+#[derive(Clone, Debug)]
+pub struct Replan {
+    /// Physics step.
+    pub step: u64,
+    /// The measured state.
+    pub measured: State,
+    /// The state it planned from: the measured one, or that clamped onto
+    /// the limits (see the module docs).
+    pub start: State,
+    /// Whether the measured state was clamped.
+    pub clamped: bool,
+    /// Whether the plan needed the relaxed tolerance.
+    pub relaxed: bool,
+    /// The velocity limit used (lateral cap applied), m/s.
+    pub v_max: f64,
+    /// The bracket hint given, steps.
+    pub hint: Option<usize>,
+    /// What happened.
+    pub outcome: ReplanOutcome,
+}
+
+/// The supervisor.
+pub struct Supervisor {
+    goal: State,
+    limits: Limits,
+    ts: f64,
+    dt: f64,
+    replan_steps: u64,
+    min_replan_distance: f64,
+    settings: PlannerSettings,
+    caps: Vec<f64>,
+    lookahead: f64,
+    active: Option<ActivePlan>,
+}
+
+impl Supervisor {
+    /// The supervisor of `world`.
+    pub fn new(world: &World) -> Supervisor {
+        let spec = &world.spec;
+        let limits = world.limits();
+        let sup = &spec.supervisor;
+        let lookahead = limits.v_max * (sup.replan_period + limits.a_max / limits.j_max)
+            + limits.v_max * limits.v_max / (2.0 * -limits.a_min)
+            + 0.5;
+        let a_lat = world.a_lat_max();
+        let n = ((world.goal_s + lookahead) / CAP_SPACING).ceil() as usize + 1;
+        let caps = (0..n)
+            .map(|k| {
+                let kappa = world.path.curvature(k as f64 * CAP_SPACING).abs();
+                if kappa > 0.0 {
+                    (a_lat / kappa).sqrt()
+                } else {
+                    f64::INFINITY
+                }
+            })
+            .collect();
+        let max_steps = (spec.goal.timeout / sup.ts).ceil() as usize + 100;
+        Supervisor {
+            goal: State::new(world.goal_s, spec.goal.v, spec.goal.a),
+            limits,
+            ts: sup.ts,
+            dt: spec.sim.dt,
+            replan_steps: (sup.replan_period / spec.sim.dt).round() as u64,
+            min_replan_distance: sup.min_replan_distance,
+            settings: PlannerSettings::default().max_steps(max_steps),
+            caps,
+            lookahead,
+            active: None,
+        }
+    }
+
+    /// Whether to replan at physics step `step`: every replan period, and
+    /// at once (at most every [`DEVIATION_HOLDOFF`] s) when the measured
+    /// state leaves the active plan by more than [`DEVIATION_V`] in
+    /// velocity or [`DEVIATION_A`] of `a_max` in acceleration — a push
+    /// should not wait for the next period.
+    pub fn due(&self, step: u64, measured: State) -> bool {
+        if step % self.replan_steps == 0 {
+            return true;
+        }
+        let Some(active) = &self.active else {
+            return true;
+        };
+        let holdoff = (DEVIATION_HOLDOFF / self.dt).round() as u64;
+        if step < active.start_step + holdoff {
+            return false;
+        }
+        let (reference, _) = active
+            .plan
+            .evaluate((step - active.start_step) as f64 * self.dt);
+        (measured.v - reference.v).abs() > DEVIATION_V
+            || (measured.a - reference.a).abs() > DEVIATION_A * self.limits.a_max
+    }
+
+    /// The lookahead window of the lateral cap, m.
+    pub fn lookahead(&self) -> f64 {
+        self.lookahead
+    }
+
+    /// The velocity limit for a plan from `s`: `v_max` capped by the curves
+    /// within the lookahead window, never below the goal's velocity.
+    pub fn capped_v_max(&self, s: f64) -> f64 {
+        let lo = ((s.max(0.0)) / CAP_SPACING).floor() as usize;
+        let hi = (((s + self.lookahead) / CAP_SPACING).ceil() as usize).min(self.caps.len());
+        let cap = self.caps[lo.min(hi)..hi]
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
+        let cap = (cap / CAP_GRID).floor() * CAP_GRID;
+        self.limits.v_max.min(cap).max(self.goal.v)
+    }
+
+    /// Moves a state that is outside `limits` by less than the clamp margin
+    /// onto them; returns it and whether it moved.
+    fn clamp(&self, x: State, limits: &Limits) -> (State, bool) {
+        let m = CLAMP_MARGIN;
+        let j = limits.j_max;
+        let mut y = x;
+        if y.v > limits.v_max && y.v <= limits.v_max * (1.0 + m) {
+            y.v = limits.v_max;
+        }
+        if y.v < limits.v_min && y.v >= limits.v_min - m * limits.v_max {
+            y.v = limits.v_min;
+        }
+        if y.a > limits.a_max && y.a <= limits.a_max * (1.0 + m) {
+            y.a = limits.a_max;
+        }
+        if y.a < limits.a_min && y.a >= limits.a_min * (1.0 + m) {
+            y.a = limits.a_min;
+        }
+        // Proposition 1, (14)/(15): the acceleration that just stops at the bound.
+        let stop = y.v + y.a * y.a.abs() / (2.0 * j);
+        if y.a > 0.0
+            && stop > limits.v_max
+            && stop <= limits.v_max * (1.0 + m)
+            && y.v <= limits.v_max
+        {
+            y.a = (2.0 * j * (limits.v_max - y.v)).max(0.0).sqrt();
+        }
+        if y.a < 0.0
+            && stop < limits.v_min
+            && stop >= limits.v_min - m * limits.v_max
+            && y.v >= limits.v_min
+        {
+            y.a = -(2.0 * j * (y.v - limits.v_min)).max(0.0).sqrt();
+        }
+        (y, y != x)
+    }
+
+    /// Replans from the measured state at physics step `step`.
+    pub fn replan(&mut self, step: u64, measured: State) -> Replan {
+        let v_max = self.capped_v_max(measured.s);
+        let hint = self.active.as_ref().map(|a| {
+            let elapsed = ((step - a.start_step) as f64 * self.dt / self.ts).round() as usize;
+            a.plan.steps().saturating_sub(elapsed)
+        });
+        let limits = Limits {
+            v_max,
+            ..self.limits
+        };
+        let (start, clamped) = self.clamp(measured, &limits);
+        if self.active.is_some() && self.goal.s - measured.s < self.min_replan_distance {
+            return Replan {
+                step,
+                measured,
+                start,
+                clamped,
+                relaxed: false,
+                v_max,
+                hint,
+                outcome: ReplanOutcome::FinalApproach,
+            };
+        }
+        let mut request = PlanRequest::new(start, self.goal, limits, self.ts);
+        request.kf_hint = hint;
+        // With a hint, an infeasible request need not walk far beyond it.
+        let settings = match hint {
+            Some(h) => self
+                .settings
+                .max_steps((2 * h + 200).min(self.settings.max_steps)),
+            None => self.settings,
+        };
+        let mut relaxed = false;
+        let result = plan(&request, &settings).or_else(|first| {
+            relaxed = true;
+            plan(&request, &settings.tolerance(RELAXED_TOLERANCE)).map_err(|_| first)
+        });
+        let outcome = match result {
+            Ok(p) => {
+                let outcome = ReplanOutcome::Planned {
+                    kf_star: p.kf_star,
+                    tf: p.tf(),
+                    lp_solves: p.lp_solves(),
+                    recovery: p.recovery.clone(),
+                    proposition1_holds: p.proposition1.holds,
+                };
+                self.active = Some(ActivePlan {
+                    plan: p,
+                    start_step: step,
+                });
+                outcome
+            }
+            Err(e) => ReplanOutcome::Failed {
+                error: e.to_string(),
+            },
+        };
+        Replan {
+            step,
+            measured,
+            start,
+            clamped,
+            relaxed,
+            v_max,
+            hint,
+            outcome,
+        }
+    }
+
+    /// The active plan.
+    pub fn active(&self) -> Option<&ActivePlan> {
+        self.active.as_ref()
+    }
+
+    /// The reference state and jerk at physics step `step`.
+    pub fn reference(&self, step: u64) -> Option<(State, f64)> {
+        self.active.as_ref().map(|a| {
+            let t = (step.saturating_sub(a.start_step)) as f64 * self.dt;
+            a.plan.evaluate(t)
+        })
+    }
+}
