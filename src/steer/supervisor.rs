@@ -3,6 +3,12 @@
 //! profile to the goal with the MTC planner.
 //!
 //! # What closed loop adds to the planner
+//! - **Control authority**: a minimum-time plan uses the full acceleration
+//!   and jerk limits, which would leave the tracking controller nothing to
+//!   correct with; a robot a little ahead of such a plan can no longer stop
+//!   at the goal. The supervisor plans with [`PLANNING_MARGIN`] less
+//!   acceleration and jerk than the limits, and the command shaper allows
+//!   the full limits.
 //! - **Deviation-triggered replans**: besides every replan period, a replan
 //!   happens as soon as the measured state leaves the active plan (see
 //!   [`Supervisor::due`]).
@@ -17,15 +23,19 @@
 //!   sensor noise put a robot that cruises at `v_max` a hair above it at
 //!   every other replan, and braking "as fast as the jerk allows" for that
 //!   would be worse than the excess. Larger excursions go to the recovery.
-//! - **Planner failure**: when no horizon is feasible within the planner's
-//!   tolerance (a measured state that cannot quite stop at the goal), the
-//!   supervisor retries once with the tolerance [`RELAXED_TOLERANCE`], i.e.
-//!   accepts the least-violating plan if its violation is that small; if
-//!   that fails too the previous plan stays active and the failure is
-//!   logged and counted.
+//! - **Planner failure**: when no horizon is feasible within the planning
+//!   margin (a measured state a little ahead of its plan that cannot quite
+//!   stop at the goal with 90 % of the limits), the supervisor retries once
+//!   with the full limits; if that fails too the previous plan stays active
+//!   and the failure is logged and counted.
 //! - **Final approach**: no replan closer to the goal than
-//!   `min_replan_distance`; the last plan brings the robot to the goal and
-//!   its zero-jerk extrapolation (standstill for a goal at rest) holds it.
+//!   `min_replan_distance`, nor once the active plan has less time left than
+//!   it takes to change the velocity from `v_max` to the goal's
+//!   (`(v_max − v_goal)/a_max + a_max/j_max`): that last stretch of a
+//!   minimum-time plan runs at the limits, where a state a hair off the plan
+//!   has no minimum-time replan left. The last plan brings the robot to the
+//!   goal and its zero-jerk extrapolation (standstill for a goal at rest)
+//!   holds it, with the tracking controller absorbing the error.
 //! - **Lateral-acceleration cap**: the MTC planner has one `v_max`. For a
 //!   replan at `s` it uses `min(v_max, sqrt(a_lat / |κ|))` over the window
 //!   `[s, s + W]`, with `W` the distance covered in one replan period plus
@@ -47,14 +57,14 @@ const CAP_SPACING: f64 = 0.05;
 const CAP_GRID: f64 = 0.02;
 /// Excursions beyond a limit up to this fraction of it are clamped, not recovered.
 pub const CLAMP_MARGIN: f64 = 0.05;
+/// Share of the acceleration and jerk limits kept back for tracking.
+pub const PLANNING_MARGIN: f64 = 0.1;
 /// Velocity deviation from the active plan that triggers a replan, m/s.
 pub const DEVIATION_V: f64 = 0.05;
 /// Acceleration deviation that triggers a replan, as a fraction of `a_max`.
 pub const DEVIATION_A: f64 = 0.5;
 /// Least time between two deviation-triggered replans, s.
 pub const DEVIATION_HOLDOFF: f64 = 0.05;
-/// Tolerance of the retry after a failed replan, in SI units.
-pub const RELAXED_TOLERANCE: f64 = 5e-3;
 
 /// The plan being tracked.
 #[derive(Clone, Debug)]
@@ -102,7 +112,7 @@ pub struct Replan {
     pub start: State,
     /// Whether the measured state was clamped.
     pub clamped: bool,
-    /// Whether the plan needed the relaxed tolerance.
+    /// Whether the plan needed the full limits (the planning margin given up).
     pub relaxed: bool,
     /// The velocity limit used (lateral cap applied), m/s.
     pub v_max: f64,
@@ -116,6 +126,8 @@ pub struct Replan {
 pub struct Supervisor {
     goal: State,
     limits: Limits,
+    full_limits: Limits,
+    final_approach_time: f64,
     ts: f64,
     dt: f64,
     replan_steps: u64,
@@ -130,7 +142,15 @@ impl Supervisor {
     /// The supervisor of `world`.
     pub fn new(world: &World) -> Supervisor {
         let spec = &world.spec;
-        let limits = world.limits();
+        let full = world.limits();
+        let keep = 1.0 - PLANNING_MARGIN;
+        // The margin never excludes the goal's own acceleration.
+        let limits = Limits {
+            a_max: (full.a_max * keep).max(spec.goal.a),
+            a_min: (full.a_min * keep).min(spec.goal.a),
+            j_max: full.j_max * keep,
+            ..full
+        };
         let sup = &spec.supervisor;
         let lookahead = limits.v_max * (sup.replan_period + limits.a_max / limits.j_max)
             + limits.v_max * limits.v_max / (2.0 * -limits.a_min)
@@ -151,6 +171,9 @@ impl Supervisor {
         Supervisor {
             goal: State::new(world.goal_s, spec.goal.v, spec.goal.a),
             limits,
+            full_limits: full,
+            final_approach_time: (full.v_max - spec.goal.v).max(0.0) / full.a_max
+                + full.a_max / full.j_max,
             ts: sup.ts,
             dt: spec.sim.dt,
             replan_steps: (sup.replan_period / spec.sim.dt).round() as u64,
@@ -252,7 +275,13 @@ impl Supervisor {
             ..self.limits
         };
         let (start, clamped) = self.clamp(measured, &limits);
-        if self.active.is_some() && self.goal.s - measured.s < self.min_replan_distance {
+        let in_final_approach = self.active.as_ref().is_some_and(|a| {
+            let left = a.plan.tf() - (step - a.start_step) as f64 * self.dt;
+            left < self.final_approach_time
+        });
+        if self.active.is_some()
+            && (self.goal.s - measured.s < self.min_replan_distance || in_final_approach)
+        {
             return Replan {
                 step,
                 measured,
@@ -275,8 +304,25 @@ impl Supervisor {
         };
         let mut relaxed = false;
         let result = plan(&request, &settings).or_else(|first| {
+            // The margin is a preference: a state that needs the full
+            // limits to reach the goal gets them.
             relaxed = true;
-            plan(&request, &settings.tolerance(RELAXED_TOLERANCE)).map_err(|_| first)
+            let full = Limits {
+                v_max,
+                ..self.full_limits
+            };
+            let full = Limits {
+                a_max: full.a_max.max(self.goal.a),
+                a_min: full.a_min.min(self.goal.a),
+                ..full
+            };
+            let (start, _) = self.clamp(measured, &full);
+            let retry = PlanRequest {
+                start,
+                limits: full,
+                ..request
+            };
+            plan(&retry, &settings).map_err(|_| first)
         });
         let outcome = match result {
             Ok(p) => {
