@@ -91,7 +91,13 @@ fn check_principle_of_optimality(name: &str) {
 
 #[test]
 fn nominal_worlds_reach_the_goal_within_limits_and_tracking_criteria() {
-    for name in ["s_curve", "corridor", "paper_example_1", "paper_example_3"] {
+    for name in [
+        "s_curve",
+        "corridor",
+        "paper_example_1",
+        "paper_example_3",
+        "noisy_sensors",
+    ] {
         let w = world(name);
         let (summary, rec) = run_recorded(&w, None, false);
         assert!(

@@ -6,6 +6,14 @@
 //! planner's solve time, which is kept apart in [`Timing`] and out of
 //! everything compared for determinism.
 //!
+//! The state a replan starts from is the measured arc length and velocity
+//! and the drive's commanded acceleration, which the drive knows exactly.
+//! The accelerometer reading is the noisiest of the three, and fed back into
+//! a minimum-time planner every replan period it keeps each plan's first,
+//! still-accelerating stretch in force: on the `noisy_sensors` world that
+//! drove the true velocity 26 % above `v_max`; from the commanded
+//! acceleration the same world stays within 4 %.
+//!
 //! True acceleration and jerk are finite differences of the true velocity
 //! over [`DIFF_WINDOW`] steps (10 ms): rapier's per-step velocities carry the
 //! solver's quantization, and differencing them at 1 ms would report that
@@ -144,7 +152,9 @@ pub fn run(world: &World, options: RunOptions, recorder: &mut dyn Recorder) -> R
         let true_proj = path.project_pose(truth.pose, Some(true_odo.s));
         let s_true = true_odo.update(true_proj.s);
 
-        let start = State::new(s_meas, measurement.v, measurement.a);
+        // Plan from the measured arc length and velocity and the drive's own
+        // commanded acceleration (see the module docs).
+        let start = State::new(s_meas, measurement.v, shaper.acceleration());
         if supervisor.due(step, start) {
             let t0 = Instant::now();
             let replan = supervisor.replan(step, start);

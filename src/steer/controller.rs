@@ -107,6 +107,11 @@ impl CommandShaper {
         }
     }
 
+    /// The shaped (commanded) acceleration now, m/s².
+    pub fn acceleration(&self) -> f64 {
+        self.a
+    }
+
     /// One step of `dt` towards `command` with feedforward `a_ff`; returns
     /// the shaped command.
     pub fn shape(
