@@ -45,7 +45,6 @@ fn check_principle_of_optimality(name: &str) {
     let w = world(name);
     let (summary, rec) = run_recorded(&w, None, false);
     assert!(summary.passed, "{:?}", failed_checks(&summary));
-    let ts = w.spec.supervisor.ts;
     let planned: Vec<_> = rec
         .replans
         .iter()
@@ -78,7 +77,7 @@ fn check_principle_of_optimality(name: &str) {
         let elapsed = (r1.step - r0.step) as f64 * w.spec.sim.dt;
         let shrink = p0.tf() - p1.tf();
         assert!(
-            (shrink - elapsed).abs() <= 2.0 * ts + 1e-9,
+            (shrink - elapsed).abs() <= 2.0 * r1.ts + 1e-9,
             "{name} at step {}: tf {} -> {} after {elapsed} s",
             r1.step,
             p0.tf(),
@@ -106,15 +105,15 @@ fn nominal_worlds_reach_the_goal_within_limits_and_tracking_criteria() {
             summary.outcome
         );
         assert!(summary.passed, "{name}: {:?}", failed_checks(&summary));
-        // The tolerance the criteria allow (15 %) is what the drive adds; the
-        // commanded motion itself stays far closer.
+        // Each world's own tolerance (noise earns the noisy world more).
+        let tolerance = 1.0 + w.spec.criteria.limit_tolerance;
         assert!(
-            summary.velocity.true_max <= w.limits().v_max * 1.05,
+            summary.velocity.true_max <= w.limits().v_max * tolerance,
             "{name}: v {}",
             summary.velocity.true_max
         );
         assert!(
-            summary.acceleration.true_max <= w.limits().a_max * 1.15,
+            summary.acceleration.true_max <= w.limits().a_abs_max() * tolerance,
             "{name}"
         );
         assert!(

@@ -12,6 +12,15 @@
 //! - **Deviation-triggered replans**: besides every replan period, a replan
 //!   happens as soon as the measured state leaves the active plan (see
 //!   [`Supervisor::due`]).
+//! - **Horizon-adaptive sampling**: one LP costs time linear in its number
+//!   of steps, and a replan covers the whole way to the goal. When the time
+//!   left exceeds [`MAX_PLAN_STEPS`] periods, the replan samples with `Ts`
+//!   doubled (as often as needed, up to 32 `Ts`): far from the goal the
+//!   profile is coarser — its jerk held over longer periods, `tf` longer by
+//!   at most about one coarse period, its velocity limit kept between
+//!   samples by the planner's continuous-time setting — and every replan
+//!   refines it as the goal comes nearer, down to the world's `Ts` for the
+//!   last `MAX_PLAN_STEPS` periods.
 //! - **Bracket hint**: each replan passes the previous plan's steps minus
 //!   the steps elapsed since, so a nominal replan costs two LP solves.
 //! - **States outside the limits** (a push, noise, a curve cap that just
@@ -75,6 +84,10 @@ pub struct ActivePlan {
     pub start_step: u64,
 }
 
+/// Largest number of steps a replan's horizon is sampled with; beyond it
+/// the sampling period doubles (see the module docs).
+pub const MAX_PLAN_STEPS: usize = 200;
+
 /// What one replan did.
 #[derive(Clone, Debug)]
 pub enum ReplanOutcome {
@@ -118,6 +131,8 @@ pub struct Replan {
     pub v_max: f64,
     /// The bracket hint given, steps.
     pub hint: Option<usize>,
+    /// The sampling period of the plan, s.
+    pub ts: f64,
     /// What happened.
     pub outcome: ReplanOutcome,
 }
@@ -128,6 +143,7 @@ pub struct Supervisor {
     limits: Limits,
     full_limits: Limits,
     final_approach_time: f64,
+    timeout: f64,
     ts: f64,
     dt: f64,
     replan_steps: u64,
@@ -172,17 +188,32 @@ impl Supervisor {
             goal: State::new(world.goal_s, spec.goal.v, spec.goal.a),
             limits,
             full_limits: full,
+            timeout: spec.goal.timeout,
             final_approach_time: (full.v_max - spec.goal.v).max(0.0) / full.a_max
                 + full.a_max / full.j_max,
             ts: sup.ts,
             dt: spec.sim.dt,
             replan_steps: (sup.replan_period / spec.sim.dt).round() as u64,
             min_replan_distance: sup.min_replan_distance,
-            settings: PlannerSettings::default().max_steps(max_steps),
+            settings: PlannerSettings::default()
+                .max_steps(max_steps)
+                .continuous_velocity_limit(true),
             caps,
             lookahead,
             active: None,
         }
+    }
+
+    /// The sampling period for a horizon of `remaining` seconds.
+    pub fn sampling_period(&self, remaining: f64) -> f64 {
+        let mut ts = self.ts;
+        for _ in 0..5 {
+            if remaining / ts <= MAX_PLAN_STEPS as f64 {
+                break;
+            }
+            ts *= 2.0;
+        }
+        ts
     }
 
     /// Whether to replan at physics step `step`: every replan period, and
@@ -194,16 +225,22 @@ impl Supervisor {
         if step % self.replan_steps == 0 {
             return true;
         }
+        // Without a plan (the first one failed), retry every period only.
         let Some(active) = &self.active else {
-            return true;
+            return false;
         };
         let holdoff = (DEVIATION_HOLDOFF / self.dt).round() as u64;
         if step < active.start_step + holdoff {
             return false;
         }
-        let (reference, _) = active
-            .plan
-            .evaluate((step - active.start_step) as f64 * self.dt);
+        let elapsed = (step - active.start_step) as f64 * self.dt;
+        // No deviation-triggered replans on the final approach either.
+        if active.plan.tf() - elapsed < self.final_approach_time
+            || self.goal.s - measured.s < self.min_replan_distance
+        {
+            return false;
+        }
+        let (reference, _) = active.plan.evaluate(elapsed);
         (measured.v - reference.v).abs() > DEVIATION_V
             || (measured.a - reference.a).abs() > DEVIATION_A * self.limits.a_max
     }
@@ -266,10 +303,22 @@ impl Supervisor {
     /// Replans from the measured state at physics step `step`.
     pub fn replan(&mut self, step: u64, measured: State) -> Replan {
         let v_max = self.capped_v_max(measured.s);
-        let hint = self.active.as_ref().map(|a| {
-            let elapsed = ((step - a.start_step) as f64 * self.dt / self.ts).round() as usize;
-            a.plan.steps().saturating_sub(elapsed)
-        });
+        let remaining = match &self.active {
+            Some(a) => (a.plan.tf() - (step - a.start_step) as f64 * self.dt).max(0.0),
+            None => {
+                let limits = Limits {
+                    v_max,
+                    ..self.limits
+                };
+                crate::mtc::continuous::min_time(measured, self.goal, &limits)
+                    .unwrap_or((self.goal.s - measured.s).abs() / v_max)
+            }
+        };
+        let ts = self.sampling_period(remaining);
+        let hint = self
+            .active
+            .as_ref()
+            .map(|_| (remaining / ts).round() as usize);
         let limits = Limits {
             v_max,
             ..self.limits
@@ -290,17 +339,20 @@ impl Supervisor {
                 relaxed: false,
                 v_max,
                 hint,
+                ts,
                 outcome: ReplanOutcome::FinalApproach,
             };
         }
-        let mut request = PlanRequest::new(start, self.goal, limits, self.ts);
+        let mut request = PlanRequest::new(start, self.goal, limits, ts);
         request.kf_hint = hint;
         // With a hint, an infeasible request need not walk far beyond it.
         let settings = match hint {
             Some(h) => self
                 .settings
                 .max_steps((2 * h + 200).min(self.settings.max_steps)),
-            None => self.settings,
+            None => self
+                .settings
+                .max_steps((self.timeout / ts).ceil() as usize + 100),
         };
         let mut relaxed = false;
         let result = plan(&request, &settings).or_else(|first| {
@@ -351,6 +403,7 @@ impl Supervisor {
             relaxed,
             v_max,
             hint,
+            ts,
             outcome,
         }
     }
