@@ -30,6 +30,30 @@ fn closed_loop(c: &mut Criterion) {
         });
     }
     group.finish();
+
+    // The yardstick: a scenario of about a minute, replanning at 10 Hz.
+    let mut long = c.benchmark_group("closed_loop_minute");
+    long.sample_size(10)
+        .measurement_time(Duration::from_secs(60));
+    let path = format!("{}/worlds/figure_eight.toml", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("replan_period = 0.2", "replan_period = 0.1");
+    let world = World::parse(&text, "figure_eight_10hz.toml").unwrap();
+    let summary = run(&world, RunOptions::default(), &mut NullRecorder);
+    let wall = summary.timing.wall.as_secs_f64();
+    eprintln!(
+        "figure_eight at 10 Hz: {:.1} s simulated, {:.2} s wall, {:.1}x real time, planner {:.0} % ({} replans)",
+        summary.duration,
+        wall,
+        summary.duration / wall,
+        100.0 * summary.timing.planner_total() / wall,
+        summary.replans
+    );
+    long.bench_function("figure_eight_10hz", |b| {
+        b.iter(|| run(&world, RunOptions::default(), &mut NullRecorder))
+    });
+    long.finish();
 }
 
 criterion_group!(benches, closed_loop);

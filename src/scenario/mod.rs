@@ -10,9 +10,9 @@
 //! and the drive's commanded acceleration, which the drive knows exactly.
 //! The accelerometer reading is the noisiest of the three, and fed back into
 //! a minimum-time planner every replan period it keeps each plan's first,
-//! still-accelerating stretch in force: on the `noisy_sensors` world that
-//! drove the true velocity 26 % above `v_max`; from the commanded
-//! acceleration the same world stays within 4 %.
+//! still-accelerating stretch in force: on the `noisy_sensors` world, at its
+//! own `Ts`, that drove the true velocity 26 % above `v_max`; from the
+//! commanded acceleration the same world stayed within 4 %.
 //!
 //! True acceleration and jerk are finite differences of the true velocity
 //! over [`DIFF_WINDOW`] steps (10 ms): rapier's per-step velocities carry the

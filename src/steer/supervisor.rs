@@ -86,7 +86,7 @@ pub struct ActivePlan {
 
 /// Largest number of steps a replan's horizon is sampled with; beyond it
 /// the sampling period doubles (see the module docs).
-pub const MAX_PLAN_STEPS: usize = 200;
+pub const MAX_PLAN_STEPS: usize = 64;
 
 /// What one replan did.
 #[derive(Clone, Debug)]
