@@ -237,7 +237,7 @@ pub fn run(world: &World, options: RunOptions, recorder: &mut dyn Recorder) -> R
         let pushed = pushes
             .iter()
             .any(|&p| t_now >= p && t_now < p + PUSH_EXCLUSION);
-        summary.add_step(&record, &limits, step as usize > 2 * DIFF_WINDOW && !pushed);
+        summary.add_step(&record, step as usize > 2 * DIFF_WINDOW && !pushed);
         recorder.step(&record);
 
         // Ends: goal, collision, time-out.

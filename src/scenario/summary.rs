@@ -5,7 +5,6 @@ use std::time::Duration;
 use serde::Serialize;
 
 use super::{seconds, StepRecord};
-use crate::mtc::Limits;
 use crate::steer::{Replan, ReplanOutcome};
 use crate::world::World;
 
@@ -215,7 +214,7 @@ impl RunSummary {
     /// `judged`: the step counts for limit compliance (the 10 ms differences
     /// have a full window, and no impulse happened in the last
     /// [`PUSH_EXCLUSION`] s).
-    pub(super) fn add_step(&mut self, r: &StepRecord, _limits: &Limits, judged: bool) {
+    pub(super) fn add_step(&mut self, r: &StepRecord, judged: bool) {
         self.steps += 1;
         let d = r.true_errors.lateral.abs();
         self.cross_track_max = self.cross_track_max.max(d);
