@@ -1,5 +1,6 @@
 pub mod mtc;
 pub mod path;
+pub mod record;
 pub mod scenario;
 pub mod sim;
 pub mod steer;

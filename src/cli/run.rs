@@ -3,9 +3,11 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::Args;
 
+use itersteer::record::McapRecorder;
+use itersteer::scenario::Tee;
 use itersteer::scenario::{
     self, Event, Outcome, Recorder, ReplanRecord, RunOptions, RunSummary, StepRecord,
 };
@@ -27,6 +29,10 @@ pub struct RunArgs {
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
+    /// Record the run to this MCAP file (written under a temporary name and
+    /// renamed when complete; its directory is created).
+    #[arg(long, value_name = "FILE.mcap")]
+    out: Option<PathBuf>,
 }
 
 /// Prints a line every 10 s of simulated time.
@@ -151,7 +157,11 @@ pub fn run(args: RunArgs) -> Result<bool> {
         goal_s: world.goal_s,
         replans: 0,
     };
-    let summary = scenario::run(&world, RunOptions { seed: args.seed }, &mut progress);
+    let options = RunOptions { seed: args.seed };
+    let summary = match &args.out {
+        None => scenario::run(&world, options, &mut progress),
+        Some(path) => record_run(&world, options, &mut progress, path, args.quiet)?,
+    };
     if args.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else if args.quiet {
@@ -164,4 +174,52 @@ pub fn run(args: RunArgs) -> Result<bool> {
         print!("{}", summary_text(&world.file, &summary));
     }
     Ok(summary.passed)
+}
+
+/// Runs `world` into the MCAP file `path`: written under a temporary name in
+/// the same directory and renamed only once complete, so a failed run never
+/// leaves a half-written file under the requested name.
+fn record_run(
+    world: &World,
+    options: RunOptions,
+    progress: &mut Progress,
+    path: &std::path::Path,
+    quiet: bool,
+) -> Result<RunSummary> {
+    let seed = options.seed.unwrap_or(world.spec.sim.seed);
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let name = path
+        .file_name()
+        .with_context(|| format!("{} has no file name", path.display()))?;
+    let tmp = dir.join(format!(
+        ".{}.tmp-{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let file =
+        std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+    let result = (|| -> Result<RunSummary> {
+        let mut mcap = McapRecorder::new(std::io::BufWriter::new(file), world, seed)?;
+        let summary = scenario::run(world, options, &mut Tee(progress, &mut mcap));
+        let stopped = match summary.outcome {
+            Some(Outcome::GoalReached { .. }) => "goal reached",
+            Some(Outcome::Collision { .. }) => "collision",
+            Some(Outcome::Timeout { .. }) => "time-out",
+            None => "not run",
+        };
+        mcap.finish(&summary, stopped)?;
+        std::fs::rename(&tmp, path)
+            .with_context(|| format!("cannot move {} to {}", tmp.display(), path.display()))?;
+        Ok(summary)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    } else if !quiet {
+        eprintln!("wrote {}", path.display());
+    }
+    result
 }

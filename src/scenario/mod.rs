@@ -26,7 +26,7 @@ mod summary;
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
 
-pub use recorder::{Event, MemoryRecorder, NullRecorder, Recorder, ReplanRecord, StepRecord};
+pub use recorder::{Event, MemoryRecorder, NullRecorder, Recorder, ReplanRecord, StepRecord, Tee};
 pub use summary::{CheckResult, LimitStat, Outcome, RunSummary, Timing, PUSH_EXCLUSION};
 
 use crate::mtc::State;

@@ -137,3 +137,21 @@ impl Recorder for MemoryRecorder {
         self.events.push(event.clone());
     }
 }
+
+/// Hands everything to two recorders.
+pub struct Tee<'a>(pub &'a mut dyn Recorder, pub &'a mut dyn Recorder);
+
+impl Recorder for Tee<'_> {
+    fn step(&mut self, record: &StepRecord) {
+        self.0.step(record);
+        self.1.step(record);
+    }
+    fn replan(&mut self, record: &ReplanRecord) {
+        self.0.replan(record);
+        self.1.replan(record);
+    }
+    fn event(&mut self, event: &Event) {
+        self.0.event(event);
+        self.1.event(event);
+    }
+}
