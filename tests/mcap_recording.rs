@@ -75,6 +75,9 @@ fn recording_has_indexed_channels_with_schemas_and_ordered_times() {
     );
     assert!(counts["/planner/stats"] >= 10);
     assert_eq!(counts["/planner/stats"], counts["/planner/timing"]);
+    assert_eq!(counts["/limits"], counts["/state"]);
+    assert_eq!(counts["/plan/profile"], counts["/plan/trajectory"]);
+    assert!(counts["/plan/profile"] >= 5);
     assert!(counts["/events"] >= 1);
 }
 

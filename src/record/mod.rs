@@ -51,6 +51,41 @@ struct StateMsg {
     j_reference: f64,
 }
 
+/// One of `v`, `a`, `j` against its limit.
+#[derive(Encode)]
+struct LimitMsg {
+    value: f64,
+    limit: f64,
+    ratio: f64,
+    violated: bool,
+}
+
+/// The true `|v|`, `|a|`, `|j|` against their limits.
+#[derive(Encode)]
+struct LimitsMsg {
+    t: f64,
+    velocity: LimitMsg,
+    acceleration: LimitMsg,
+    jerk: LimitMsg,
+}
+
+/// The new plan's profile, decimated to at most 500 samples.
+#[derive(Encode)]
+struct PlanProfileMsg {
+    t_start: f64,
+    kf_star: u32,
+    tf: f64,
+    ts: f64,
+    start_s: f64,
+    start_v: f64,
+    start_a: f64,
+    t: Vec<f64>,
+    s: Vec<f64>,
+    v: Vec<f64>,
+    a: Vec<f64>,
+    j: Vec<f64>,
+}
+
 /// Tracking errors of the true pose.
 #[derive(Encode)]
 struct TrackingMsg {
@@ -121,6 +156,7 @@ pub struct McapRecorder<W: Write + Seek> {
     path_poses: Vec<Pose>,
     path_written: bool,
     path: crate::path::Path,
+    limits: crate::mtc::Limits,
 }
 
 impl<W: Write + Seek> McapRecorder<W> {
@@ -154,6 +190,8 @@ impl<W: Write + Seek> McapRecorder<W> {
         add(&mut writer, "/plan/trajectory", PosesInFrame::get_schema())?;
         add(&mut writer, "/state", StateMsg::get_schema())?;
         add(&mut writer, "/tracking", TrackingMsg::get_schema())?;
+        add(&mut writer, "/limits", LimitsMsg::get_schema())?;
+        add(&mut writer, "/plan/profile", PlanProfileMsg::get_schema())?;
         add(&mut writer, "/planner/stats", PlannerStatsMsg::get_schema())?;
         add(
             &mut writer,
@@ -196,6 +234,7 @@ impl<W: Write + Seek> McapRecorder<W> {
             path_poses,
             path_written: false,
             path: world.path.clone(),
+            limits: world.limits(),
         })
     }
 
@@ -319,6 +358,23 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
                 j_reference: r.reference_jerk,
             },
         );
+        let limit = |value: f64, limit: f64| LimitMsg {
+            value,
+            limit,
+            ratio: value.abs() / limit,
+            violated: value.abs() > limit,
+        };
+        let l = self.limits;
+        self.write(
+            "/limits",
+            r.t,
+            &LimitsMsg {
+                t: r.t,
+                velocity: limit(r.truth.v_forward, l.v_max.max(-l.v_min)),
+                acceleration: limit(r.a_true, l.a_abs_max()),
+                jerk: limit(r.j_true, l.j_max),
+            },
+        );
         self.write(
             "/tracking",
             r.t,
@@ -394,6 +450,35 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
                     pose(p.x, p.y, self.path.heading(x.s))
                 })
                 .collect();
+            let jerk = plan.trajectory.jerk();
+            let step = states.len().div_ceil(500).max(1);
+            let picks: Vec<usize> = (0..states.len())
+                .step_by(step)
+                .chain([states.len() - 1])
+                .collect();
+            let dt = plan.trajectory.ts();
+            let start = plan.trajectory.start();
+            self.write(
+                "/plan/profile",
+                r.t,
+                &PlanProfileMsg {
+                    t_start: r.t,
+                    kf_star: plan.kf_star as u32,
+                    tf: plan.tf(),
+                    ts: dt,
+                    start_s: start.s,
+                    start_v: start.v,
+                    start_a: start.a,
+                    t: picks.iter().map(|&k| k as f64 * dt).collect(),
+                    s: picks.iter().map(|&k| states[k].s).collect(),
+                    v: picks.iter().map(|&k| states[k].v).collect(),
+                    a: picks.iter().map(|&k| states[k].a).collect(),
+                    j: picks
+                        .iter()
+                        .map(|&k| jerk.get(k).copied().unwrap_or(0.0))
+                        .collect(),
+                },
+            );
             self.write(
                 "/plan/trajectory",
                 r.t,
