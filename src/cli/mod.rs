@@ -1,8 +1,9 @@
-//! Subcommands. Each returns `Ok(())` or an error whose text goes to stderr
-//! with exit code 1; clap's own usage errors exit with 2.
+//! Subcommands. Each returns its exit code (0 success; `run`: 3 a criterion
+//! failed, 130 interrupted) or an error whose text goes to stderr with exit
+//! code 1; clap's own usage errors exit with 2.
 
 mod check;
-mod output;
+mod inspect;
 mod plan;
 mod run;
 
@@ -26,18 +27,21 @@ enum Command {
     Check(check::CheckArgs),
     /// Run a world in closed loop and judge it against its criteria.
     Run(run::RunArgs),
+    /// Show what a recorded MCAP file holds: channels, rates, time span,
+    /// the run's summary and verdict.
+    Inspect(inspect::InspectArgs),
 }
 
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Plan(args) => plan::run(*args).map(|()| true),
-        Command::Check(args) => check::run(args).map(|()| true),
+        Command::Plan(args) => plan::run(*args).map(|()| 0),
+        Command::Check(args) => check::run(args).map(|()| 0),
         Command::Run(args) => run::run(args),
+        Command::Inspect(args) => inspect::run(args).map(|()| 0),
     };
     match result {
-        Ok(true) => ExitCode::SUCCESS,
-        Ok(false) => ExitCode::from(3),
+        Ok(code) => ExitCode::from(code),
         Err(err) => {
             eprintln!("error: {err:#}");
             ExitCode::FAILURE

@@ -391,7 +391,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
     };
     match &args.out {
         Some(path) => {
-            super::output::write_atomically(path, text.as_bytes())?;
+            itersteer::record::output::write_atomically(path, text.as_bytes())?;
             if args.format != Format::Csv {
                 eprintln!("wrote {}", path.display());
             }

@@ -2,12 +2,13 @@
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 use anyhow::{Context, Result};
 use clap::Args;
 
-use itersteer::record::McapRecorder;
-use itersteer::scenario::Tee;
+use itersteer::record::RecordSettings;
 use itersteer::scenario::{
     self, Event, Outcome, Recorder, ReplanRecord, RunOptions, RunSummary, StepRecord,
 };
@@ -15,7 +16,8 @@ use itersteer::world::World;
 
 /// Run a world in closed loop (without a world: the embedded default).
 ///
-/// Exit code 0 when every criterion holds, 3 when one fails, 1 on an error.
+/// Exit code 0 when every criterion holds, 3 when one fails, 130 when
+/// interrupted by Ctrl-C (the recording is finished first), 1 on an error.
 #[derive(Debug, Args)]
 pub struct RunArgs {
     /// The world file.
@@ -33,6 +35,10 @@ pub struct RunArgs {
     /// renamed when complete; its directory is created).
     #[arg(long, value_name = "FILE.mcap")]
     out: Option<PathBuf>,
+    /// Also record the planner's wall-clock solve times (`/planner/timing`):
+    /// the file then differs from run to run.
+    #[arg(long, requires = "out")]
+    solve_times: bool,
 }
 
 /// Prints a line every 10 s of simulated time.
@@ -73,12 +79,7 @@ impl Recorder for Progress {
 pub fn summary_text(file: &str, s: &RunSummary) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "{file}: world \"{}\", seed {}", s.world, s.seed);
-    let end = match s.outcome {
-        Some(Outcome::GoalReached { time }) => format!("goal reached at {time:.3} s"),
-        Some(Outcome::Collision { time }) => format!("collision at {time:.3} s"),
-        Some(Outcome::Timeout { time }) => format!("time-out at {time:.3} s"),
-        None => "not run".into(),
-    };
+    let end = s.outcome.map_or("not run".into(), |o| o.describe());
     let first = s.first_plan_tf.map_or("-".into(), |t| format!("{t:.3} s"));
     let _ = writeln!(out, "  outcome            {end} (first plan's tf {first})");
     let _ = writeln!(
@@ -142,11 +143,28 @@ pub fn summary_text(file: &str, s: &RunSummary) -> String {
             c.expected
         );
     }
-    let _ = writeln!(out, "verdict: {}", if s.passed { "PASS" } else { "FAIL" });
+    let _ = writeln!(out, "verdict: {}", s.verdict());
     out
 }
 
-pub fn run(args: RunArgs) -> Result<bool> {
+/// Exit code of a run stopped by Ctrl-C: 128 + SIGINT, as shells report it.
+pub const EXIT_INTERRUPTED: u8 = 130;
+
+/// Sets a flag on the first Ctrl-C (SIGINT); a second one ends the process
+/// at once.
+fn interrupt_flag() -> Result<Arc<AtomicBool>> {
+    let flag = Arc::new(AtomicBool::new(false));
+    let handler_flag = flag.clone();
+    ctrlc::set_handler(move || {
+        if handler_flag.swap(true, Ordering::SeqCst) {
+            std::process::exit(i32::from(EXIT_INTERRUPTED));
+        }
+    })
+    .context("cannot install the Ctrl-C handler")?;
+    Ok(flag)
+}
+
+pub fn run(args: RunArgs) -> Result<u8> {
     let world = match &args.world {
         Some(path) => World::load(path)?,
         None => World::default_world(),
@@ -158,56 +176,40 @@ pub fn run(args: RunArgs) -> Result<bool> {
         replans: 0,
     };
     let options = RunOptions { seed: args.seed };
+    let interrupted = interrupt_flag()?;
+    let stop = || interrupted.load(Ordering::SeqCst);
     let summary = match &args.out {
-        None => scenario::run(&world, options, &mut progress),
-        Some(path) => record_run(&world, options, &mut progress, path, args.quiet)?,
+        None => scenario::run_until(&world, options, &mut progress, &stop),
+        Some(path) => {
+            let settings = RecordSettings::default().with_solve_times(args.solve_times);
+            let summary =
+                scenario::run_to_file(&world, options, path, settings, &mut progress, &stop)?;
+            if !args.quiet {
+                eprintln!("wrote {}", path.display());
+            }
+            summary
+        }
     };
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+        let mut value = serde_json::to_value(&summary)?;
+        // Wall-clock figures, kept out of the deterministic summary.
+        let t = &summary.timing;
+        value["timing"] = serde_json::json!({
+            "solve_time_p50_ms": t.solve_quantile(0.5) * 1e3,
+            "solve_time_p99_ms": t.solve_quantile(0.99) * 1e3,
+            "solve_time_max_ms": t.solve_quantile(1.0) * 1e3,
+            "planner_total_s": t.planner_total(),
+            "wall_s": t.wall.as_secs_f64(),
+        });
+        println!("{}", serde_json::to_string_pretty(&value)?);
     } else if args.quiet {
-        println!(
-            "{}: {}",
-            world.file,
-            if summary.passed { "PASS" } else { "FAIL" }
-        );
+        println!("{}: {}", world.file, summary.verdict());
     } else {
         print!("{}", summary_text(&world.file, &summary));
     }
-    Ok(summary.passed)
-}
-
-/// Runs `world` into the MCAP file `path`: written under a temporary name in
-/// the same directory and renamed only once complete, so a failed run never
-/// leaves a half-written file under the requested name.
-fn record_run(
-    world: &World,
-    options: RunOptions,
-    progress: &mut Progress,
-    path: &std::path::Path,
-    quiet: bool,
-) -> Result<RunSummary> {
-    let seed = options.seed.unwrap_or(world.spec.sim.seed);
-    let tmp = super::output::temporary_path(path)?;
-    let file =
-        std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
-    let result = (|| -> Result<RunSummary> {
-        let mut mcap = McapRecorder::new(std::io::BufWriter::new(file), world, seed)?;
-        let summary = scenario::run(world, options, &mut Tee(progress, &mut mcap));
-        let stopped = match summary.outcome {
-            Some(Outcome::GoalReached { .. }) => "goal reached",
-            Some(Outcome::Collision { .. }) => "collision",
-            Some(Outcome::Timeout { .. }) => "time-out",
-            None => "not run",
-        };
-        mcap.finish(&summary, stopped)?;
-        std::fs::rename(&tmp, path)
-            .with_context(|| format!("cannot move {} to {}", tmp.display(), path.display()))?;
-        Ok(summary)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    } else if !quiet {
-        eprintln!("wrote {}", path.display());
-    }
-    result
+    Ok(match summary.outcome {
+        Some(Outcome::Interrupted { .. }) => EXIT_INTERRUPTED,
+        _ if summary.passed => 0,
+        _ => 3,
+    })
 }

@@ -1,125 +1,217 @@
-//! MCAP recording of a run, for Foxglove, Lichtblick, PlotJuggler and Rerun.
+//! MCAP files of runs, for Foxglove, Lichtblick, PlotJuggler and Rerun:
+//! the writer, its channels and messages, and the reader behind
+//! `itersteer inspect`.
+//!
+//! This module knows the file format and the world it describes (world,
+//! path, plans); what a run hands it, and when, is the scenario's business
+//! (`scenario::McapRecorder`).
 //!
 //! Protobuf on every channel: the Foxglove well-known schemas where one fits
-//! (`/tf`, `/robot/pose`, `/path`, `/events`), custom messages with
-//! generated `FileDescriptorSet` schemas for the rest. Chunked, zstd on one
-//! thread (so the same run gives the same bytes), with statistics, chunk,
-//! message, attachment and metadata indexes. Times are simulated: `log_time`
-//! = `publish_time` = the step's time in nanoseconds from the epoch 0
-//! (1970-01-01, which viewers show as such); never the wall clock. Root
-//! frame `world`, robot frame `base_link`. The planner's wall-clock solve
-//! time goes to its own channel, `/planner/timing`, so every other channel
-//! is deterministic.
+//! (`/tf`, `/robot/pose`, `/path`, `/scene`, `/plan/trajectory`, `/events`),
+//! custom messages with derived `FileDescriptorSet` schemas for the rest
+//! ([`messages`]). Chunked, zstd-compressed on the writing thread (so the
+//! same run gives the same bytes), with statistics, chunk, message,
+//! attachment and metadata indexes.
+//!
+//! Time: `log_time` = `publish_time` = the message's own timestamp =
+//! simulated time in nanoseconds from the start of the run, which is epoch 0
+//! (viewers show 1970-01-01 00:00:00 as the start); never the wall clock.
+//! Root frame `world`, robot frame `base_link`.
+
+pub mod inspect;
+pub mod messages;
+pub mod output;
+mod scene;
 
 use std::collections::BTreeMap;
 use std::io::{Seek, Write};
 
 use foxglove::messages::{
-    FrameTransform, FrameTransforms, Log, Pose, PoseInFrame, PosesInFrame, Quaternion, Timestamp,
-    Vector3,
+    FrameTransform, FrameTransforms, Log, Pose, PoseInFrame, PosesInFrame, Quaternion, SceneUpdate,
+    Timestamp, Vector3,
 };
 use foxglove::Encode;
 use thiserror::Error;
 
-use crate::scenario::{Event, Recorder, ReplanRecord, RunSummary, StepRecord};
-use crate::steer::ReplanOutcome;
-use crate::world::World;
+pub use scene::{scene, OBSTACLE_HEIGHT, PATH_LINE_SPACING};
 
-/// Steps between two samples of the per-step channels (10 ms at 1 ms steps).
-pub const STEP_DECIMATION: u64 = 10;
+use crate::mtc::Plan;
+use crate::world::World;
+use messages::{LimitChecks, PlanProfile, PlannerStats, PlannerTiming, RobotState, TrackingErrors};
+
+/// Version of the channel layout, in the `run` metadata; bumped whenever a
+/// channel or field changes meaning.
+pub const LAYOUT_VERSION: u32 = 1;
+/// Largest number of samples in a `/plan/profile` message.
+pub const PROFILE_SAMPLES: usize = 500;
+/// Largest number of poses in a `/plan/trajectory` message.
+pub const TRAJECTORY_POSES: usize = 200;
+/// Spacing of the `/path` poses, m.
+pub const PATH_POSE_SPACING: f64 = 0.05;
 
 /// Why a recording failed.
 #[derive(Debug, Error)]
-#[error("MCAP recording failed: {0}")]
-pub struct RecordError(String);
-
-/// Measured and true state next to the active plan's reference.
-#[derive(Encode)]
-struct StateMsg {
-    t: f64,
-    s_measured: f64,
-    v_measured: f64,
-    a_measured: f64,
-    j_measured: f64,
-    s_true: f64,
-    v_true: f64,
-    a_true: f64,
-    j_true: f64,
-    s_reference: f64,
-    v_reference: f64,
-    a_reference: f64,
-    j_reference: f64,
+pub enum RecordError {
+    /// The MCAP writer failed (I/O or encoding).
+    #[error("MCAP recording failed: {0}")]
+    Write(String),
+    /// A message could not be encoded.
+    #[error("MCAP recording failed: cannot encode a {topic} message: {reason}")]
+    Encode {
+        /// The channel.
+        topic: &'static str,
+        /// The encoder's message.
+        reason: String,
+    },
 }
 
-/// One of `v`, `a`, `j` against its limit.
-#[derive(Encode)]
-struct LimitMsg {
-    value: f64,
-    limit: f64,
-    ratio: f64,
-    violated: bool,
+impl From<mcap::McapError> for RecordError {
+    fn from(e: mcap::McapError) -> Self {
+        RecordError::Write(e.to_string())
+    }
 }
 
-/// The true `|v|`, `|a|`, `|j|` against their limits.
-#[derive(Encode)]
-struct LimitsMsg {
-    t: f64,
-    velocity: LimitMsg,
-    acceleration: LimitMsg,
-    jerk: LimitMsg,
+/// What goes into a recording and how often.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RecordSettings {
+    /// Period of the per-step channels (`/tf`, `/robot/pose`, `/state`,
+    /// `/limits`, `/tracking`), s; rounded to whole physics steps.
+    /// Default 0.01 (100 Hz).
+    pub sample_period: f64,
+    /// Period at which `/scene` and `/path` are republished so that a viewer
+    /// seeking anywhere shows them, s. Default 1.0.
+    pub scene_period: f64,
+    /// Record the planner's wall-clock solve times: the `/planner/timing`
+    /// channel and the `timing` metadata. They differ from run to run, so
+    /// the file is then no longer byte-identical between runs. Default false.
+    pub solve_times: bool,
 }
 
-/// The new plan's profile, decimated to at most 500 samples.
-#[derive(Encode)]
-struct PlanProfileMsg {
-    t_start: f64,
-    kf_star: u32,
-    tf: f64,
-    ts: f64,
-    start_s: f64,
-    start_v: f64,
-    start_a: f64,
-    t: Vec<f64>,
-    s: Vec<f64>,
-    v: Vec<f64>,
-    a: Vec<f64>,
-    j: Vec<f64>,
+impl Default for RecordSettings {
+    fn default() -> Self {
+        Self {
+            sample_period: 0.01,
+            scene_period: 1.0,
+            solve_times: false,
+        }
+    }
 }
 
-/// Tracking errors of the true pose.
-#[derive(Encode)]
-struct TrackingMsg {
-    t: f64,
-    cross_track: f64,
-    heading: f64,
-    along_track: f64,
-    slip_velocity: f64,
+impl RecordSettings {
+    /// Sets [`Self::sample_period`], s.
+    pub fn with_sample_period(mut self, period: f64) -> Self {
+        self.sample_period = period;
+        self
+    }
+    /// Sets [`Self::scene_period`], s.
+    pub fn with_scene_period(mut self, period: f64) -> Self {
+        self.scene_period = period;
+        self
+    }
+    /// Sets [`Self::solve_times`].
+    pub fn with_solve_times(mut self, on: bool) -> Self {
+        self.solve_times = on;
+        self
+    }
 }
 
-/// One replan, without wall-clock time.
-#[derive(Encode)]
-struct PlannerStatsMsg {
-    t: f64,
-    outcome: String,
-    kf_star: u32,
-    tf: f64,
-    lp_solves: u32,
-    ts: f64,
-    v_max: f64,
-    hint: i64,
-    recovery: String,
-    clamped: bool,
-    full_limits: bool,
+/// The channels of a recording.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Topic {
+    /// `world → base_link`, foxglove.FrameTransforms.
+    Tf,
+    /// The true pose, foxglove.PoseInFrame.
+    RobotPose,
+    /// The fixed path, foxglove.PosesInFrame.
+    Path,
+    /// Obstacles, friction zones, the path line and the goal,
+    /// foxglove.SceneUpdate.
+    Scene,
+    /// The current plan's future path, foxglove.PosesInFrame.
+    PlanTrajectory,
+    /// The current plan's samples, [`PlanProfile`].
+    PlanProfile,
+    /// Measured, true and reference state, [`RobotState`].
+    State,
+    /// `v`, `a`, `j` against their limits, [`LimitChecks`].
+    Limits,
+    /// Tracking errors, [`TrackingErrors`].
+    Tracking,
+    /// One message per replan, [`PlannerStats`].
+    PlannerStats,
+    /// Wall-clock solve times, [`PlannerTiming`]; only when asked.
+    PlannerTiming,
+    /// Log lines, foxglove.Log.
+    Events,
 }
 
-/// The wall-clock solve time of one replan: nondeterministic by nature.
-#[derive(Encode)]
-struct PlannerTimingMsg {
-    t: f64,
-    solve_time_ms: f64,
+impl Topic {
+    /// Every topic, in channel-id order.
+    pub const ALL: [Topic; 12] = [
+        Topic::Tf,
+        Topic::RobotPose,
+        Topic::Path,
+        Topic::Scene,
+        Topic::PlanTrajectory,
+        Topic::PlanProfile,
+        Topic::State,
+        Topic::Limits,
+        Topic::Tracking,
+        Topic::PlannerStats,
+        Topic::PlannerTiming,
+        Topic::Events,
+    ];
+
+    /// The channel's topic name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Topic::Tf => "/tf",
+            Topic::RobotPose => "/robot/pose",
+            Topic::Path => "/path",
+            Topic::Scene => "/scene",
+            Topic::PlanTrajectory => "/plan/trajectory",
+            Topic::PlanProfile => "/plan/profile",
+            Topic::State => "/state",
+            Topic::Limits => "/limits",
+            Topic::Tracking => "/tracking",
+            Topic::PlannerStats => "/planner/stats",
+            Topic::PlannerTiming => "/planner/timing",
+            Topic::Events => "/events",
+        }
+    }
+
+    fn schema(self) -> Option<foxglove::Schema> {
+        match self {
+            Topic::Tf => FrameTransforms::get_schema(),
+            Topic::RobotPose => PoseInFrame::get_schema(),
+            Topic::Path | Topic::PlanTrajectory => PosesInFrame::get_schema(),
+            Topic::Scene => SceneUpdate::get_schema(),
+            Topic::PlanProfile => PlanProfile::get_schema(),
+            Topic::State => RobotState::get_schema(),
+            Topic::Limits => LimitChecks::get_schema(),
+            Topic::Tracking => TrackingErrors::get_schema(),
+            Topic::PlannerStats => PlannerStats::get_schema(),
+            Topic::PlannerTiming => PlannerTiming::get_schema(),
+            Topic::Events => Log::get_schema(),
+        }
+    }
 }
 
-fn timestamp(t: f64) -> (u64, Timestamp) {
+/// Severity of an `/events` line (foxglove.Log's levels).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LogLevel {
+    /// Routine detail (skipped replans).
+    Debug = 1,
+    /// Replans, the goal.
+    Info = 2,
+    /// Recoveries, limit violations.
+    Warning = 3,
+    /// Planner failures, collisions, time-outs, interruptions.
+    Error = 4,
+}
+
+/// Simulated time `t` (s) as nanoseconds from the epoch and as a timestamp.
+pub fn timestamp(t: f64) -> (u64, Timestamp) {
     let ns = (t * 1e9).round().max(0.0) as u64;
     (
         ns,
@@ -136,7 +228,8 @@ fn yaw(theta: f64) -> Quaternion {
     }
 }
 
-fn pose(x: f64, y: f64, theta: f64) -> Pose {
+/// A planar pose at height 0 turned by `theta` (rad) about z.
+pub(crate) fn pose(x: f64, y: f64, theta: f64) -> Pose {
     Pose {
         position: Some(Vector3 { x, y, z: 0.0 }),
         orientation: Some(yaw(theta)),
@@ -148,82 +241,84 @@ struct Channel {
     sequence: u32,
 }
 
-/// Writes a run into an MCAP file.
-pub struct McapRecorder<W: Write + Seek> {
+/// Writes one MCAP file of a run: channels, world attachment and metadata
+/// on creation, messages in time order, summary metadata and indexes on
+/// [`finish`](Self::finish). The first write error is kept and returned by
+/// `finish`; later writes are skipped.
+pub struct McapWriter<W: Write + Seek> {
     writer: mcap::Writer<W>,
-    channels: BTreeMap<&'static str, Channel>,
-    error: Option<String>,
+    channels: BTreeMap<Topic, Channel>,
+    error: Option<RecordError>,
+    settings: RecordSettings,
+    scene: SceneUpdate,
     path_poses: Vec<Pose>,
-    path_written: bool,
     path: crate::path::Path,
-    limits: crate::mtc::Limits,
+    last_time: f64,
 }
 
-impl<W: Write + Seek> McapRecorder<W> {
-    /// Starts a recording of `world` into `sink`.
-    pub fn new(sink: W, world: &World, seed: u64) -> Result<Self, RecordError> {
-        let options = mcap::WriteOptions::new()
+impl<W: Write + Seek> McapWriter<W> {
+    /// Starts a recording of `world` run with `seed` into `sink`.
+    pub fn new(
+        sink: W,
+        world: &World,
+        seed: u64,
+        settings: RecordSettings,
+    ) -> Result<Self, RecordError> {
+        let mut writer = mcap::WriteOptions::new()
             .profile("itersteer")
             .compression(Some(mcap::Compression::Zstd))
-            .compression_threads(0);
-        let mut writer = options
-            .create(sink)
-            .map_err(|e| RecordError(e.to_string()))?;
+            .compression_threads(0)
+            .create(sink)?;
+        writer.attach(&mcap::Attachment {
+            log_time: 0,
+            create_time: 0,
+            name: world.file.clone(),
+            media_type: "application/toml".into(),
+            data: std::borrow::Cow::Borrowed(world.source.as_bytes()),
+        })?;
+        let spec = &world.spec;
+        let meta: BTreeMap<String, String> = [
+            ("world", spec.name.clone()),
+            ("world_file", world.file.clone()),
+            ("seed", seed.to_string()),
+            ("itersteer_version", env!("CARGO_PKG_VERSION").to_string()),
+            ("layout_version", LAYOUT_VERSION.to_string()),
+            (
+                "time",
+                "simulated; ns from the start of the run (epoch 0)".to_string(),
+            ),
+            ("physics_dt_s", spec.sim.dt.to_string()),
+            ("sample_period_s", settings.sample_period.to_string()),
+            ("scene_period_s", settings.scene_period.to_string()),
+            ("solve_times", settings.solve_times.to_string()),
+            ("criteria", json(&spec.criteria)),
+            ("limits", json(&spec.limits)),
+            ("goal", json(&spec.goal)),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect();
+        writer.write_metadata(&mcap::records::Metadata {
+            name: "run".into(),
+            metadata: meta,
+        })?;
+        // Channels after the attachment and metadata, so that their records
+        // share the first chunk with the first messages.
         let mut channels = BTreeMap::new();
-        let mut add = |writer: &mut mcap::Writer<W>,
-                       topic: &'static str,
-                       schema: Option<foxglove::Schema>|
-         -> Result<(), RecordError> {
-            let schema = schema.ok_or_else(|| RecordError(format!("no schema for {topic}")))?;
-            let sid = writer
-                .add_schema(&schema.name, &schema.encoding, &schema.data)
-                .map_err(|e| RecordError(e.to_string()))?;
-            let id = writer
-                .add_channel(sid, topic, "protobuf", &BTreeMap::new())
-                .map_err(|e| RecordError(e.to_string()))?;
+        for topic in Topic::ALL {
+            if topic == Topic::PlannerTiming && !settings.solve_times {
+                continue;
+            }
+            let schema = topic
+                .schema()
+                .ok_or_else(|| RecordError::Write(format!("no schema for {}", topic.name())))?;
+            let schema_id = writer.add_schema(&schema.name, &schema.encoding, &schema.data)?;
+            let id = writer.add_channel(schema_id, topic.name(), "protobuf", &BTreeMap::new())?;
             channels.insert(topic, Channel { id, sequence: 0 });
-            Ok(())
-        };
-        add(&mut writer, "/tf", FrameTransforms::get_schema())?;
-        add(&mut writer, "/robot/pose", PoseInFrame::get_schema())?;
-        add(&mut writer, "/path", PosesInFrame::get_schema())?;
-        add(&mut writer, "/plan/trajectory", PosesInFrame::get_schema())?;
-        add(&mut writer, "/state", StateMsg::get_schema())?;
-        add(&mut writer, "/tracking", TrackingMsg::get_schema())?;
-        add(&mut writer, "/limits", LimitsMsg::get_schema())?;
-        add(&mut writer, "/plan/profile", PlanProfileMsg::get_schema())?;
-        add(&mut writer, "/planner/stats", PlannerStatsMsg::get_schema())?;
-        add(
-            &mut writer,
-            "/planner/timing",
-            PlannerTimingMsg::get_schema(),
-        )?;
-        add(&mut writer, "/events", Log::get_schema())?;
-        writer
-            .attach(&mcap::Attachment {
-                log_time: 0,
-                create_time: 0,
-                name: world.file.clone(),
-                media_type: "application/toml".into(),
-                data: std::borrow::Cow::Borrowed(world.source.as_bytes()),
-            })
-            .map_err(|e| RecordError(e.to_string()))?;
-        let mut meta = BTreeMap::new();
-        meta.insert("world".to_string(), world.spec.name.clone());
-        meta.insert("seed".to_string(), seed.to_string());
-        meta.insert(
-            "itersteer_version".to_string(),
-            env!("CARGO_PKG_VERSION").to_string(),
-        );
-        writer
-            .write_metadata(&mcap::records::Metadata {
-                name: "run".into(),
-                metadata: meta,
-            })
-            .map_err(|e| RecordError(e.to_string()))?;
+        }
         let path_poses = world
             .path
-            .samples(0.05)
+            .samples(PATH_POSE_SPACING)
             .into_iter()
             .map(|(s, p)| pose(p.x, p.y, world.path.heading(s)))
             .collect();
@@ -231,26 +326,41 @@ impl<W: Write + Seek> McapRecorder<W> {
             writer,
             channels,
             error: None,
+            settings,
+            scene: scene(world),
             path_poses,
-            path_written: false,
             path: world.path.clone(),
-            limits: world.limits(),
+            last_time: 0.0,
         })
     }
 
-    fn write<M: Encode>(&mut self, topic: &'static str, t: f64, message: &M) {
+    /// The settings it was made with.
+    pub fn settings(&self) -> RecordSettings {
+        self.settings
+    }
+
+    /// Simulated time of the latest message, s.
+    pub fn last_time(&self) -> f64 {
+        self.last_time
+    }
+
+    /// Writes `message` on `topic` at simulated time `t` (s). A topic the
+    /// settings leave out (`/planner/timing`) is skipped.
+    pub fn write<M: Encode>(&mut self, topic: Topic, t: f64, message: &M) {
         if self.error.is_some() {
             return;
         }
+        let Some(channel) = self.channels.get_mut(&topic) else {
+            return;
+        };
         let mut data = Vec::new();
         if let Err(e) = message.encode(&mut data) {
-            self.error = Some(e.to_string());
+            self.error = Some(RecordError::Encode {
+                topic: topic.name(),
+                reason: e.to_string(),
+            });
             return;
         }
-        let channel = self
-            .channels
-            .get_mut(topic)
-            .expect("every topic is registered");
         let (ns, _) = timestamp(t);
         let header = mcap::records::MessageHeader {
             channel_id: channel.id,
@@ -259,267 +369,157 @@ impl<W: Write + Seek> McapRecorder<W> {
             publish_time: ns,
         };
         channel.sequence += 1;
+        self.last_time = self.last_time.max(t);
         if let Err(e) = self.writer.write_to_known_channel(&header, &data) {
-            self.error = Some(e.to_string());
+            self.error = Some(e.into());
         }
     }
 
-    /// Writes the summary and closes the file; `stopped` says why the run ended.
-    pub fn finish(mut self, summary: &RunSummary, stopped: &str) -> Result<(), RecordError> {
-        let mut meta = BTreeMap::new();
-        meta.insert("stopped".to_string(), stopped.to_string());
-        meta.insert(
-            "verdict".to_string(),
-            if summary.passed { "PASS" } else { "FAIL" }.to_string(),
-        );
-        meta.insert(
-            "summary".to_string(),
-            serde_json::to_string(summary).unwrap_or_default(),
-        );
-        self.writer
-            .write_metadata(&mcap::records::Metadata {
-                name: "summary".into(),
-                metadata: meta,
-            })
-            .map_err(|e| RecordError(e.to_string()))?;
-        if let Some(e) = self.error.take() {
-            return Err(RecordError(e));
+    /// `/scene` and `/path` at `t`.
+    pub fn write_world(&mut self, t: f64) {
+        let (_, stamp) = timestamp(t);
+        let mut update = self.scene.clone();
+        for e in &mut update.entities {
+            e.timestamp = Some(stamp);
         }
-        self.writer
-            .finish()
-            .map_err(|e| RecordError(e.to_string()))?;
-        Ok(())
+        self.write(Topic::Scene, t, &update);
+        let path = PosesInFrame {
+            timestamp: Some(stamp),
+            frame_id: "world".into(),
+            poses: self.path_poses.clone(),
+        };
+        self.write(Topic::Path, t, &path);
     }
-}
 
-impl<W: Write + Seek> Recorder for McapRecorder<W> {
-    fn step(&mut self, r: &StepRecord) {
-        if !self.path_written {
-            self.path_written = true;
-            let (_, stamp) = timestamp(r.t);
-            let poses = std::mem::take(&mut self.path_poses);
-            self.write(
-                "/path",
-                r.t,
-                &PosesInFrame {
-                    timestamp: Some(stamp),
-                    frame_id: "world".into(),
-                    poses,
-                },
-            );
-        }
-        if r.step % STEP_DECIMATION != 0 {
-            return;
-        }
-        let (_, stamp) = timestamp(r.t);
-        let p = r.truth.pose;
+    /// `/tf` and `/robot/pose`: `world_from_base_link` at `t`.
+    pub fn write_robot_pose(&mut self, t: f64, x: f64, y: f64, theta: f64) {
+        let (_, stamp) = timestamp(t);
         self.write(
-            "/tf",
-            r.t,
+            Topic::Tf,
+            t,
             &FrameTransforms {
                 transforms: vec![FrameTransform {
                     timestamp: Some(stamp),
                     parent_frame_id: "world".into(),
                     child_frame_id: "base_link".into(),
-                    translation: Some(Vector3 {
-                        x: p.x,
-                        y: p.y,
-                        z: 0.0,
-                    }),
-                    rotation: Some(yaw(p.theta)),
+                    translation: Some(Vector3 { x, y, z: 0.0 }),
+                    rotation: Some(yaw(theta)),
                 }],
             },
         );
         self.write(
-            "/robot/pose",
-            r.t,
+            Topic::RobotPose,
+            t,
             &PoseInFrame {
                 timestamp: Some(stamp),
                 frame_id: "world".into(),
-                pose: Some(pose(p.x, p.y, p.theta)),
-            },
-        );
-        self.write(
-            "/state",
-            r.t,
-            &StateMsg {
-                t: r.t,
-                s_measured: r.s_measured,
-                v_measured: r.measurement.v,
-                a_measured: r.measurement.a,
-                j_measured: r.j_measured,
-                s_true: r.s_true,
-                v_true: r.truth.v_forward,
-                a_true: r.a_true,
-                j_true: r.j_true,
-                s_reference: r.reference.s,
-                v_reference: r.reference.v,
-                a_reference: r.reference.a,
-                j_reference: r.reference_jerk,
-            },
-        );
-        let limit = |value: f64, limit: f64| LimitMsg {
-            value,
-            limit,
-            ratio: value.abs() / limit,
-            violated: value.abs() > limit,
-        };
-        let l = self.limits;
-        self.write(
-            "/limits",
-            r.t,
-            &LimitsMsg {
-                t: r.t,
-                velocity: limit(r.truth.v_forward, l.v_max.max(-l.v_min)),
-                acceleration: limit(r.a_true, l.a_abs_max()),
-                jerk: limit(r.j_true, l.j_max),
-            },
-        );
-        self.write(
-            "/tracking",
-            r.t,
-            &TrackingMsg {
-                t: r.t,
-                cross_track: r.true_errors.lateral,
-                heading: r.true_errors.heading,
-                along_track: r.true_errors.along,
-                slip_velocity: r.truth.v_lateral,
+                pose: Some(pose(x, y, theta)),
             },
         );
     }
 
-    fn replan(&mut self, r: &ReplanRecord) {
-        let rp = r.replan;
-        let (outcome, kf_star, tf, lp_solves, recovery) = match &rp.outcome {
-            ReplanOutcome::Planned {
-                kf_star,
-                tf,
-                lp_solves,
-                recovery,
-                ..
-            } => (
-                "planned",
-                *kf_star as u32,
-                *tf,
-                *lp_solves as u32,
-                recovery
-                    .as_ref()
-                    .map(|x| x.cause.condition.to_string())
-                    .unwrap_or_default(),
-            ),
-            ReplanOutcome::FinalApproach => ("final_approach", 0, 0.0, 0, String::new()),
-            ReplanOutcome::Failed { .. } => ("failed", 0, 0.0, 0, String::new()),
-        };
-        self.write(
-            "/planner/stats",
-            r.t,
-            &PlannerStatsMsg {
-                t: r.t,
-                outcome: outcome.into(),
-                kf_star,
-                tf,
-                lp_solves,
-                ts: rp.ts,
-                v_max: rp.v_max,
-                hint: rp.hint.map_or(-1, |h| h as i64),
-                recovery,
-                clamped: rp.clamped,
-                full_limits: rp.relaxed,
-            },
-        );
-        self.write(
-            "/planner/timing",
-            r.t,
-            &PlannerTimingMsg {
-                t: r.t,
-                solve_time_ms: r.solve_time.as_secs_f64() * 1e3,
-            },
-        );
-        if let (ReplanOutcome::Planned { .. }, Some(plan)) = (&rp.outcome, r.plan) {
-            // The planned future path: the plan's arc lengths mapped onto the
-            // fixed path, at most 200 poses.
-            let (_, stamp) = timestamp(r.t);
-            let states = plan.trajectory.states();
-            let stride = states.len().div_ceil(200).max(1);
-            let poses: Vec<Pose> = states
-                .iter()
-                .step_by(stride)
-                .chain(states.last())
-                .map(|x| {
-                    let p = self.path.point(x.s);
-                    pose(p.x, p.y, self.path.heading(x.s))
-                })
-                .collect();
-            let jerk = plan.trajectory.jerk();
-            let step = states.len().div_ceil(500).max(1);
-            let picks: Vec<usize> = (0..states.len())
-                .step_by(step)
-                .chain([states.len() - 1])
-                .collect();
-            let dt = plan.trajectory.ts();
-            let start = plan.trajectory.start();
-            self.write(
-                "/plan/profile",
-                r.t,
-                &PlanProfileMsg {
-                    t_start: r.t,
-                    kf_star: plan.kf_star as u32,
-                    tf: plan.tf(),
-                    ts: dt,
-                    start_s: start.s,
-                    start_v: start.v,
-                    start_a: start.a,
-                    t: picks.iter().map(|&k| k as f64 * dt).collect(),
-                    s: picks.iter().map(|&k| states[k].s).collect(),
-                    v: picks.iter().map(|&k| states[k].v).collect(),
-                    a: picks.iter().map(|&k| states[k].a).collect(),
-                    j: picks
-                        .iter()
-                        .map(|&k| jerk.get(k).copied().unwrap_or(0.0))
-                        .collect(),
-                },
-            );
-            self.write(
-                "/plan/trajectory",
-                r.t,
-                &PosesInFrame {
-                    timestamp: Some(stamp),
-                    frame_id: "world".into(),
-                    poses,
-                },
-            );
+    /// `/plan/profile` and `/plan/trajectory` of a plan that starts at `t`.
+    pub fn write_plan(&mut self, t: f64, plan: &Plan) {
+        let states = plan.trajectory.states();
+        if states.is_empty() {
+            return;
         }
+        let (_, stamp) = timestamp(t);
+        let last = states.len() - 1;
+        let picks = |n: usize| -> Vec<usize> {
+            let stride = states.len().div_ceil(n - 1).max(1);
+            let mut k: Vec<usize> = (0..states.len()).step_by(stride).collect();
+            if k.last() != Some(&last) {
+                k.push(last);
+            }
+            k
+        };
+        let jerk = plan.trajectory.jerk();
+        let dt = plan.trajectory.ts();
+        let start = plan.trajectory.start();
+        let k = picks(PROFILE_SAMPLES);
+        self.write(
+            Topic::PlanProfile,
+            t,
+            &PlanProfile {
+                t_start: t,
+                kf_star: plan.kf_star as u32,
+                tf: plan.tf(),
+                ts: dt,
+                start_s: start.s,
+                start_v: start.v,
+                start_a: start.a,
+                t: k.iter().map(|&i| i as f64 * dt).collect(),
+                s: k.iter().map(|&i| states[i].s).collect(),
+                v: k.iter().map(|&i| states[i].v).collect(),
+                a: k.iter().map(|&i| states[i].a).collect(),
+                j: k.iter()
+                    .map(|&i| jerk.get(i).copied().unwrap_or(0.0))
+                    .collect(),
+            },
+        );
+        // The planned future path: the plan's arc lengths on the fixed path.
+        let poses = picks(TRAJECTORY_POSES)
+            .into_iter()
+            .map(|i| {
+                let p = self.path.point(states[i].s);
+                pose(p.x, p.y, self.path.heading(states[i].s))
+            })
+            .collect();
+        self.write(
+            Topic::PlanTrajectory,
+            t,
+            &PosesInFrame {
+                timestamp: Some(stamp),
+                frame_id: "world".into(),
+                poses,
+            },
+        );
     }
 
-    fn event(&mut self, e: &Event) {
-        let (t, level, message) = match e {
-            Event::Recovery {
-                t,
-                cause,
-                excess_v,
-                excess_a,
-            } => (
-                *t,
-                3,
-                format!("recovery after {cause}: excess v {excess_v:.4} m/s, a {excess_a:.4} m/s²"),
-            ),
-            Event::PlannerFailure { t, error } => (*t, 4, format!("planner failure: {error}")),
-            Event::Collision { t } => (*t, 4, "collision".to_string()),
-            Event::GoalReached { t } => (*t, 2, "goal reached".to_string()),
-            Event::Timeout { t } => (*t, 4, "time-out".to_string()),
-        };
+    /// An `/events` line from `name` (`supervisor`, `planner`, `criteria`,
+    /// `sim`, `run`).
+    pub fn log(&mut self, t: f64, level: LogLevel, name: &str, message: String) {
         let (_, stamp) = timestamp(t);
         self.write(
-            "/events",
+            Topic::Events,
             t,
             &Log {
                 timestamp: Some(stamp),
-                level,
+                level: level as i32,
                 message,
-                name: "itersteer".into(),
+                name: name.into(),
                 file: String::new(),
                 line: 0,
             },
         );
     }
+
+    /// Writes the `summary` metadata (`stopped`, `verdict` and `entries`),
+    /// then the summary section and indexes, and flushes.
+    pub fn finish(
+        mut self,
+        stopped: &str,
+        verdict: &str,
+        entries: BTreeMap<String, String>,
+    ) -> Result<W, RecordError> {
+        if let Some(e) = self.error.take() {
+            return Err(e);
+        }
+        let mut meta = entries;
+        meta.insert("stopped".into(), stopped.into());
+        meta.insert("verdict".into(), verdict.into());
+        meta.insert("end_time_s".into(), format!("{:.3}", self.last_time));
+        self.writer.write_metadata(&mcap::records::Metadata {
+            name: "summary".into(),
+            metadata: meta,
+        })?;
+        self.writer.finish()?;
+        Ok(self.writer.into_inner())
+    }
+}
+
+/// A spec section as JSON, for the metadata.
+fn json<T: serde::Serialize>(value: &T) -> String {
+    serde_json::to_string(value).unwrap_or_default()
 }

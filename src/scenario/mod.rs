@@ -20,13 +20,17 @@
 //! noise as jerk. The measured jerk is differenced the same way from the
 //! measured acceleration.
 
+mod mcap;
 mod recorder;
+mod recording;
 mod summary;
 
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
 
+pub use self::mcap::McapRecorder;
 pub use recorder::{Event, MemoryRecorder, NullRecorder, Recorder, ReplanRecord, StepRecord, Tee};
+pub use recording::{run_to_file, RecordingError};
 pub use summary::{CheckResult, LimitStat, Outcome, RunSummary, Timing, PUSH_EXCLUSION};
 
 use crate::mtc::State;
@@ -99,6 +103,51 @@ impl Differ {
 /// Runs `world` to the goal, a time-out or a collision, handing every
 /// quantity to `recorder`.
 pub fn run(world: &World, options: RunOptions, recorder: &mut dyn Recorder) -> RunSummary {
+    run_until(world, options, recorder, &|| false)
+}
+
+/// Watches one true quantity for excursions above its criterion bound.
+struct ViolationWatch {
+    quantity: &'static str,
+    limit: f64,
+    bound: f64,
+    above: bool,
+}
+
+impl ViolationWatch {
+    fn new(quantity: &'static str, limit: f64, tolerance: f64) -> Self {
+        Self {
+            quantity,
+            limit,
+            bound: limit * (1.0 + tolerance),
+            above: false,
+        }
+    }
+
+    /// The event of a new excursion above the bound, once per excursion.
+    fn check(&mut self, t: f64, value: f64) -> Option<Event> {
+        let above = value.abs() > self.bound;
+        let rose = above && !self.above;
+        self.above = above;
+        rose.then_some(Event::LimitViolation {
+            t,
+            quantity: self.quantity,
+            value,
+            limit: self.limit,
+            bound: self.bound,
+        })
+    }
+}
+
+/// [`run`], also stopping as [`Outcome::Interrupted`] as soon as `stop`
+/// returns true; it is asked once per physics step, after the step has been
+/// recorded, so everything simulated up to then reaches the recorder.
+pub fn run_until(
+    world: &World,
+    options: RunOptions,
+    recorder: &mut dyn Recorder,
+    stop: &dyn Fn() -> bool,
+) -> RunSummary {
     let spec = &world.spec;
     let dt = spec.sim.dt;
     let seed = options.seed.unwrap_or(spec.sim.seed);
@@ -136,6 +185,12 @@ pub fn run(world: &World, options: RunOptions, recorder: &mut dyn Recorder) -> R
             _ => None,
         })
         .collect();
+    let tolerance = spec.criteria.limit_tolerance;
+    let mut watches = [
+        ViolationWatch::new("velocity", limits.v_max.max(-limits.v_min), tolerance),
+        ViolationWatch::new("acceleration", limits.a_abs_max(), tolerance),
+        ViolationWatch::new("jerk", limits.j_max, tolerance),
+    ];
     let mut shaper = CommandShaper::new(
         spec.start.v,
         spec.start.a,
@@ -237,8 +292,16 @@ pub fn run(world: &World, options: RunOptions, recorder: &mut dyn Recorder) -> R
         let pushed = pushes
             .iter()
             .any(|&p| t_now >= p && t_now < p + PUSH_EXCLUSION);
-        summary.add_step(&record, step as usize > 2 * DIFF_WINDOW && !pushed);
+        let judged = step as usize > 2 * DIFF_WINDOW && !pushed;
+        summary.add_step(&record, judged);
         recorder.step(&record);
+        if judged {
+            for (watch, value) in watches.iter_mut().zip([truth.v_forward, a_true, j_true]) {
+                if let Some(event) = watch.check(t_now, value) {
+                    recorder.event(&event);
+                }
+            }
+        }
 
         // Ends: goal, collision, time-out.
         let t = step as f64 * dt;
@@ -259,6 +322,10 @@ pub fn run(world: &World, options: RunOptions, recorder: &mut dyn Recorder) -> R
         if step >= max_steps {
             recorder.event(&Event::Timeout { t });
             break Outcome::Timeout { time: t };
+        }
+        if stop() {
+            recorder.event(&Event::Interrupted { t });
+            break Outcome::Interrupted { time: t };
         }
         sim.step(command.wheels);
         in_contact = sim.in_contact();

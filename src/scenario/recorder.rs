@@ -90,6 +90,40 @@ pub enum Event {
         /// Simulated time, s.
         t: f64,
     },
+    /// The run was stopped from outside (Ctrl-C).
+    Interrupted {
+        /// Simulated time, s.
+        t: f64,
+    },
+    /// A true `|v|`, `|a|` or `|j|` rose above its limit plus the criteria's
+    /// tolerance (once per excursion).
+    LimitViolation {
+        /// Simulated time, s.
+        t: f64,
+        /// `velocity`, `acceleration` or `jerk`.
+        quantity: &'static str,
+        /// The true value (m/s, m/s², m/s³).
+        value: f64,
+        /// The limit, same unit.
+        limit: f64,
+        /// The limit with the tolerance, same unit.
+        bound: f64,
+    },
+}
+
+impl Event {
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        match *self {
+            Event::Recovery { t, .. }
+            | Event::PlannerFailure { t, .. }
+            | Event::Collision { t }
+            | Event::GoalReached { t }
+            | Event::Timeout { t }
+            | Event::Interrupted { t }
+            | Event::LimitViolation { t, .. } => t,
+        }
+    }
 }
 
 /// Receives a run's data.

@@ -30,6 +30,39 @@ pub enum Outcome {
         /// Simulated time, s.
         time: f64,
     },
+    /// Stopped from outside (Ctrl-C) before any other end.
+    Interrupted {
+        /// Simulated time, s.
+        time: f64,
+    },
+}
+
+impl Outcome {
+    /// Simulated time of the end, s.
+    pub fn time(&self) -> f64 {
+        match *self {
+            Outcome::GoalReached { time }
+            | Outcome::Collision { time }
+            | Outcome::Timeout { time }
+            | Outcome::Interrupted { time } => time,
+        }
+    }
+
+    /// Why the run stopped, in words: `goal reached`, `collision`,
+    /// `time-out` or `interrupted`.
+    pub fn reason(&self) -> &'static str {
+        match self {
+            Outcome::GoalReached { .. } => "goal reached",
+            Outcome::Collision { .. } => "collision",
+            Outcome::Timeout { .. } => "time-out",
+            Outcome::Interrupted { .. } => "interrupted",
+        }
+    }
+
+    /// The reason with its time, e.g. `goal reached at 18.652 s`.
+    pub fn describe(&self) -> String {
+        format!("{} at {:.3} s", self.reason(), self.time())
+    }
 }
 
 /// One quantity against its limit.
@@ -71,12 +104,11 @@ pub struct CheckResult {
 }
 
 /// Wall-clock figures: never part of a determinism comparison.
-#[derive(Clone, Debug, Default, Serialize)]
+#[derive(Clone, Debug, Default)]
 pub struct Timing {
     /// Each replan's solve time, s.
     pub solve_times: Vec<f64>,
-    /// The whole run, s.
-    #[serde(skip)]
+    /// The whole run.
     pub wall: Duration,
 }
 
@@ -142,7 +174,8 @@ pub struct RunSummary {
     pub checks: Vec<CheckResult>,
     /// Whether every criterion holds.
     pub passed: bool,
-    /// Wall-clock figures.
+    /// Wall-clock figures: not serialized with the rest, so that the
+    /// summary stays deterministic.
     #[serde(skip)]
     pub timing: Timing,
     #[serde(skip)]
@@ -154,6 +187,16 @@ pub struct RunSummary {
 }
 
 impl RunSummary {
+    /// `PASS`, `FAIL`, or `INTERRUPTED` for a run stopped from outside
+    /// before it could be judged.
+    pub fn verdict(&self) -> &'static str {
+        match self.outcome {
+            Some(Outcome::Interrupted { .. }) => "INTERRUPTED",
+            _ if self.passed => "PASS",
+            _ => "FAIL",
+        }
+    }
+
     pub(super) fn new(world: &World, seed: u64) -> Self {
         let l = world.limits();
         let stat = |limit| LimitStat {
@@ -231,11 +274,7 @@ impl RunSummary {
     }
 
     pub(super) fn finish(&mut self, outcome: Outcome, world: &World, timing: Timing) {
-        let time = match outcome {
-            Outcome::GoalReached { time }
-            | Outcome::Collision { time }
-            | Outcome::Timeout { time } => time,
-        };
+        let time = outcome.time();
         self.outcome = Some(outcome);
         self.duration = time;
         let n = self.steps.max(1) as f64;
@@ -253,11 +292,7 @@ impl RunSummary {
             checks.push(CheckResult {
                 name: "reach_goal".into(),
                 expected: format!("goal reached before {} s", world.spec.goal.timeout),
-                actual: match outcome {
-                    Outcome::GoalReached { time } => format!("reached at {time:.3} s"),
-                    Outcome::Collision { time } => format!("collision at {time:.3} s"),
-                    Outcome::Timeout { time } => format!("time-out at {time:.3} s"),
-                },
+                actual: outcome.describe(),
                 passed: matches!(outcome, Outcome::GoalReached { .. }),
             });
         }

@@ -1,0 +1,161 @@
+//! The custom protobuf messages of the channels no Foxglove schema fits.
+//! Their `FileDescriptorSet` schemas are derived by `foxglove::Encode`.
+//! The derived schema name is the struct's name in a package of its
+//! lowercased name (`robotstate.RobotState`). Every field is SI: s, m, m/s, m/s², m/s³, rad; `t` is simulated time
+//! since the start of the run.
+
+use foxglove::Encode;
+
+/// `/state`: measured and true state next to the active plan's reference.
+#[derive(Encode)]
+pub struct RobotState {
+    /// Simulated time, s.
+    pub t: f64,
+    /// Measured arc length along the path, m.
+    pub s_measured: f64,
+    /// Measured forward velocity, m/s.
+    pub v_measured: f64,
+    /// Measured forward acceleration, m/s².
+    pub a_measured: f64,
+    /// Measured jerk (10 ms difference), m/s³.
+    pub j_measured: f64,
+    /// True arc length, m.
+    pub s_true: f64,
+    /// True forward velocity, m/s.
+    pub v_true: f64,
+    /// True acceleration (10 ms difference), m/s².
+    pub a_true: f64,
+    /// True jerk (10 ms difference), m/s³.
+    pub j_true: f64,
+    /// The active plan's arc length now, m.
+    pub s_reference: f64,
+    /// The active plan's velocity now, m/s.
+    pub v_reference: f64,
+    /// The active plan's acceleration now, m/s².
+    pub a_reference: f64,
+    /// The active plan's jerk now, m/s³.
+    pub j_reference: f64,
+}
+
+/// One of `v`, `a`, `j` against its limit.
+#[derive(Encode)]
+pub struct LimitCheck {
+    /// The true value (signed).
+    pub value: f64,
+    /// Its limit (a magnitude).
+    pub limit: f64,
+    /// `|value| / limit`.
+    pub ratio: f64,
+    /// `|value| > limit`.
+    pub violated: bool,
+}
+
+/// `/limits`: the true `v`, `a`, `j` against their limits.
+#[derive(Encode)]
+pub struct LimitChecks {
+    /// Simulated time, s.
+    pub t: f64,
+    /// m/s.
+    pub velocity: LimitCheck,
+    /// m/s².
+    pub acceleration: LimitCheck,
+    /// m/s³.
+    pub jerk: LimitCheck,
+}
+
+/// `/plan/profile`: a new plan's profile, decimated to at most 500 samples.
+#[derive(Encode)]
+pub struct PlanProfile {
+    /// Simulated time the plan starts at, s.
+    pub t_start: f64,
+    /// Planned steps.
+    pub kf_star: u32,
+    /// Planned duration, s.
+    pub tf: f64,
+    /// Sampling time, s.
+    pub ts: f64,
+    /// Start state: arc length, m.
+    pub start_s: f64,
+    /// Start state: velocity, m/s.
+    pub start_v: f64,
+    /// Start state: acceleration, m/s².
+    pub start_a: f64,
+    /// Sample times from `t_start`, s.
+    pub t: Vec<f64>,
+    /// Arc length, m.
+    pub s: Vec<f64>,
+    /// Velocity, m/s.
+    pub v: Vec<f64>,
+    /// Acceleration, m/s².
+    pub a: Vec<f64>,
+    /// Jerk held from each sample to the next, m/s³.
+    pub j: Vec<f64>,
+}
+
+/// `/tracking`: errors of the true pose against the path and the plan.
+#[derive(Encode)]
+pub struct TrackingErrors {
+    /// Simulated time, s.
+    pub t: f64,
+    /// Signed distance from the path, left positive, m.
+    pub cross_track: f64,
+    /// Heading minus the path's tangent, rad.
+    pub heading: f64,
+    /// The plan's arc length minus the true one, m.
+    pub along_track: f64,
+    /// Lateral (sideways) slip velocity, m/s.
+    pub slip_velocity: f64,
+}
+
+/// `/planner/stats`: one replan, without wall-clock time.
+#[derive(Encode)]
+pub struct PlannerStats {
+    /// Simulated time of the replan, s.
+    pub t: f64,
+    /// `planned`, `final_approach` (skipped near the goal) or `failed`.
+    pub outcome: String,
+    /// The planner's error, when it failed.
+    pub error: String,
+    /// Planned steps.
+    pub kf_star: u32,
+    /// Planned duration, recovery included, s.
+    pub tf: f64,
+    /// LP solves of the search.
+    pub lp_solves: u32,
+    /// Interior-point iterations over all solves.
+    pub iterations: u32,
+    /// Sampling time of the plan, s.
+    pub ts: f64,
+    /// Velocity limit planned against (margin, lateral cap), m/s.
+    pub v_max: f64,
+    /// The bracket hint handed to the search, steps; −1 without one.
+    pub hint: i64,
+    /// The search's first horizon, steps.
+    pub first_guess: u32,
+    /// Where it came from: `hint`, `continuous_time` or `lower_bound`.
+    pub guess_source: String,
+    /// The rigorous lower bound on `kf*`, steps.
+    pub lower_bound: u32,
+    /// How `kf* − 1` is known infeasible: `tested`, `below_lower_bound`, `zero_steps`.
+    pub minimality: String,
+    /// The condition of Proposition 1 that failed, when a recovery ran.
+    pub recovery: String,
+    /// Steps of the recovery.
+    pub recovery_steps: u32,
+    /// Whether Proposition 1 held for the measured state.
+    pub proposition1_holds: bool,
+    /// Whether a noise-level excursion was clamped back into the limits.
+    pub clamped: bool,
+    /// Whether the plan needed the full limits (no planning margin).
+    pub full_limits: bool,
+}
+
+/// `/planner/timing`: the wall-clock solve time of one replan; recorded only
+/// when asked, since it differs from run to run.
+#[derive(Encode)]
+pub struct PlannerTiming {
+    /// Simulated time of the replan, s.
+    pub t: f64,
+    /// Wall-clock solve time, ms.
+    pub solve_time_ms: f64,
+}

@@ -1,0 +1,259 @@
+//! `/scene`: the world's obstacles, friction zones, the fixed path and the
+//! goal as one Foxglove `SceneUpdate`, in the `world` frame.
+//!
+//! Obstacles are drawn [`OBSTACLE_HEIGHT`] tall so a 3D view shows them;
+//! friction zones are filled polygons on the ground with their coefficient
+//! as a label. Entity ids are stable (`obstacle/3`, `friction_zone/0`,
+//! `path`, `goal`), so each republication replaces the last one.
+
+use foxglove::messages::{
+    Color, CubePrimitive, CylinderPrimitive, LinePrimitive, Point3, Pose, SceneEntity, SceneUpdate,
+    SpherePrimitive, TextPrimitive, TriangleListPrimitive, Vector3,
+};
+
+use super::pose;
+use crate::world::{DisturbanceSpec, ObstacleSpec, World};
+
+/// Height obstacles are drawn with, m.
+pub const OBSTACLE_HEIGHT: f64 = 0.3;
+/// Spacing of the path line's points, m.
+pub const PATH_LINE_SPACING: f64 = 0.05;
+
+const OBSTACLE_COLOR: Color = Color {
+    r: 0.55,
+    g: 0.55,
+    b: 0.6,
+    a: 1.0,
+};
+const ZONE_COLOR: Color = Color {
+    r: 0.2,
+    g: 0.5,
+    b: 1.0,
+    a: 0.35,
+};
+const PATH_COLOR: Color = Color {
+    r: 0.1,
+    g: 0.8,
+    b: 0.3,
+    a: 1.0,
+};
+const GOAL_COLOR: Color = Color {
+    r: 0.9,
+    g: 0.2,
+    b: 0.2,
+    a: 0.8,
+};
+
+fn entity(id: String, metadata: &[(&str, String)]) -> SceneEntity {
+    SceneEntity {
+        timestamp: None,
+        frame_id: "world".into(),
+        id,
+        lifetime: None,
+        frame_locked: false,
+        metadata: metadata
+            .iter()
+            .map(|(k, v)| foxglove::messages::KeyValuePair {
+                key: (*k).into(),
+                value: v.clone(),
+            })
+            .collect(),
+        ..Default::default()
+    }
+}
+
+fn raised(x: f64, y: f64, z: f64, theta: f64) -> Pose {
+    let mut p = pose(x, y, theta);
+    if let Some(position) = p.position.as_mut() {
+        position.z = z;
+    }
+    p
+}
+
+fn point(p: [f64; 2], z: f64) -> Point3 {
+    Point3 {
+        x: p[0],
+        y: p[1],
+        z,
+    }
+}
+
+/// Triangles filling `polygon` (ear clipping by parry2d), or none for a
+/// degenerate or self-intersecting one, which is then drawn as an outline
+/// only.
+fn fill(polygon: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let signed_area: f64 = polygon
+        .iter()
+        .zip(polygon.iter().cycle().skip(1))
+        .map(|(a, b)| a[0] * b[1] - b[0] * a[1])
+        .sum::<f64>()
+        / 2.0;
+    if polygon.len() < 3 || signed_area.abs() < 1e-9 {
+        return Vec::new();
+    }
+    // Ear clipping wants counter-clockwise vertices.
+    let mut ccw: Vec<[f64; 2]> = polygon.to_vec();
+    if signed_area < 0.0 {
+        ccw.reverse();
+    }
+    let vertices = ccw
+        .iter()
+        .map(|p| parry2d::math::Vector::new(p[0] as f32, p[1] as f32))
+        .collect();
+    match parry2d::shape::TriMesh::from_polygon(vertices) {
+        Some(mesh) => mesh
+            .indices()
+            .iter()
+            .flat_map(|t| t.map(|i| ccw[i as usize]))
+            .collect(),
+        None => Vec::new(),
+    }
+}
+
+/// The scene of `world`, with its entities' timestamps unset.
+pub fn scene(world: &World) -> SceneUpdate {
+    let mut entities = Vec::new();
+    for (i, obstacle) in world.spec.obstacles.iter().enumerate() {
+        let id = format!("obstacle/{i}");
+        let z = OBSTACLE_HEIGHT / 2.0;
+        let e = match obstacle {
+            ObstacleSpec::Box {
+                x,
+                y,
+                theta,
+                length,
+                width,
+            } => SceneEntity {
+                cubes: vec![CubePrimitive {
+                    pose: Some(raised(*x, *y, z, *theta)),
+                    size: Some(Vector3 {
+                        x: *length,
+                        y: *width,
+                        z: OBSTACLE_HEIGHT,
+                    }),
+                    color: Some(OBSTACLE_COLOR),
+                }],
+                ..entity(id, &[("shape", "box".into())])
+            },
+            ObstacleSpec::Circle { x, y, radius } => SceneEntity {
+                cylinders: vec![CylinderPrimitive {
+                    pose: Some(raised(*x, *y, z, 0.0)),
+                    size: Some(Vector3 {
+                        x: 2.0 * radius,
+                        y: 2.0 * radius,
+                        z: OBSTACLE_HEIGHT,
+                    }),
+                    bottom_scale: 1.0,
+                    top_scale: 1.0,
+                    color: Some(OBSTACLE_COLOR),
+                }],
+                ..entity(id, &[("shape", "circle".into())])
+            },
+            ObstacleSpec::Wall { points, thickness } => SceneEntity {
+                // One box per segment, lengthened by the thickness so that
+                // corners close.
+                cubes: points
+                    .windows(2)
+                    .map(|w| {
+                        let (dx, dy) = (w[1][0] - w[0][0], w[1][1] - w[0][1]);
+                        CubePrimitive {
+                            pose: Some(raised(
+                                (w[0][0] + w[1][0]) / 2.0,
+                                (w[0][1] + w[1][1]) / 2.0,
+                                z,
+                                dy.atan2(dx),
+                            )),
+                            size: Some(Vector3 {
+                                x: dx.hypot(dy) + thickness,
+                                y: *thickness,
+                                z: OBSTACLE_HEIGHT,
+                            }),
+                            color: Some(OBSTACLE_COLOR),
+                        }
+                    })
+                    .collect(),
+                ..entity(id, &[("shape", "wall".into())])
+            },
+        };
+        entities.push(e);
+    }
+    let zones = world.spec.disturbances.iter().filter_map(|d| match d {
+        DisturbanceSpec::FrictionZone { polygon, friction } => Some((polygon, *friction)),
+        _ => None,
+    });
+    for (i, (polygon, friction)) in zones.enumerate() {
+        let n = polygon.len() as f64;
+        let centre = polygon
+            .iter()
+            .fold([0.0, 0.0], |c, p| [c[0] + p[0] / n, c[1] + p[1] / n]);
+        entities.push(SceneEntity {
+            triangles: vec![TriangleListPrimitive {
+                pose: Some(pose(0.0, 0.0, 0.0)),
+                points: fill(polygon).into_iter().map(|p| point(p, 0.001)).collect(),
+                color: Some(ZONE_COLOR),
+                ..Default::default()
+            }],
+            lines: vec![LinePrimitive {
+                r#type: foxglove::messages::line_primitive::Type::LineLoop as i32,
+                pose: Some(pose(0.0, 0.0, 0.0)),
+                thickness: 0.02,
+                scale_invariant: false,
+                points: polygon.iter().map(|p| point(*p, 0.002)).collect(),
+                color: Some(ZONE_COLOR),
+                ..Default::default()
+            }],
+            texts: vec![TextPrimitive {
+                pose: Some(raised(centre[0], centre[1], 0.05, 0.0)),
+                billboard: true,
+                font_size: 14.0,
+                scale_invariant: true,
+                color: Some(Color {
+                    a: 1.0,
+                    ..ZONE_COLOR
+                }),
+                text: format!("μ = {friction}"),
+            }],
+            ..entity(
+                format!("friction_zone/{i}"),
+                &[("friction", friction.to_string())],
+            )
+        });
+    }
+    entities.push(SceneEntity {
+        lines: vec![LinePrimitive {
+            r#type: foxglove::messages::line_primitive::Type::LineStrip as i32,
+            pose: Some(pose(0.0, 0.0, 0.0)),
+            thickness: 0.03,
+            scale_invariant: false,
+            points: world
+                .path
+                .samples(PATH_LINE_SPACING)
+                .into_iter()
+                .map(|(_, p)| point([p.x, p.y], 0.003))
+                .collect(),
+            color: Some(PATH_COLOR),
+            ..Default::default()
+        }],
+        ..entity(
+            "path".into(),
+            &[("length_m", format!("{:.3}", world.path.length()))],
+        )
+    });
+    let goal = world.path.point(world.goal_s);
+    entities.push(SceneEntity {
+        spheres: vec![SpherePrimitive {
+            pose: Some(raised(goal.x, goal.y, 0.05, 0.0)),
+            size: Some(Vector3 {
+                x: 0.1,
+                y: 0.1,
+                z: 0.1,
+            }),
+            color: Some(GOAL_COLOR),
+        }],
+        ..entity("goal".into(), &[("s_m", format!("{:.3}", world.goal_s))])
+    });
+    SceneUpdate {
+        deletions: Vec::new(),
+        entities,
+    }
+}

@@ -1,0 +1,282 @@
+//! What a run records into its MCAP file and when: the [`Recorder`] that
+//! turns the loop's records into [`McapWriter`] messages.
+
+use std::collections::BTreeMap;
+use std::io::{Seek, Write};
+
+use super::{Event, Recorder, ReplanRecord, RunSummary, StepRecord, Timing};
+use crate::record::messages::{
+    LimitCheck, LimitChecks, PlannerStats, PlannerTiming, RobotState, TrackingErrors,
+};
+use crate::record::{LogLevel, McapWriter, RecordError, RecordSettings, Topic};
+use crate::steer::ReplanOutcome;
+use crate::world::World;
+
+/// Records a run into an MCAP file.
+pub struct McapRecorder<W: Write + Seek> {
+    writer: McapWriter<W>,
+    sample_steps: u64,
+    scene_steps: u64,
+    limits: crate::mtc::Limits,
+}
+
+/// The snake-case name serde gives a unit enum variant.
+fn variant_name<T: serde::Serialize>(value: &T) -> String {
+    serde_json::to_value(value)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default()
+}
+
+impl<W: Write + Seek> McapRecorder<W> {
+    /// Starts a recording of `world` run with `seed` into `sink`.
+    pub fn new(
+        sink: W,
+        world: &World,
+        seed: u64,
+        settings: RecordSettings,
+    ) -> Result<Self, RecordError> {
+        let dt = world.spec.sim.dt;
+        let steps = |period: f64| ((period / dt).round() as u64).max(1);
+        Ok(Self {
+            writer: McapWriter::new(sink, world, seed, settings)?,
+            sample_steps: steps(settings.sample_period),
+            scene_steps: steps(settings.scene_period),
+            limits: world.limits(),
+        })
+    }
+
+    /// Simulated time of the latest message, s.
+    pub fn last_time(&self) -> f64 {
+        self.writer.last_time()
+    }
+
+    /// Finishes the file of a run that ended: its summary, verdict and why
+    /// it stopped go into the `summary` metadata.
+    pub fn finish(self, summary: &RunSummary) -> Result<W, RecordError> {
+        let stopped = summary.outcome.map_or("not run", |o| o.reason());
+        let mut entries = BTreeMap::new();
+        entries.insert(
+            "summary".into(),
+            serde_json::to_string(summary).unwrap_or_default(),
+        );
+        if self.writer.settings().solve_times {
+            entries.insert("timing".into(), timing_json(&summary.timing));
+        }
+        self.writer.finish(stopped, summary.verdict(), entries)
+    }
+
+    /// Finishes the file of a run that failed part-way with `reason`: what
+    /// was recorded stays, the verdict is `ERROR`.
+    pub fn abort(mut self, reason: &str) -> Result<W, RecordError> {
+        let t = self.writer.last_time();
+        self.writer
+            .log(t, LogLevel::Error, "run", format!("run aborted: {reason}"));
+        let stopped = format!("error: {reason}");
+        self.writer.finish(&stopped, "ERROR", BTreeMap::new())
+    }
+}
+
+fn timing_json(t: &Timing) -> String {
+    serde_json::json!({
+        "solve_time_p50_ms": t.solve_quantile(0.5) * 1e3,
+        "solve_time_p99_ms": t.solve_quantile(0.99) * 1e3,
+        "solve_time_max_ms": t.solve_quantile(1.0) * 1e3,
+        "planner_total_s": t.planner_total(),
+        "wall_s": t.wall.as_secs_f64(),
+    })
+    .to_string()
+}
+
+impl<W: Write + Seek> Recorder for McapRecorder<W> {
+    fn step(&mut self, r: &StepRecord) {
+        if r.step % self.scene_steps == 0 {
+            self.writer.write_world(r.t);
+        }
+        if r.step % self.sample_steps != 0 {
+            return;
+        }
+        let p = r.truth.pose;
+        self.writer.write_robot_pose(r.t, p.x, p.y, p.theta);
+        self.writer.write(
+            Topic::State,
+            r.t,
+            &RobotState {
+                t: r.t,
+                s_measured: r.s_measured,
+                v_measured: r.measurement.v,
+                a_measured: r.measurement.a,
+                j_measured: r.j_measured,
+                s_true: r.s_true,
+                v_true: r.truth.v_forward,
+                a_true: r.a_true,
+                j_true: r.j_true,
+                s_reference: r.reference.s,
+                v_reference: r.reference.v,
+                a_reference: r.reference.a,
+                j_reference: r.reference_jerk,
+            },
+        );
+        let check = |value: f64, limit: f64| LimitCheck {
+            value,
+            limit,
+            ratio: value.abs() / limit,
+            violated: value.abs() > limit,
+        };
+        let l = self.limits;
+        self.writer.write(
+            Topic::Limits,
+            r.t,
+            &LimitChecks {
+                t: r.t,
+                velocity: check(r.truth.v_forward, l.v_max.max(-l.v_min)),
+                acceleration: check(r.a_true, l.a_abs_max()),
+                jerk: check(r.j_true, l.j_max),
+            },
+        );
+        self.writer.write(
+            Topic::Tracking,
+            r.t,
+            &TrackingErrors {
+                t: r.t,
+                cross_track: r.true_errors.lateral,
+                heading: r.true_errors.heading,
+                along_track: r.true_errors.along,
+                slip_velocity: r.truth.v_lateral,
+            },
+        );
+    }
+
+    fn replan(&mut self, r: &ReplanRecord) {
+        let rp = r.replan;
+        let m = rp.measured;
+        let mut stats = PlannerStats {
+            t: r.t,
+            outcome: String::new(),
+            error: String::new(),
+            kf_star: 0,
+            tf: 0.0,
+            lp_solves: 0,
+            iterations: 0,
+            ts: rp.ts,
+            v_max: rp.v_max,
+            hint: rp.hint.map_or(-1, |h| h as i64),
+            first_guess: 0,
+            guess_source: String::new(),
+            lower_bound: 0,
+            minimality: String::new(),
+            recovery: String::new(),
+            recovery_steps: 0,
+            proposition1_holds: true,
+            clamped: rp.clamped,
+            full_limits: rp.relaxed,
+        };
+        match (&rp.outcome, r.plan) {
+            (
+                ReplanOutcome::Planned {
+                    kf_star,
+                    tf,
+                    lp_solves,
+                    recovery,
+                    proposition1_holds,
+                },
+                plan,
+            ) => {
+                stats.outcome = "planned".into();
+                stats.kf_star = *kf_star as u32;
+                stats.tf = *tf;
+                stats.lp_solves = *lp_solves as u32;
+                stats.proposition1_holds = *proposition1_holds;
+                if let Some(rec) = recovery {
+                    stats.recovery = rec.cause.condition.to_string();
+                    stats.recovery_steps = rec.steps as u32;
+                }
+                if let Some(plan) = plan {
+                    stats.iterations = plan.stats.iterations();
+                    stats.first_guess = plan.stats.first_guess as u32;
+                    stats.guess_source = variant_name(&plan.stats.guess_source);
+                    stats.lower_bound = plan.stats.lower_bound as u32;
+                    stats.minimality = variant_name(&plan.stats.minimality);
+                }
+                self.writer.log(
+                    r.t,
+                    LogLevel::Info,
+                    "supervisor",
+                    format!(
+                        "replan from s = {:.3} m, v = {:.3} m/s, a = {:.3} m/s²: kf* = {kf_star} at Ts = {} s, tf = {tf:.3} s, {lp_solves} LP solves{}",
+                        m.s,
+                        m.v,
+                        m.a,
+                        rp.ts,
+                        rp.hint.map_or(String::new(), |h| format!(", bracket hint {h}")),
+                    ),
+                );
+            }
+            (ReplanOutcome::FinalApproach, _) => {
+                stats.outcome = "final_approach".into();
+                self.writer.log(
+                    r.t,
+                    LogLevel::Debug,
+                    "supervisor",
+                    "replan skipped on the final approach".into(),
+                );
+            }
+            (ReplanOutcome::Failed { error }, _) => {
+                stats.outcome = "failed".into();
+                stats.error = error.clone();
+            }
+        }
+        self.writer.write(Topic::PlannerStats, r.t, &stats);
+        self.writer.write(
+            Topic::PlannerTiming,
+            r.t,
+            &PlannerTiming {
+                t: r.t,
+                solve_time_ms: r.solve_time.as_secs_f64() * 1e3,
+            },
+        );
+        if let (ReplanOutcome::Planned { .. }, Some(plan)) = (&rp.outcome, r.plan) {
+            self.writer.write_plan(r.t, plan);
+        }
+    }
+
+    fn event(&mut self, e: &Event) {
+        let (level, name, message) = match e {
+            Event::Recovery {
+                cause,
+                excess_v,
+                excess_a,
+                ..
+            } => (
+                LogLevel::Warning,
+                "planner",
+                format!(
+                    "recovery: the measured state broke {cause}; excess {excess_v:.4} m/s, {excess_a:.4} m/s²"
+                ),
+            ),
+            Event::PlannerFailure { error, .. } => (
+                LogLevel::Error,
+                "planner",
+                format!("planner failure, the previous plan stays: {error}"),
+            ),
+            Event::LimitViolation {
+                quantity,
+                value,
+                limit,
+                bound,
+                ..
+            } => (
+                LogLevel::Warning,
+                "criteria",
+                format!(
+                    "{quantity} limit violated: true {quantity} {value:.4} beyond {bound:.4} (limit {limit} + tolerance)"
+                ),
+            ),
+            Event::Collision { .. } => (LogLevel::Error, "sim", "collision with an obstacle".into()),
+            Event::GoalReached { .. } => (LogLevel::Info, "run", "goal reached".into()),
+            Event::Timeout { .. } => (LogLevel::Error, "run", "time-out".into()),
+            Event::Interrupted { .. } => (LogLevel::Error, "run", "interrupted".into()),
+        };
+        self.writer.log(e.time(), level, name, message);
+    }
+}

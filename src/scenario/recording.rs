@@ -1,0 +1,105 @@
+//! A run recorded into an MCAP file, safely: the file is written under a
+//! temporary name and renamed once finished, so a run that cannot open its
+//! output never replaces an existing file; a run that fails part-way (a
+//! panic in the loop) or is interrupted still gets its summary, indexes and
+//! stop reason, so nothing simulated is lost.
+
+use std::any::Any;
+use std::io::BufWriter;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::{Path, PathBuf};
+
+use thiserror::Error;
+
+use super::{run_until, McapRecorder, Recorder, RunOptions, RunSummary, Tee};
+use crate::record::output::{commit, temporary_path, OutputError};
+use crate::record::{RecordError, RecordSettings};
+use crate::world::World;
+
+/// Why a recorded run failed.
+#[derive(Debug, Error)]
+pub enum RecordingError {
+    /// The output could not be created, written or renamed.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// The MCAP writer failed.
+    #[error(transparent)]
+    Record(#[from] RecordError),
+    /// The run itself failed part-way; the file holds everything up to then.
+    #[error("the run failed at t = {time:.3} s: {reason}; the recording up to then is in {}", path.display())]
+    Aborted {
+        /// Simulated time of the last recorded message, s.
+        time: f64,
+        /// What went wrong.
+        reason: String,
+        /// The finished file.
+        path: PathBuf,
+    },
+}
+
+fn panic_message(payload: &(dyn Any + Send)) -> String {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        (*s).to_string()
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "panic with a non-text payload".to_string()
+    }
+}
+
+fn close(writer: BufWriter<std::fs::File>, tmp: &Path) -> Result<(), OutputError> {
+    let write_error = |source| OutputError::Write {
+        path: tmp.to_path_buf(),
+        source,
+    };
+    let file = writer
+        .into_inner()
+        .map_err(|e| write_error(e.into_error()))?;
+    file.sync_all().map_err(write_error)
+}
+
+/// Runs `world` (see [`run_until`]) into the MCAP file `path`, handing
+/// everything to `observer` as well. The directory is created if missing.
+pub fn run_to_file(
+    world: &World,
+    options: RunOptions,
+    path: &Path,
+    settings: RecordSettings,
+    observer: &mut dyn Recorder,
+    stop: &dyn Fn() -> bool,
+) -> Result<RunSummary, RecordingError> {
+    let seed = options.seed.unwrap_or(world.spec.sim.seed);
+    let tmp = temporary_path(path)?;
+    let file = std::fs::File::create(&tmp).map_err(|source| OutputError::Write {
+        path: tmp.clone(),
+        source,
+    })?;
+    let result = (|| -> Result<RunSummary, RecordingError> {
+        let mut mcap = McapRecorder::new(BufWriter::new(file), world, seed, settings)?;
+        let ran = catch_unwind(AssertUnwindSafe(|| {
+            run_until(world, options, &mut Tee(observer, &mut mcap), stop)
+        }));
+        match ran {
+            Ok(summary) => {
+                close(mcap.finish(&summary)?, &tmp)?;
+                commit(&tmp, path)?;
+                Ok(summary)
+            }
+            Err(payload) => {
+                let reason = panic_message(payload.as_ref());
+                let time = mcap.last_time();
+                close(mcap.abort(&reason)?, &tmp)?;
+                commit(&tmp, path)?;
+                Err(RecordingError::Aborted {
+                    time,
+                    reason,
+                    path: path.to_path_buf(),
+                })
+            }
+        }
+    })();
+    if !matches!(result, Ok(_) | Err(RecordingError::Aborted { .. })) {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
