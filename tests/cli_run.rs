@@ -67,8 +67,16 @@ fn json_summary_is_identical_for_the_same_seed() {
         "4",
     ]);
     assert!(a.status.success());
-    assert_eq!(a.stdout, b.stdout);
-    let doc: serde_json::Value = serde_json::from_slice(&a.stdout).unwrap();
+    // Everything but the wall-clock `timing` object is identical.
+    let parse = |out: &[u8]| {
+        let mut doc: serde_json::Value = serde_json::from_slice(out).unwrap();
+        let timing = doc.as_object_mut().unwrap().remove("timing").unwrap();
+        assert!(timing["wall_s"].as_f64().unwrap() > 0.0);
+        assert!(timing["solve_time_max_ms"].as_f64().unwrap() > 0.0);
+        doc
+    };
+    let doc = parse(&a.stdout);
+    assert_eq!(doc, parse(&b.stdout));
     assert_eq!(doc["seed"], 4);
     assert_eq!(doc["outcome"]["kind"], "goal_reached");
 }
