@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Creates the virtual environment of the independent MCAP reader
+# (requirements.txt, pinned) at $1, default target/python-venv. Does nothing
+# when it exists with the same requirements. Needs python3 and PyPI.
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+venv="${1:-$here/../../target/python-venv}"
+stamp="$venv/.requirements.txt"
+if [ -x "$venv/bin/python" ] && cmp -s "$here/requirements.txt" "$stamp"; then
+    exit 0
+fi
+rm -rf "$venv"
+python3 -m venv "$venv"
+"$venv/bin/pip" install --quiet --disable-pip-version-check --no-input \
+    -r "$here/requirements.txt"
+cp "$here/requirements.txt" "$stamp"
