@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::Args;
 
-use itersteer::record::inspect::{inspect, Inspection};
+use itersteer::record::inspect::{inspect, verify, Inspection};
 
 /// Show a recorded run's channels, message counts and rates, time span,
 /// attachments, and its summary and verdict from the metadata.
@@ -17,6 +17,10 @@ pub struct InspectArgs {
     /// Print everything as JSON instead.
     #[arg(long)]
     json: bool,
+    /// Also read every message, checking each chunk's CRC and the counts
+    /// against the summary.
+    #[arg(long)]
+    verify: bool,
 }
 
 fn clock(ns: u64) -> String {
@@ -148,6 +152,9 @@ pub fn run(args: InspectArgs) -> Result<()> {
     let name = args.file.display().to_string();
     let bytes = std::fs::read(&args.file).with_context(|| format!("cannot read {name}"))?;
     let inspection = inspect(&bytes).with_context(|| name.clone())?;
+    if args.verify {
+        verify(&bytes, &inspection).with_context(|| name.clone())?;
+    }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&inspection)?);
     } else {

@@ -258,3 +258,22 @@ fn by_scanning(bytes: &[u8]) -> Result<Inspection, InspectError> {
     inspection.channels = counts.into_values().collect();
     Ok(inspection)
 }
+
+/// Reads every message (decompressing every chunk and checking its CRC)
+/// and compares the counts with what [`inspect`] found.
+pub fn verify(bytes: &[u8], inspection: &Inspection) -> Result<(), InspectError> {
+    let mut counts: BTreeMap<String, u64> = BTreeMap::new();
+    for message in mcap::MessageStream::new(bytes)? {
+        *counts.entry(message?.channel.topic.clone()).or_default() += 1;
+    }
+    for c in &inspection.channels {
+        let read = counts.get(&c.topic).copied().unwrap_or(0);
+        if read != c.messages {
+            return Err(InspectError::Corrupt(format!(
+                "{}: {} messages in the summary, {read} read",
+                c.topic, c.messages
+            )));
+        }
+    }
+    Ok(())
+}

@@ -35,7 +35,7 @@ def indexed_counts(f, summary):
 
 def main(path):
     with open(path, "rb") as f:
-        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        reader = make_reader(f, validate_crcs=True, decoder_factories=[DecoderFactory()])
         if not isinstance(reader, SeekingReader):
             fail("not opened with the index-driven reader")
         summary = reader.get_summary()
@@ -104,4 +104,7 @@ def main(path):
 if __name__ == "__main__":
     if len(sys.argv) != 2:
         fail("usage: read_mcap.py FILE.mcap")
-    main(sys.argv[1])
+    try:
+        main(sys.argv[1])
+    except Exception as e:  # any reader or decoder error fails the check
+        fail(f"{type(e).__name__}: {e}")
