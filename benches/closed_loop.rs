@@ -4,7 +4,8 @@
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use itersteer::scenario::{run, NullRecorder, RunOptions};
+use itersteer::record::RecordSettings;
+use itersteer::scenario::{run, McapRecorder, NullRecorder, RunOptions};
 use itersteer::world::World;
 
 fn closed_loop(c: &mut Criterion) {
@@ -29,6 +30,17 @@ fn closed_loop(c: &mut Criterion) {
             b.iter(|| run(w, RunOptions::default(), &mut NullRecorder))
         });
     }
+    // The same run recorded to MCAP in memory: the cost of recording.
+    let path = format!("{}/worlds/s_curve.toml", env!("CARGO_MANIFEST_DIR"));
+    let world = World::load(std::path::Path::new(&path)).unwrap();
+    group.bench_function("run_recorded/s_curve", |b| {
+        b.iter(|| {
+            let sink = std::io::Cursor::new(Vec::with_capacity(1 << 20));
+            let mut mcap = McapRecorder::new(sink, &world, 1, RecordSettings::default()).unwrap();
+            let summary = run(&world, RunOptions::default(), &mut mcap);
+            mcap.finish(&summary).unwrap().into_inner().len()
+        })
+    });
     group.finish();
 
     // The yardstick: a scenario of about a minute, replanning at 10 Hz.

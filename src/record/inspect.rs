@@ -277,3 +277,58 @@ pub fn verify(bytes: &[u8], inspection: &Inspection) -> Result<(), InspectError>
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn file(summary: bool) -> Vec<u8> {
+        let mut sink = std::io::Cursor::new(Vec::new());
+        let mut w = mcap::WriteOptions::new()
+            .profile("test")
+            .emit_summary_records(summary)
+            .emit_statistics(summary)
+            .emit_chunk_indexes(summary)
+            .create(&mut sink)
+            .unwrap();
+        let schema = w.add_schema("s", "jsonschema", b"{}").unwrap();
+        let channel = w
+            .add_channel(schema, "/a", "json", &BTreeMap::new())
+            .unwrap();
+        for k in 0..11u64 {
+            let header = mcap::records::MessageHeader {
+                channel_id: channel,
+                sequence: k as u32,
+                log_time: k * 100_000_000,
+                publish_time: k * 100_000_000,
+            };
+            w.write_to_known_channel(&header, b"{}").unwrap();
+        }
+        w.write_metadata(&mcap::records::Metadata {
+            name: "m".into(),
+            metadata: BTreeMap::from([("k".to_string(), "v".to_string())]),
+        })
+        .unwrap();
+        w.finish().unwrap();
+        drop(w);
+        sink.into_inner()
+    }
+
+    #[test]
+    fn file_without_a_summary_section_is_scanned_to_the_same_figures() {
+        let indexed = inspect(&file(true)).unwrap();
+        let scanned = inspect(&file(false)).unwrap();
+        assert!(indexed.summary_section && !scanned.summary_section);
+        for i in [&indexed, &scanned] {
+            assert_eq!(i.profile, "test");
+            assert_eq!(i.messages, 11);
+            assert_eq!((i.start_ns, i.end_ns), (0, 1_000_000_000));
+            assert_eq!(i.channels.len(), 1);
+            assert_eq!(i.channels[0].messages, 11);
+            assert_eq!(i.channels[0].rate_hz, Some(11.0));
+            assert_eq!(i.metadata["m"]["k"], "v");
+            assert!(i.message_indexes);
+        }
+        verify(&file(true), &indexed).unwrap();
+    }
+}

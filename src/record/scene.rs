@@ -257,3 +257,40 @@ pub fn scene(world: &World) -> SceneUpdate {
         entities,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::fill;
+
+    #[test]
+    fn fill_triangulates_either_orientation_and_skips_degenerate_polygons() {
+        let square = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        let area = |t: &[[f64; 2]]| -> f64 {
+            t.chunks(3)
+                .map(|v| {
+                    ((v[1][0] - v[0][0]) * (v[2][1] - v[0][1])
+                        - (v[2][0] - v[0][0]) * (v[1][1] - v[0][1]))
+                        .abs()
+                        / 2.0
+                })
+                .sum()
+        };
+        let ccw = fill(&square);
+        assert_eq!(ccw.len(), 6);
+        assert!((area(&ccw) - 1.0).abs() < 1e-9);
+        let mut clockwise = square;
+        clockwise.reverse();
+        assert!((area(&fill(&clockwise)) - 1.0).abs() < 1e-9);
+        // An L shape: not convex, area 3.
+        let l = [
+            [0.0, 0.0],
+            [2.0, 0.0],
+            [2.0, 1.0],
+            [1.0, 1.0],
+            [1.0, 2.0],
+            [0.0, 2.0],
+        ];
+        assert!((area(&fill(&l)) - 3.0).abs() < 1e-6);
+        assert!(fill(&[[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]]).is_empty());
+    }
+}
