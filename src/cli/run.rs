@@ -193,14 +193,7 @@ pub fn run(args: RunArgs) -> Result<u8> {
     if args.json {
         let mut value = serde_json::to_value(&summary)?;
         // Wall-clock figures, kept out of the deterministic summary.
-        let t = &summary.timing;
-        value["timing"] = serde_json::json!({
-            "solve_time_p50_ms": t.solve_quantile(0.5) * 1e3,
-            "solve_time_p99_ms": t.solve_quantile(0.99) * 1e3,
-            "solve_time_max_ms": t.solve_quantile(1.0) * 1e3,
-            "planner_total_s": t.planner_total(),
-            "wall_s": t.wall.as_secs_f64(),
-        });
+        value["timing"] = summary.timing.to_json();
         println!("{}", serde_json::to_string_pretty(&value)?);
     } else if args.quiet {
         println!("{}: {}", world.file, summary.verdict());

@@ -131,6 +131,20 @@ pub fn inspect(bytes: &[u8]) -> Result<Inspection, InspectError> {
     Ok(inspection)
 }
 
+fn channel_info(c: &mcap::Channel, messages: u64) -> ChannelInfo {
+    ChannelInfo {
+        topic: c.topic.clone(),
+        schema: c.schema.as_ref().map_or(String::new(), |s| s.name.clone()),
+        schema_encoding: c
+            .schema
+            .as_ref()
+            .map_or(String::new(), |s| s.encoding.clone()),
+        message_encoding: c.message_encoding.clone(),
+        messages,
+        rate_hz: None,
+    }
+}
+
 fn from_summary(bytes: &[u8], summary: &mcap::Summary) -> Result<Inspection, InspectError> {
     let stats = summary.stats.as_ref().expect("checked by the caller");
     let mut ids: Vec<&u16> = summary.channels.keys().collect();
@@ -138,16 +152,11 @@ fn from_summary(bytes: &[u8], summary: &mcap::Summary) -> Result<Inspection, Ins
     let channels = ids
         .into_iter()
         .map(|id| (id, &summary.channels[id]))
-        .map(|(id, c)| ChannelInfo {
-            topic: c.topic.clone(),
-            schema: c.schema.as_ref().map_or(String::new(), |s| s.name.clone()),
-            schema_encoding: c
-                .schema
-                .as_ref()
-                .map_or(String::new(), |s| s.encoding.clone()),
-            message_encoding: c.message_encoding.clone(),
-            messages: stats.channel_message_counts.get(id).copied().unwrap_or(0),
-            rate_hz: None,
+        .map(|(id, c)| {
+            channel_info(
+                c,
+                stats.channel_message_counts.get(id).copied().unwrap_or(0),
+            )
         })
         .collect();
     let mut metadata = BTreeMap::new();
@@ -239,17 +248,7 @@ fn by_scanning(bytes: &[u8]) -> Result<Inspection, InspectError> {
         let c = &message.channel;
         counts
             .entry(c.id)
-            .or_insert_with(|| ChannelInfo {
-                topic: c.topic.clone(),
-                schema: c.schema.as_ref().map_or(String::new(), |s| s.name.clone()),
-                schema_encoding: c
-                    .schema
-                    .as_ref()
-                    .map_or(String::new(), |s| s.encoding.clone()),
-                message_encoding: c.message_encoding.clone(),
-                messages: 0,
-                rate_hz: None,
-            })
+            .or_insert_with(|| channel_info(c, 0))
             .messages += 1;
     }
     if inspection.messages == 0 {

@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 use std::io::{Seek, Write};
 
-use super::{Event, Recorder, ReplanRecord, RunSummary, StepRecord, Timing};
+use super::{Event, Recorder, ReplanRecord, RunSummary, StepRecord};
 use crate::record::messages::{
     LimitCheck, LimitChecks, PlannerStats, PlannerTiming, RobotState, TrackingErrors,
 };
@@ -61,7 +61,7 @@ impl<W: Write + Seek> McapRecorder<W> {
             serde_json::to_string(summary).unwrap_or_default(),
         );
         if self.writer.settings().solve_times {
-            entries.insert("timing".into(), timing_json(&summary.timing));
+            entries.insert("timing".into(), summary.timing.to_json().to_string());
         }
         self.writer.finish(stopped, summary.verdict(), entries)
     }
@@ -75,17 +75,6 @@ impl<W: Write + Seek> McapRecorder<W> {
         let stopped = format!("error: {reason}");
         self.writer.finish(&stopped, "ERROR", BTreeMap::new())
     }
-}
-
-fn timing_json(t: &Timing) -> String {
-    serde_json::json!({
-        "solve_time_p50_ms": t.solve_quantile(0.5) * 1e3,
-        "solve_time_p99_ms": t.solve_quantile(0.99) * 1e3,
-        "solve_time_max_ms": t.solve_quantile(1.0) * 1e3,
-        "planner_total_s": t.planner_total(),
-        "wall_s": t.wall.as_secs_f64(),
-    })
-    .to_string()
 }
 
 impl<W: Write + Seek> Recorder for McapRecorder<W> {

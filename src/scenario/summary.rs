@@ -129,6 +129,17 @@ impl Timing {
     pub fn planner_total(&self) -> f64 {
         self.solve_times.iter().sum()
     }
+    /// The wall-clock figures as JSON: solve-time quantiles (ms), planner
+    /// total and whole run (s).
+    pub fn to_json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "solve_time_p50_ms": self.solve_quantile(0.5) * 1e3,
+            "solve_time_p99_ms": self.solve_quantile(0.99) * 1e3,
+            "solve_time_max_ms": self.solve_quantile(1.0) * 1e3,
+            "planner_total_s": self.planner_total(),
+            "wall_s": self.wall.as_secs_f64(),
+        })
+    }
 }
 
 /// Everything `itersteer run` reports.
