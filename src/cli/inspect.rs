@@ -39,7 +39,7 @@ fn checks(summary: &serde_json::Value, out: &mut String) {
     for c in summary["checks"].as_array().into_iter().flatten() {
         let _ = writeln!(
             out,
-            "  {} {:<22} {} (expected {})",
+            "  {} {:<25} {} (expected {}){}",
             if c["passed"].as_bool() == Some(true) {
                 "pass"
             } else {
@@ -48,6 +48,11 @@ fn checks(summary: &serde_json::Value, out: &mut String) {
             c["name"].as_str().unwrap_or("?"),
             c["actual"].as_str().unwrap_or("?"),
             c["expected"].as_str().unwrap_or("?"),
+            if c["optional"].as_bool() == Some(true) {
+                " [optional]"
+            } else {
+                ""
+            }
         );
     }
 }

@@ -136,11 +136,12 @@ pub fn summary_text(file: &str, s: &RunSummary) -> String {
     for c in &s.checks {
         let _ = writeln!(
             out,
-            "  {} {:<22} {} (expected {})",
+            "  {} {:<25} {} (expected {}){}",
             if c.passed { "pass" } else { "FAIL" },
             c.name,
             c.actual,
-            c.expected
+            c.expected,
+            if c.optional { " [optional]" } else { "" }
         );
     }
     let _ = writeln!(out, "verdict: {}", s.verdict());

@@ -101,6 +101,8 @@ pub struct CheckResult {
     pub actual: String,
     /// Whether it holds.
     pub passed: bool,
+    /// Reported only: it does not decide the verdict.
+    pub optional: bool,
 }
 
 /// Wall-clock figures: never part of a determinism comparison.
@@ -159,6 +161,8 @@ pub struct RunSummary {
     pub cross_track_max: f64,
     /// RMS true cross-track error, m.
     pub cross_track_rms: f64,
+    /// Largest true heading error against the path's tangent, rad.
+    pub heading_error_max: f64,
     /// Largest true lateral slip velocity, m/s.
     pub slip_max: f64,
     /// Velocity against its limit.
@@ -222,6 +226,7 @@ impl RunSummary {
             duration: 0.0,
             cross_track_max: 0.0,
             cross_track_rms: 0.0,
+            heading_error_max: 0.0,
             slip_max: 0.0,
             velocity: stat(l.v_max.max(-l.v_min)),
             acceleration: stat(l.a_abs_max()),
@@ -274,6 +279,7 @@ impl RunSummary {
         self.cross_track_max = self.cross_track_max.max(d);
         self.cross_track_sq += d * d;
         self.slip_max = self.slip_max.max(r.truth.v_lateral.abs());
+        self.heading_error_max = self.heading_error_max.max(r.true_errors.heading.abs());
         if judged {
             self.velocity.add(r.measurement.v, r.truth.v_forward);
             self.acceleration.add(r.measurement.a, r.a_true);
@@ -299,52 +305,132 @@ impl RunSummary {
 
         let c = &world.spec.criteria;
         let mut checks = Vec::new();
-        if c.reach_goal {
+        let mut check = |name: &str, expected: String, actual: String, passed: bool| {
             checks.push(CheckResult {
-                name: "reach_goal".into(),
-                expected: format!("goal reached before {} s", world.spec.goal.timeout),
-                actual: outcome.describe(),
-                passed: matches!(outcome, Outcome::GoalReached { .. }),
-            });
+                name: name.into(),
+                expected,
+                actual,
+                passed,
+                optional: c.optional.iter().any(|o| o == name),
+            })
+        };
+        if c.reach_goal {
+            check(
+                "reach_goal",
+                format!(
+                    "goal reached within {} m before {} s",
+                    world.spec.goal.tolerance, world.spec.goal.timeout
+                ),
+                outcome.describe(),
+                matches!(outcome, Outcome::GoalReached { .. }),
+            );
         }
-        checks.push(CheckResult {
-            name: "max_cross_track_error".into(),
-            expected: format!("<= {} m", c.max_cross_track_error),
-            actual: format!("{:.4} m", self.cross_track_max),
-            passed: self.cross_track_max <= c.max_cross_track_error,
-        });
+        check(
+            "max_cross_track_error",
+            format!("<= {} m", c.max_cross_track_error),
+            format!("{:.4} m", self.cross_track_max),
+            self.cross_track_max <= c.max_cross_track_error,
+        );
+        if let Some(bound) = c.max_rms_cross_track_error {
+            check(
+                "max_rms_cross_track_error",
+                format!("<= {bound} m"),
+                format!("{:.4} m", self.cross_track_rms),
+                self.cross_track_rms <= bound,
+            );
+        }
+        if let Some(bound) = c.max_heading_error {
+            check(
+                "max_heading_error",
+                format!("<= {bound} rad"),
+                format!("{:.4} rad", self.heading_error_max),
+                self.heading_error_max <= bound,
+            );
+        }
         for (name, s) in [
             ("velocity_limit", &self.velocity),
             ("acceleration_limit", &self.acceleration),
             ("jerk_limit", &self.jerk),
         ] {
             let bound = s.limit * (1.0 + c.limit_tolerance);
-            checks.push(CheckResult {
-                name: name.into(),
-                expected: format!(
+            check(
+                name,
+                format!(
                     "true max <= {bound:.4} ({} + {:.0} %)",
                     s.limit,
                     c.limit_tolerance * 100.0
                 ),
-                actual: format!("{:.4}", s.true_max),
-                passed: s.true_max <= bound,
-            });
+                format!(
+                    "{:.4} ({:+.1} % of the limit; above it {:.2} % of the time)",
+                    s.true_max,
+                    (s.true_max / s.limit - 1.0) * 100.0,
+                    s.share_above * 100.0
+                ),
+                s.true_max <= bound,
+            );
+        }
+        if let Some(bound) = c.max_time_over_limit {
+            let (name, worst) = [
+                ("v", &self.velocity),
+                ("a", &self.acceleration),
+                ("j", &self.jerk),
+            ]
+            .into_iter()
+            .map(|(n, s)| (n, s.share_above))
+            .max_by(|x, y| x.1.total_cmp(&y.1))
+            .unwrap_or(("v", 0.0));
+            check(
+                "max_time_over_limit",
+                format!("<= {:.2} % of the time above a limit", bound * 100.0),
+                format!("{:.2} % ({name})", worst * 100.0),
+                worst <= bound,
+            );
         }
         if c.no_collision {
-            checks.push(CheckResult {
-                name: "no_collision".into(),
-                expected: "no contact".into(),
-                actual: format!("{} steps in contact", self.contact_steps),
-                passed: self.contact_steps == 0 && !matches!(outcome, Outcome::Collision { .. }),
-            });
+            check(
+                "no_collision",
+                "no contact".into(),
+                format!("{} steps in contact", self.contact_steps),
+                self.contact_steps == 0 && !matches!(outcome, Outcome::Collision { .. }),
+            );
         }
-        checks.push(CheckResult {
-            name: "max_planner_failures".into(),
-            expected: format!("<= {}", c.max_planner_failures),
-            actual: self.planner_failures.to_string(),
-            passed: self.planner_failures <= c.max_planner_failures,
-        });
-        self.passed = checks.iter().all(|c| c.passed);
+        check(
+            "max_planner_failures",
+            format!("<= {}", c.max_planner_failures),
+            self.planner_failures.to_string(),
+            self.planner_failures <= c.max_planner_failures,
+        );
+        if let Some(bound) = c.max_recoveries {
+            check(
+                "max_recoveries",
+                format!("<= {bound}"),
+                self.recoveries.to_string(),
+                self.recoveries <= bound,
+            );
+        }
+        if let Some(margin) = c.max_time_over_first_plan {
+            let (expected, actual, passed) = match (outcome, self.first_plan_tf) {
+                (Outcome::GoalReached { time }, Some(tf)) => (
+                    format!(
+                        "goal within {:.3} s (first plan's tf {tf:.3} s + {:.0} %)",
+                        tf * (1.0 + margin),
+                        margin * 100.0
+                    ),
+                    format!("{time:.3} s ({:+.1} %)", (time / tf - 1.0) * 100.0),
+                    time <= tf * (1.0 + margin),
+                ),
+                (_, tf) => (
+                    format!("goal within the first plan's tf + {:.0} %", margin * 100.0),
+                    match tf {
+                        Some(_) => format!("goal not reached ({})", outcome.describe()),
+                        None => "no plan".into(),
+                    },
+                    false,
+                ),
+            };
+            check("max_time_over_first_plan", expected, actual, passed);
+        }
+        self.passed = checks.iter().all(|c| c.passed || c.optional);
         self.checks = checks;
     }
 }

@@ -418,7 +418,47 @@ pub struct CriteriaSpec {
     /// Largest number of failed replans. Default 0.
     #[serde(default)]
     pub max_planner_failures: u32,
+    /// Largest RMS true cross-track error, m. Default: not checked.
+    #[serde(default)]
+    pub max_rms_cross_track_error: Option<f64>,
+    /// Largest true heading error against the path's tangent, rad.
+    /// Default: not checked.
+    #[serde(default)]
+    pub max_heading_error: Option<f64>,
+    /// Largest share of the judged time any of the true `|v|`, `|a|`, `|j|`
+    /// spends above its bare limit, as a fraction (0.05 = 5 %). Default: not
+    /// checked.
+    #[serde(default)]
+    pub max_time_over_limit: Option<f64>,
+    /// Largest number of replans that needed a recovery. Default: not
+    /// checked.
+    #[serde(default)]
+    pub max_recoveries: Option<u32>,
+    /// The time to the goal may exceed the first plan's `tf` by at most this
+    /// fraction (0.1 = 10 %). Default: not checked.
+    #[serde(default)]
+    pub max_time_over_first_plan: Option<f64>,
+    /// Names of checks that are reported but do not decide the verdict.
+    /// Default: none.
+    #[serde(default)]
+    pub optional: Vec<String>,
 }
+
+/// The names of every check, in the order they are reported.
+pub const CHECK_NAMES: [&str; 12] = [
+    "reach_goal",
+    "max_cross_track_error",
+    "max_rms_cross_track_error",
+    "max_heading_error",
+    "velocity_limit",
+    "acceleration_limit",
+    "jerk_limit",
+    "max_time_over_limit",
+    "no_collision",
+    "max_planner_failures",
+    "max_recoveries",
+    "max_time_over_first_plan",
+];
 
 fn yes() -> bool {
     true
@@ -441,6 +481,12 @@ impl Default for CriteriaSpec {
             limit_tolerance: Self::default_limit_tolerance(),
             no_collision: true,
             max_planner_failures: 0,
+            max_rms_cross_track_error: None,
+            max_heading_error: None,
+            max_time_over_limit: None,
+            max_recoveries: None,
+            max_time_over_first_plan: None,
+            optional: Vec::new(),
         }
     }
 }

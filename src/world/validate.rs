@@ -4,7 +4,10 @@
 use parry2d::math::{Pose as ParryPose, Vector as ParryVector};
 use parry2d::shape::{Ball, Cuboid, Polyline, Shape};
 
-use super::{line_column, DisturbanceSpec, Footprint, ObstacleSpec, World, WorldError, WorldSpec};
+use super::{
+    line_column, DisturbanceSpec, Footprint, ObstacleSpec, World, WorldError, WorldSpec,
+    CHECK_NAMES,
+};
 use crate::path::{Path, PathError, Pose};
 
 /// Largest coordinate magnitude accepted, m: keeps the f32 collision
@@ -473,6 +476,41 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
         spec.criteria.max_cross_track_error,
     )?;
     c.non_negative("criteria.limit_tolerance", spec.criteria.limit_tolerance)?;
+    let cr = &spec.criteria;
+    for (field, value) in [
+        (
+            "criteria.max_rms_cross_track_error",
+            cr.max_rms_cross_track_error,
+        ),
+        ("criteria.max_heading_error", cr.max_heading_error),
+        ("criteria.max_time_over_limit", cr.max_time_over_limit),
+        (
+            "criteria.max_time_over_first_plan",
+            cr.max_time_over_first_plan,
+        ),
+    ] {
+        if let Some(v) = value {
+            c.non_negative(field, v)?;
+        }
+    }
+    if let Some(share) = cr.max_time_over_limit {
+        if share > 1.0 {
+            return Err(c.error(
+                "criteria.max_time_over_limit",
+                share,
+                "is a fraction of the run and must not exceed 1",
+            ));
+        }
+    }
+    for (i, name) in cr.optional.iter().enumerate() {
+        if !CHECK_NAMES.contains(&name.as_str()) {
+            return Err(c.error(
+                &format!("criteria.optional[{i}]"),
+                format!("\"{name}\""),
+                format!("is not a check; expected one of {}", CHECK_NAMES.join(", ")),
+            ));
+        }
+    }
 
     Ok(World {
         file: file.to_string(),
