@@ -23,7 +23,9 @@
 mod mcap;
 mod recorder;
 mod recording;
+pub mod report;
 mod summary;
+pub mod sweep;
 
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};

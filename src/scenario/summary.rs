@@ -2,7 +2,7 @@
 
 use std::time::Duration;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::{seconds, StepRecord};
 use crate::steer::{Replan, ReplanOutcome};
@@ -91,7 +91,7 @@ impl LimitStat {
 }
 
 /// One criterion's check.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CheckResult {
     /// The criterion.
     pub name: String,
@@ -189,6 +189,11 @@ pub struct RunSummary {
     pub checks: Vec<CheckResult>,
     /// Whether every criterion holds.
     pub passed: bool,
+    /// The non-optional checks that failed.
+    pub failed_checks: Vec<String>,
+    /// Whether the run did what the world expects: every check passed, or
+    /// exactly the world's `expected_failures` failed.
+    pub as_expected: bool,
     /// Wall-clock figures: not serialized with the rest, so that the
     /// summary stays deterministic.
     #[serde(skip)]
@@ -240,6 +245,8 @@ impl RunSummary {
             contact_steps: 0,
             checks: Vec::new(),
             passed: false,
+            failed_checks: Vec::new(),
+            as_expected: false,
             timing: Timing::default(),
             steps: 0,
             cross_track_sq: 0.0,
@@ -431,6 +438,16 @@ impl RunSummary {
             check("max_time_over_first_plan", expected, actual, passed);
         }
         self.passed = checks.iter().all(|c| c.passed || c.optional);
+        self.failed_checks = checks
+            .iter()
+            .filter(|c| !c.passed && !c.optional)
+            .map(|c| c.name.clone())
+            .collect();
+        let mut expected = c.expected_failures.clone();
+        expected.sort();
+        let mut failed = self.failed_checks.clone();
+        failed.sort();
+        self.as_expected = failed == expected;
         self.checks = checks;
     }
 }

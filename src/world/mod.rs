@@ -1,6 +1,7 @@
 //! World files: the TOML format ([`spec`]), parsing with file, line and
 //! field in every error, and validation into a [`World`] ready to run.
 
+mod overrides;
 pub mod spec;
 mod validate;
 
@@ -11,6 +12,7 @@ use thiserror::Error;
 
 use crate::mtc::outside_limits::Proposition1;
 use crate::path::{Path, Pose, SpeedCapStretch};
+pub use overrides::{label as override_label, Override};
 pub use spec::*;
 
 /// The world that `itersteer run` uses when none is given: the S-curve.
@@ -58,6 +60,16 @@ pub enum WorldError {
         /// The value, as written.
         value: String,
         /// Why it is refused.
+        reason: String,
+    },
+    /// A `--set` override does not fit the file.
+    #[error("{file}: --set {set}: {reason}")]
+    Override {
+        /// File name.
+        file: String,
+        /// The override, `field=value`.
+        set: String,
+        /// Why it does not fit.
         reason: String,
     },
 }
@@ -132,6 +144,24 @@ impl World {
     pub fn default_world() -> World {
         World::parse(DEFAULT_WORLD, DEFAULT_WORLD_NAME)
             .expect("the embedded default world is valid")
+    }
+
+    /// Reads a world file, applies `overrides` (see [`Override`]) and
+    /// validates the result like a file; errors name the file with its
+    /// overrides, e.g. `worlds/x.toml (with --set supervisor.ts=0.02):25: …`.
+    pub fn load_with(file: &FsPath, overrides: &[Override]) -> Result<World, WorldError> {
+        let name = file.display().to_string();
+        let text = std::fs::read_to_string(file).map_err(|e| WorldError::Io {
+            file: name.clone(),
+            reason: e.to_string(),
+        })?;
+        World::parse_with(&text, &name, overrides)
+    }
+
+    /// [`World::parse`] after applying `overrides`.
+    pub fn parse_with(text: &str, file: &str, overrides: &[Override]) -> Result<World, WorldError> {
+        let edited = overrides::apply(text, file, overrides)?;
+        World::parse(&edited, &overrides::label(file, overrides))
     }
 
     /// Parses and validates world text; `file` names it in errors.

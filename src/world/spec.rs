@@ -442,6 +442,12 @@ pub struct CriteriaSpec {
     /// Default: none.
     #[serde(default)]
     pub optional: Vec<String>,
+    /// Names of the checks this world is meant to fail (a negative
+    /// scenario, like a wall across the path). The verdict is still FAIL;
+    /// the regression suite and `itersteer sweep` count the run as expected
+    /// when exactly these checks fail. Default: none.
+    #[serde(default)]
+    pub expected_failures: Vec<String>,
 }
 
 /// The names of every check, in the order they are reported.
@@ -487,6 +493,7 @@ impl Default for CriteriaSpec {
             max_recoveries: None,
             max_time_over_first_plan: None,
             optional: Vec::new(),
+            expected_failures: Vec::new(),
         }
     }
 }

@@ -502,10 +502,21 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
             ));
         }
     }
-    for (i, name) in cr.optional.iter().enumerate() {
+    let named = cr
+        .optional
+        .iter()
+        .enumerate()
+        .map(|(i, n)| (format!("criteria.optional[{i}]"), n))
+        .chain(
+            cr.expected_failures
+                .iter()
+                .enumerate()
+                .map(|(i, n)| (format!("criteria.expected_failures[{i}]"), n)),
+        );
+    for (field, name) in named {
         if !CHECK_NAMES.contains(&name.as_str()) {
             return Err(c.error(
-                &format!("criteria.optional[{i}]"),
+                &field,
                 format!("\"{name}\""),
                 format!("is not a check; expected one of {}", CHECK_NAMES.join(", ")),
             ));

@@ -1,0 +1,339 @@
+//! A sweep's results as JSON and JUnit XML, merged from shards, and its
+//! summary table.
+//!
+//! Both reports are deterministic: no wall-clock time goes into them (a
+//! JUnit `time` attribute would be one), so the reports of two runs of the
+//! same sweep can be compared byte for byte.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::fmt::Write as _;
+
+use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};
+use quick_xml::Writer;
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use super::sweep::{CaseMetrics, CaseResult, Shard};
+
+/// The JSON format's name and version.
+pub const FORMAT: &str = "itersteer.sweep/1";
+
+/// A sweep's (or a shard's) results.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SweepReport {
+    /// Always [`FORMAT`].
+    pub format: String,
+    /// Cases in the whole, unsharded sweep.
+    pub total_cases: usize,
+    /// The shards these results come from (empty: the whole sweep).
+    pub shards: Vec<Shard>,
+    /// The results, by case index.
+    pub cases: Vec<CaseResult>,
+}
+
+/// Why shard results could not be merged.
+#[derive(Debug, Error, PartialEq)]
+pub enum MergeError {
+    /// A file is not a sweep report.
+    #[error("{file}: not an itersteer sweep report: {reason}")]
+    NotAReport {
+        /// The file.
+        file: String,
+        /// Why.
+        reason: String,
+    },
+    /// The reports come from different sweeps.
+    #[error("{file}: from a sweep of {theirs} cases, the others have {ours}")]
+    DifferentSweeps {
+        /// The file.
+        file: String,
+        /// Its total.
+        theirs: usize,
+        /// The first report's total.
+        ours: usize,
+    },
+    /// A case appears twice.
+    #[error("case {index} ({id}) appears in more than one report")]
+    Duplicate {
+        /// Case index.
+        index: usize,
+        /// Case id.
+        id: String,
+    },
+    /// Cases are missing.
+    #[error("the reports hold {held} of {total} cases; missing shards: {missing}")]
+    Incomplete {
+        /// Cases present.
+        held: usize,
+        /// Cases in the sweep.
+        total: usize,
+        /// The missing shards, as `K/N`, or `unknown`.
+        missing: String,
+    },
+}
+
+impl SweepReport {
+    /// Whether every case did what its world expects.
+    pub fn ok(&self) -> bool {
+        self.cases.iter().all(|c| c.ok)
+    }
+
+    /// The report as pretty JSON.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).unwrap_or_default() + "\n"
+    }
+
+    /// Reads a report from JSON; `file` names it in errors.
+    pub fn from_json(text: &str, file: &str) -> Result<SweepReport, MergeError> {
+        let report: SweepReport =
+            serde_json::from_str(text).map_err(|e| MergeError::NotAReport {
+                file: file.to_string(),
+                reason: e.to_string(),
+            })?;
+        if report.format != FORMAT {
+            return Err(MergeError::NotAReport {
+                file: file.to_string(),
+                reason: format!("format is \"{}\", not \"{FORMAT}\"", report.format),
+            });
+        }
+        Ok(report)
+    }
+
+    /// Merges shard reports (each named by its file) into one, checking
+    /// that they come from the same sweep, overlap nowhere and together
+    /// hold every case.
+    pub fn merge(reports: &[(String, SweepReport)]) -> Result<SweepReport, MergeError> {
+        let total = reports.first().map_or(0, |(_, r)| r.total_cases);
+        let mut cases: BTreeMap<usize, CaseResult> = BTreeMap::new();
+        let mut shards = BTreeSet::new();
+        for (file, r) in reports {
+            if r.total_cases != total {
+                return Err(MergeError::DifferentSweeps {
+                    file: file.clone(),
+                    theirs: r.total_cases,
+                    ours: total,
+                });
+            }
+            shards.extend(r.shards.iter().map(|s| (s.n, s.k)));
+            for c in &r.cases {
+                if cases.insert(c.case.index, c.clone()).is_some() {
+                    return Err(MergeError::Duplicate {
+                        index: c.case.index,
+                        id: c.case.id.clone(),
+                    });
+                }
+            }
+        }
+        if cases.len() != total {
+            let ns: BTreeSet<usize> = shards.iter().map(|(n, _)| *n).collect();
+            let missing = match ns.iter().next() {
+                Some(&n) if ns.len() == 1 => (1..=n)
+                    .filter(|k| !shards.contains(&(n, *k)))
+                    .map(|k| format!("{k}/{n}"))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                _ => "unknown".to_string(),
+            };
+            return Err(MergeError::Incomplete {
+                held: cases.len(),
+                total,
+                missing,
+            });
+        }
+        Ok(SweepReport {
+            format: FORMAT.into(),
+            total_cases: total,
+            shards: Vec::new(),
+            cases: cases.into_values().collect(),
+        })
+    }
+
+    /// JUnit XML: one `<testsuite>` per world, one `<testcase>` per run;
+    /// a run that did not do what its world expects carries a `<failure>`
+    /// listing its failed checks (or an `<error>` for a run that could not
+    /// finish); the checks of every run go to `<system-out>`.
+    pub fn to_junit(&self) -> String {
+        let mut by_world: BTreeMap<&str, Vec<&CaseResult>> = BTreeMap::new();
+        for c in &self.cases {
+            by_world.entry(c.world.as_str()).or_default().push(c);
+        }
+        let count = |cases: &[&CaseResult], verdict: &str| {
+            cases
+                .iter()
+                .filter(|c| c.verdict == verdict || (verdict == "FAIL" && !c.ok && c.error.is_none()))
+                .count()
+                .to_string()
+        };
+        let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
+        let all: Vec<&CaseResult> = self.cases.iter().collect();
+        let _ = w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)));
+        let mut root = BytesStart::new("testsuites");
+        root.push_attribute(("name", "itersteer sweep"));
+        root.push_attribute(("tests", all.len().to_string().as_str()));
+        root.push_attribute(("failures", count(&all, "FAIL").as_str()));
+        root.push_attribute(("errors", count(&all, "ERROR").as_str()));
+        let _ = w.write_event(Event::Start(root));
+        for (world, cases) in &by_world {
+            let mut suite = BytesStart::new("testsuite");
+            suite.push_attribute(("name", *world));
+            suite.push_attribute(("tests", cases.len().to_string().as_str()));
+            suite.push_attribute(("failures", count(cases, "FAIL").as_str()));
+            suite.push_attribute(("errors", count(cases, "ERROR").as_str()));
+            let _ = w.write_event(Event::Start(suite));
+            for c in cases {
+                let mut case = BytesStart::new("testcase");
+                case.push_attribute(("classname", format!("itersteer.{world}").as_str()));
+                case.push_attribute(("name", c.case.id.as_str()));
+                let _ = w.write_event(Event::Start(case));
+                if let Some(error) = &c.error {
+                    let mut e = BytesStart::new("error");
+                    e.push_attribute(("message", error.as_str()));
+                    e.push_attribute(("type", "run"));
+                    let _ = w.write_event(Event::Empty(e));
+                } else if !c.ok {
+                    let message = if c.verdict == "INTERRUPTED" {
+                        "interrupted".to_string()
+                    } else if c.failed_checks.is_empty() {
+                        "passed, but the world expects failures".to_string()
+                    } else {
+                        format!("failed checks: {}", c.failed_checks.join(", "))
+                    };
+                    let mut f = BytesStart::new("failure");
+                    f.push_attribute(("message", message.as_str()));
+                    f.push_attribute(("type", "criteria"));
+                    let _ = w.write_event(Event::Start(f));
+                    let _ = w.write_event(Event::Text(BytesText::new(&checks_text(c, true))));
+                    let _ = w.write_event(Event::End(BytesEnd::new("failure")));
+                }
+                let _ = w.write_event(Event::Start(BytesStart::new("system-out")));
+                let _ = w.write_event(Event::Text(BytesText::new(&checks_text(c, false))));
+                let _ = w.write_event(Event::End(BytesEnd::new("system-out")));
+                let _ = w.write_event(Event::End(BytesEnd::new("testcase")));
+            }
+            let _ = w.write_event(Event::End(BytesEnd::new("testsuite")));
+        }
+        let _ = w.write_event(Event::End(BytesEnd::new("testsuites")));
+        String::from_utf8(w.into_inner()).unwrap_or_default() + "\n"
+    }
+
+    /// Per world: runs, as expected, not, and the worst value of each
+    /// figure over its runs.
+    pub fn table(&self) -> String {
+        let mut by_world: BTreeMap<&str, Vec<&CaseResult>> = BTreeMap::new();
+        for c in &self.cases {
+            by_world.entry(c.world.as_str()).or_default().push(c);
+        }
+        let mut out = String::new();
+        let _ = writeln!(
+            out,
+            "{:<20} {:>5} {:>5} {:>5}  {:>9} {:>9} {:>8} {:>6} {:>6} {:>6} {:>5} {:>5} {:>6}",
+            "world",
+            "runs",
+            "ok",
+            "not",
+            "xtrack m",
+            "rms m",
+            "head rad",
+            "v/lim",
+            "a/lim",
+            "j/lim",
+            "recov",
+            "fails",
+            "t/tf1"
+        );
+        for (world, cases) in &by_world {
+            let ok = cases.iter().filter(|c| c.ok).count();
+            let worst = cases
+                .iter()
+                .filter(|c| c.error.is_none())
+                .fold(CaseMetrics::default(), |w, c| {
+                    let m = &c.metrics;
+                    CaseMetrics {
+                        cross_track_max: w.cross_track_max.max(m.cross_track_max),
+                        cross_track_rms: w.cross_track_rms.max(m.cross_track_rms),
+                        heading_error_max: w.heading_error_max.max(m.heading_error_max),
+                        v_ratio: w.v_ratio.max(m.v_ratio),
+                        a_ratio: w.a_ratio.max(m.a_ratio),
+                        j_ratio: w.j_ratio.max(m.j_ratio),
+                        recoveries: w.recoveries.max(m.recoveries),
+                        planner_failures: w.planner_failures.max(m.planner_failures),
+                        time_over_first_plan: w.time_over_first_plan.max(m.time_over_first_plan),
+                    }
+                });
+            let _ = writeln!(
+                out,
+                "{:<20} {:>5} {:>5} {:>5}  {:>9.4} {:>9.4} {:>8.4} {:>6.3} {:>6.3} {:>6.3} {:>5} {:>5} {:>6.3}",
+                world,
+                cases.len(),
+                ok,
+                cases.len() - ok,
+                worst.cross_track_max,
+                worst.cross_track_rms,
+                worst.heading_error_max,
+                worst.v_ratio,
+                worst.a_ratio,
+                worst.j_ratio,
+                worst.recoveries,
+                worst.planner_failures,
+                worst.time_over_first_plan
+            );
+        }
+        let ok = self.cases.iter().filter(|c| c.ok).count();
+        let _ = writeln!(
+            out,
+            "{} runs: {} as expected, {} not",
+            self.cases.len(),
+            ok,
+            self.cases.len() - ok
+        );
+        for c in self.cases.iter().filter(|c| !c.ok) {
+            let _ = writeln!(
+                out,
+                "  {} {}: {}{}",
+                c.verdict,
+                c.case.id,
+                c.error.clone().unwrap_or_else(|| if c.failed_checks.is_empty() {
+                    c.outcome.clone()
+                } else {
+                    format!("failed {}", c.failed_checks.join(", "))
+                }),
+                c.mcap
+                    .as_ref()
+                    .map_or(String::new(), |m| format!(" (recorded: {m})"))
+            );
+        }
+        out
+    }
+}
+
+fn checks_text(c: &CaseResult, failed_only: bool) -> String {
+    let mut out = String::new();
+    if !failed_only {
+        let _ = writeln!(
+            out,
+            "{} {} seed {}{}: {} — {}",
+            c.verdict,
+            c.case.world_file,
+            c.case.seed,
+            c.case
+                .overrides
+                .iter()
+                .map(|o| format!(" --set {o}"))
+                .collect::<String>(),
+            c.outcome,
+            c.mcap.as_deref().unwrap_or("not recorded")
+        );
+    }
+    for check in c.checks.iter().filter(|k| !failed_only || !k.passed) {
+        let _ = writeln!(
+            out,
+            "{} {}: {} (expected {}){}",
+            if check.passed { "pass" } else { "FAIL" },
+            check.name,
+            check.actual,
+            check.expected,
+            if check.optional { " [optional]" } else { "" }
+        );
+    }
+    out
+}

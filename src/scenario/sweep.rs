@@ -1,0 +1,416 @@
+//! Sweeps: every world × parameter combination × seed, run in parallel and
+//! judged, in a fixed order that shards split deterministically.
+//!
+//! The order of the cases is: worlds in the order given (a directory's
+//! `*.toml` files sorted by name), then the cartesian product of the `--set`
+//! values (first field slowest), then the seeds. Case `i` of `n` belongs to
+//! shard `K/N` when `i mod N = K − 1`, so the shards are disjoint, cover the
+//! sweep, and each gets a mix of worlds.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use super::{run_to_file, CheckResult, NullRecorder, RunOptions, RunSummary};
+use crate::record::RecordSettings;
+use crate::world::{Override, World, WorldError};
+
+/// Why a sweep could not be set up.
+#[derive(Debug, Error)]
+pub enum SweepError {
+    /// A world (with its overrides) is invalid.
+    #[error(transparent)]
+    World(#[from] WorldError),
+    /// A command-line value does not parse.
+    #[error("{option} {value}: {reason}")]
+    Argument {
+        /// The option.
+        option: &'static str,
+        /// Its value.
+        value: String,
+        /// Why it is refused.
+        reason: String,
+    },
+    /// A path given is neither a world file nor a directory of them.
+    #[error("{}: {reason}", path.display())]
+    Input {
+        /// The path.
+        path: PathBuf,
+        /// Why.
+        reason: String,
+    },
+}
+
+fn argument(option: &'static str, value: &str, reason: impl Into<String>) -> SweepError {
+    SweepError::Argument {
+        option,
+        value: value.to_string(),
+        reason: reason.into(),
+    }
+}
+
+/// `K/N`: the K-th of N disjoint parts of a sweep, 1 ≤ K ≤ N.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// Which part, from 1.
+    pub k: usize,
+    /// How many parts.
+    pub n: usize,
+}
+
+impl Shard {
+    /// Parses `K/N`.
+    pub fn parse(text: &str) -> Result<Shard, SweepError> {
+        let bad = |reason: &str| argument("--shard", text, reason);
+        let (k, n) = text.split_once('/').ok_or_else(|| bad("is not K/N"))?;
+        let k: usize = k.trim().parse().map_err(|_| bad("K is not a whole number"))?;
+        let n: usize = n.trim().parse().map_err(|_| bad("N is not a whole number"))?;
+        if n == 0 || k == 0 || k > n {
+            return Err(bad("needs 1 <= K <= N"));
+        }
+        Ok(Shard { k, n })
+    }
+
+    /// Whether case `index` belongs to this shard.
+    pub fn holds(&self, index: usize) -> bool {
+        index % self.n == self.k - 1
+    }
+}
+
+/// Parses `--seeds`: `A..B` (inclusive), `A..=B`, or a list `1,2,5`.
+pub fn parse_seeds(text: &str) -> Result<Vec<u64>, SweepError> {
+    let bad = |reason: &str| argument("--seeds", text, reason);
+    let number = |s: &str| {
+        s.trim()
+            .parse::<u64>()
+            .map_err(|_| bad(&format!("`{}` is not a whole number", s.trim())))
+    };
+    let seeds: Vec<u64> = if let Some((a, b)) = text.split_once("..") {
+        let (a, b) = (number(a)?, number(b.trim_start_matches('='))?);
+        if b < a {
+            return Err(bad("the range is empty"));
+        }
+        (a..=b).collect()
+    } else {
+        text.split(',').map(number).collect::<Result<_, _>>()?
+    };
+    if seeds.is_empty() {
+        return Err(bad("names no seed"));
+    }
+    if seeds.len() > 1_000_000 {
+        return Err(bad("names more than a million seeds"));
+    }
+    Ok(seeds)
+}
+
+/// Splits `a,b,[1, 2],"x,y"` at the commas outside brackets and quotes.
+fn split_values(text: &str) -> Vec<String> {
+    let (mut out, mut current, mut depth, mut quoted) = (Vec::new(), String::new(), 0i32, false);
+    for ch in text.chars() {
+        match ch {
+            '"' => quoted = !quoted,
+            '[' | '{' if !quoted => depth += 1,
+            ']' | '}' if !quoted => depth -= 1,
+            ',' if !quoted && depth == 0 => {
+                out.push(std::mem::take(&mut current).trim().to_string());
+                continue;
+            }
+            _ => {}
+        }
+        current.push(ch);
+    }
+    out.push(current.trim().to_string());
+    out
+}
+
+/// Parses `--set FIELD=V1,V2,...` into the field and its values.
+pub fn parse_set(text: &str) -> Result<(String, Vec<String>), SweepError> {
+    let o: Override = text.parse().map_err(|e: String| argument("--set", text, e))?;
+    let values = split_values(&o.value);
+    if values.iter().any(String::is_empty) {
+        return Err(argument("--set", text, "has an empty value"));
+    }
+    Ok((o.field, values))
+}
+
+/// The world files a path names: itself, or a directory's `*.toml` files
+/// sorted by name.
+pub fn world_files(path: &Path) -> Result<Vec<PathBuf>, SweepError> {
+    if path.is_dir() {
+        let entries = std::fs::read_dir(path).map_err(|e| SweepError::Input {
+            path: path.to_path_buf(),
+            reason: e.to_string(),
+        })?;
+        let mut files: Vec<PathBuf> = entries
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+            .collect();
+        files.sort();
+        if files.is_empty() {
+            return Err(SweepError::Input {
+                path: path.to_path_buf(),
+                reason: "holds no .toml world files".into(),
+            });
+        }
+        Ok(files)
+    } else if path.is_file() {
+        Ok(vec![path.to_path_buf()])
+    } else {
+        Err(SweepError::Input {
+            path: path.to_path_buf(),
+            reason: "no such file or directory".into(),
+        })
+    }
+}
+
+/// One run of a sweep.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Case {
+    /// Position in the whole (unsharded) sweep.
+    pub index: usize,
+    /// File-safe name: `world-stem[__field=value...]__seedN`.
+    pub id: String,
+    /// The world file.
+    pub world_file: String,
+    /// The overrides, `field=value`.
+    pub overrides: Vec<String>,
+    /// The seed.
+    pub seed: u64,
+    /// Which world variant (file × overrides) it runs.
+    #[serde(skip)]
+    pub variant: usize,
+}
+
+/// A sweep's cases and the validated worlds they run.
+pub struct Sweep {
+    /// Every case of the whole sweep, in order.
+    pub cases: Vec<Case>,
+    /// The world variants (file × overrides), validated.
+    pub worlds: Vec<World>,
+}
+
+fn file_safe(text: &str) -> String {
+    text.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "._=-".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+impl Sweep {
+    /// Loads and validates every world variant before anything runs, so a
+    /// bad file or override stops the sweep at once. `seeds`: `None` runs
+    /// each world with its own seed.
+    pub fn new(
+        files: &[PathBuf],
+        sets: &[(String, Vec<String>)],
+        seeds: Option<&[u64]>,
+    ) -> Result<Sweep, SweepError> {
+        // The cartesian product of the set values, first field slowest.
+        let mut combinations: Vec<Vec<Override>> = vec![Vec::new()];
+        for (field, values) in sets {
+            combinations = combinations
+                .into_iter()
+                .flat_map(|prefix| {
+                    values.iter().map(move |v| {
+                        let mut c = prefix.clone();
+                        c.push(Override {
+                            field: field.clone(),
+                            value: v.clone(),
+                        });
+                        c
+                    })
+                })
+                .collect();
+        }
+        let mut worlds = Vec::new();
+        let mut cases = Vec::new();
+        for file in files {
+            let stem = file
+                .file_stem()
+                .map_or("world".into(), |s| s.to_string_lossy().to_string());
+            for overrides in &combinations {
+                let world = World::load_with(file, overrides)?;
+                let variant = worlds.len();
+                let own = [world.spec.sim.seed];
+                for &seed in seeds.unwrap_or(&own) {
+                    let mut id = stem.clone();
+                    for o in overrides {
+                        id.push_str("__");
+                        id.push_str(&o.to_string());
+                    }
+                    id.push_str(&format!("__seed{seed}"));
+                    cases.push(Case {
+                        index: cases.len(),
+                        id: file_safe(&id),
+                        world_file: file.display().to_string(),
+                        overrides: overrides.iter().map(Override::to_string).collect(),
+                        seed,
+                        variant,
+                    });
+                }
+                worlds.push(world);
+            }
+        }
+        Ok(Sweep { cases, worlds })
+    }
+}
+
+/// Which runs keep their MCAP file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RecordPolicy {
+    /// None: runs are not recorded.
+    None,
+    /// Runs that did not do what their world expects (the default).
+    Failed,
+    /// Every run.
+    All,
+}
+
+/// The worst figures of one run, for the sweep's table.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct CaseMetrics {
+    /// Largest cross-track error, m.
+    pub cross_track_max: f64,
+    /// RMS cross-track error, m.
+    pub cross_track_rms: f64,
+    /// Largest heading error, rad.
+    pub heading_error_max: f64,
+    /// True max `|v|` over its limit.
+    pub v_ratio: f64,
+    /// True max `|a|` over its limit.
+    pub a_ratio: f64,
+    /// True max `|j|` over its limit.
+    pub j_ratio: f64,
+    /// Recoveries.
+    pub recoveries: u32,
+    /// Planner failures.
+    pub planner_failures: u32,
+    /// Time to the end over the first plan's `tf` (1 = on time).
+    pub time_over_first_plan: f64,
+}
+
+impl CaseMetrics {
+    fn of(s: &RunSummary) -> Self {
+        CaseMetrics {
+            cross_track_max: s.cross_track_max,
+            cross_track_rms: s.cross_track_rms,
+            heading_error_max: s.heading_error_max,
+            v_ratio: s.velocity.true_max / s.velocity.limit,
+            a_ratio: s.acceleration.true_max / s.acceleration.limit,
+            j_ratio: s.jerk.true_max / s.jerk.limit,
+            recoveries: s.recoveries,
+            planner_failures: s.planner_failures,
+            time_over_first_plan: s.first_plan_tf.map_or(0.0, |tf| s.duration / tf),
+        }
+    }
+}
+
+/// What one case did.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CaseResult {
+    /// The case.
+    #[serde(flatten)]
+    pub case: Case,
+    /// The world's name.
+    pub world: String,
+    /// `PASS`, `FAIL`, `EXPECTED_FAIL` (exactly the world's
+    /// `expected_failures` failed), `UNEXPECTED_PASS` (the world expects
+    /// failures and none came), `INTERRUPTED` or `ERROR`.
+    pub verdict: String,
+    /// Whether it did what the world expects (PASS or EXPECTED_FAIL).
+    pub ok: bool,
+    /// How it ended, e.g. `goal reached at 18.669 s`.
+    pub outcome: String,
+    /// Simulated duration, s.
+    pub duration: f64,
+    /// Every check.
+    pub checks: Vec<CheckResult>,
+    /// The non-optional checks that failed.
+    pub failed_checks: Vec<String>,
+    /// Worst figures.
+    pub metrics: CaseMetrics,
+    /// The error, for `ERROR`.
+    pub error: Option<String>,
+    /// The MCAP file kept for it, if any.
+    pub mcap: Option<String>,
+}
+
+fn verdict_of(s: &RunSummary) -> &'static str {
+    match (s.passed, s.as_expected) {
+        (true, true) => "PASS",
+        (true, false) => "UNEXPECTED_PASS",
+        (false, true) => "EXPECTED_FAIL",
+        (false, false) => "FAIL",
+    }
+}
+
+/// Runs one case; with a recording policy other than `None`, into
+/// `out_dir/<id>.mcap`, kept as the policy says.
+pub fn run_case(
+    world: &World,
+    case: &Case,
+    policy: RecordPolicy,
+    out_dir: &Path,
+    stop: &dyn Fn() -> bool,
+) -> CaseResult {
+    let options = RunOptions {
+        seed: Some(case.seed),
+    };
+    let file = out_dir.join(format!("{}.mcap", case.id));
+    let result = match policy {
+        RecordPolicy::None => Ok(super::run_until(world, options, &mut NullRecorder, stop)),
+        _ => run_to_file(
+            world,
+            options,
+            &file,
+            RecordSettings::default(),
+            &mut NullRecorder,
+            stop,
+        )
+        .map_err(|e| e.to_string()),
+    };
+    let mut r = CaseResult {
+        case: case.clone(),
+        world: world.spec.name.clone(),
+        verdict: "ERROR".into(),
+        ok: false,
+        outcome: String::new(),
+        duration: 0.0,
+        checks: Vec::new(),
+        failed_checks: Vec::new(),
+        metrics: CaseMetrics::default(),
+        error: None,
+        mcap: None,
+    };
+    match result {
+        Ok(s) => {
+            r.verdict = verdict_of(&s).into();
+            r.ok = s.as_expected;
+            r.outcome = s.outcome.map_or("not run".into(), |o| o.describe());
+            r.duration = s.duration;
+            r.metrics = CaseMetrics::of(&s);
+            r.failed_checks = s.failed_checks.clone();
+            r.checks = s.checks;
+            if let Some(super::Outcome::Interrupted { .. }) = s.outcome {
+                r.verdict = "INTERRUPTED".into();
+                r.ok = false;
+            }
+        }
+        Err(e) => r.error = Some(e),
+    }
+    if policy != RecordPolicy::None && file.exists() {
+        if policy == RecordPolicy::All || !r.ok {
+            r.mcap = Some(file.display().to_string());
+        } else {
+            let _ = std::fs::remove_file(&file);
+        }
+    }
+    r
+}

@@ -1,0 +1,205 @@
+//! `--set field=value`: overriding any world field by its dotted path
+//! (`supervisor.replan_period`, `obstacles[2].radius`,
+//! `robot.footprint.length`) before the world is parsed and validated like
+//! the file itself.
+//!
+//! The override edits the TOML document in place (toml_edit keeps every
+//! other line where it was), so parse and validation errors still point at
+//! the right lines, and a recording attaches the world as it was run.
+
+use std::fmt;
+use std::str::FromStr;
+
+use toml_edit::{DocumentMut, InlineTable, Item, Table, TableLike, Value};
+
+use super::WorldError;
+
+/// One override: a dotted field path and its new value, TOML-typed.
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct Override {
+    /// Dotted field path, with `[i]` for array elements.
+    pub field: String,
+    /// The value as written: a TOML value (`0.2`, `true`, `[1, 2]`,
+    /// `"text"`), or else taken as a string.
+    pub value: String,
+}
+
+impl fmt::Display for Override {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}={}", self.field, self.value)
+    }
+}
+
+impl FromStr for Override {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        let (field, value) = s
+            .split_once('=')
+            .ok_or_else(|| format!("`{s}` is not FIELD=VALUE"))?;
+        let field = field.trim();
+        if field.is_empty() {
+            return Err(format!("`{s}` names no field"));
+        }
+        Ok(Override {
+            field: field.to_string(),
+            value: value.trim().to_string(),
+        })
+    }
+}
+
+enum Segment<'a> {
+    Key(&'a str),
+    Index(usize),
+}
+
+fn segments(field: &str) -> Result<Vec<Segment<'_>>, String> {
+    let mut out = Vec::new();
+    for part in field.split('.') {
+        let (key, mut rest) = part.split_at(part.find('[').unwrap_or(part.len()));
+        if key.is_empty() {
+            return Err(format!("`{field}` has an empty key"));
+        }
+        out.push(Segment::Key(key));
+        while !rest.is_empty() {
+            let close = rest
+                .find(']')
+                .ok_or_else(|| format!("`{field}` has an unclosed `[`"))?;
+            let index = rest[1..close]
+                .parse()
+                .map_err(|_| format!("`{field}`: `{}` is not an index", &rest[1..close]))?;
+            out.push(Segment::Index(index));
+            rest = &rest[close + 1..];
+            if !rest.is_empty() && !rest.starts_with('[') {
+                return Err(format!("`{field}`: unexpected `{rest}`"));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The value as TOML, or as a string when it does not parse as one.
+fn typed(value: &str) -> Value {
+    format!("v = {value}")
+        .parse::<DocumentMut>()
+        .ok()
+        .and_then(|d| d.get("v").and_then(Item::as_value).cloned())
+        .unwrap_or_else(|| Value::from(value))
+}
+
+fn join(walked: &str, segment: &Segment) -> String {
+    match segment {
+        Segment::Key(k) if walked.is_empty() => k.to_string(),
+        Segment::Key(k) => format!("{walked}.{k}"),
+        Segment::Index(i) => format!("{walked}[{i}]"),
+    }
+}
+
+/// Sets `value` at `path` below `table`; `walked` is the path so far, for
+/// messages.
+fn set_in_table(
+    table: &mut dyn TableLike,
+    path: &[Segment],
+    walked: &str,
+    value: &Value,
+) -> Result<(), String> {
+    let Some((Segment::Key(key), rest)) = path.split_first() else {
+        return Err(format!("`{walked}` is a table: name a key below it"));
+    };
+    if table.get(key).is_none() {
+        // A missing field, or a missing table on the way to one (as an
+        // inline table, which fits regular and inline parents alike).
+        let fresh = if rest.is_empty() {
+            value.clone()
+        } else {
+            Value::InlineTable(InlineTable::new())
+        };
+        table.insert(key, Item::Value(fresh));
+    }
+    let item = table.get_mut(key).expect("present or just inserted");
+    set_in_item(item, rest, &join(walked, &Segment::Key(key)), value)
+}
+
+fn set_in_item(item: &mut Item, path: &[Segment], walked: &str, value: &Value) -> Result<(), String> {
+    let Some((first, rest)) = path.split_first() else {
+        if item.is_table() || item.is_array_of_tables() || item.is_inline_table() {
+            return Err(format!("`{walked}` is a table, not a value"));
+        }
+        *item = Item::Value(value.clone());
+        return Ok(());
+    };
+    match first {
+        Segment::Key(_) => match item.as_table_like_mut() {
+            Some(table) => set_in_table(table, path, walked, value),
+            None => Err(format!("`{walked}` is not a table")),
+        },
+        Segment::Index(i) => {
+            let here = join(walked, first);
+            if let Some(tables) = item.as_array_of_tables_mut() {
+                let len = tables.len();
+                let table = tables
+                    .get_mut(*i)
+                    .ok_or_else(|| format!("`{walked}` has {len} elements, no [{i}]"))?;
+                return set_in_table(table, rest, &here, value);
+            }
+            let Some(array) = item.as_array_mut() else {
+                return Err(format!("`{walked}` is not an array"));
+            };
+            let len = array.len();
+            let element = array
+                .get_mut(*i)
+                .ok_or_else(|| format!("`{walked}` has {len} elements, no [{i}]"))?;
+            if rest.is_empty() {
+                *element = value.clone();
+                return Ok(());
+            }
+            match element.as_inline_table_mut() {
+                Some(table) => set_in_table(table, rest, &here, value),
+                None => Err(format!("`{here}` is not a table")),
+            }
+        }
+    }
+}
+
+fn set(root: &mut Table, o: &Override) -> Result<(), String> {
+    let path = segments(&o.field)?;
+    set_in_table(root, &path, "", &typed(&o.value))
+}
+
+/// `text` with every override applied, in order. `file` names the world in
+/// errors.
+pub fn apply(text: &str, file: &str, overrides: &[Override]) -> Result<String, WorldError> {
+    if overrides.is_empty() {
+        return Ok(text.to_string());
+    }
+    let mut doc: DocumentMut = text.parse().map_err(|e: toml_edit::TomlError| {
+        let (line, column) = e
+            .span()
+            .map_or((1, 1), |s| super::line_column(text, s.start));
+        WorldError::Syntax {
+            file: file.to_string(),
+            line,
+            column,
+            context: String::new(),
+            message: e.message().to_string(),
+        }
+    })?;
+    for o in overrides {
+        set(doc.as_table_mut(), o).map_err(|reason| WorldError::Override {
+            file: file.to_string(),
+            set: o.to_string(),
+            reason,
+        })?;
+    }
+    Ok(doc.to_string())
+}
+
+/// How a world with overrides is named in errors and reports:
+/// `worlds/x.toml (with --set a=1 --set b=2)`.
+pub fn label(file: &str, overrides: &[Override]) -> String {
+    if overrides.is_empty() {
+        return file.to_string();
+    }
+    let sets: Vec<String> = overrides.iter().map(|o| format!("--set {o}")).collect();
+    format!("{file} (with {})", sets.join(" "))
+}
