@@ -149,3 +149,24 @@ fn negative_heading_bound_is_refused() {
         "bad.toml:42: criteria.max_heading_error = -0.1: must not be negative"
     );
 }
+
+#[test]
+fn unknown_expected_failure_is_refused_with_its_name() {
+    assert_eq!(
+        refused("expected_failures = [\"collide\"]"),
+        format!(
+            "bad.toml:42: criteria.expected_failures[0] = \"collide\": is not a check; expected one of {}",
+            CHECK_NAMES.join(", ")
+        )
+    );
+}
+
+#[test]
+fn run_failing_exactly_its_expected_checks_is_as_expected() {
+    let s = run_world(&with_criteria(
+        "max_rms_cross_track_error = 1e-6\nexpected_failures = [\"max_rms_cross_track_error\"]",
+    ));
+    assert!(!s.passed);
+    assert_eq!(s.failed_checks, ["max_rms_cross_track_error"]);
+    assert!(s.as_expected);
+}

@@ -6,6 +6,7 @@ mod check;
 mod inspect;
 mod plan;
 mod run;
+mod sweep;
 
 use std::process::ExitCode;
 
@@ -30,6 +31,11 @@ enum Command {
     /// Show what a recorded MCAP file holds: channels, rates, time span,
     /// the run's summary and verdict.
     Inspect(inspect::InspectArgs),
+    /// Run every world × `--set` combination × seed in parallel (or one
+    /// shard of them) and report JSON, JUnit and a summary table.
+    Sweep(sweep::SweepArgs),
+    /// Merge the results of sweep shards into one JSON and JUnit report.
+    Merge(sweep::MergeArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -39,6 +45,8 @@ pub fn main() -> ExitCode {
         Command::Check(args) => check::run(args).map(|()| 0),
         Command::Run(args) => run::run(args),
         Command::Inspect(args) => inspect::run(args).map(|()| 0),
+        Command::Sweep(args) => sweep::run(args),
+        Command::Merge(args) => sweep::merge(args),
     };
     match result {
         Ok(code) => ExitCode::from(code),

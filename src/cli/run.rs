@@ -144,6 +144,18 @@ pub fn summary_text(file: &str, s: &RunSummary) -> String {
             if c.optional { " [optional]" } else { "" }
         );
     }
+    if !s.as_expected || !s.passed {
+        let _ = writeln!(
+            out,
+            "  failed checks      {}{}",
+            s.failed_checks.join(", "),
+            if s.as_expected {
+                " — as the world expects (criteria.expected_failures)"
+            } else {
+                ""
+            }
+        );
+    }
     let _ = writeln!(out, "verdict: {}", s.verdict());
     out
 }

@@ -160,7 +160,9 @@ impl SweepReport {
         let count = |cases: &[&CaseResult], verdict: &str| {
             cases
                 .iter()
-                .filter(|c| c.verdict == verdict || (verdict == "FAIL" && !c.ok && c.error.is_none()))
+                .filter(|c| {
+                    c.verdict == verdict || (verdict == "FAIL" && !c.ok && c.error.is_none())
+                })
                 .count()
                 .to_string()
         };
@@ -243,23 +245,26 @@ impl SweepReport {
         );
         for (world, cases) in &by_world {
             let ok = cases.iter().filter(|c| c.ok).count();
-            let worst = cases
-                .iter()
-                .filter(|c| c.error.is_none())
-                .fold(CaseMetrics::default(), |w, c| {
-                    let m = &c.metrics;
-                    CaseMetrics {
-                        cross_track_max: w.cross_track_max.max(m.cross_track_max),
-                        cross_track_rms: w.cross_track_rms.max(m.cross_track_rms),
-                        heading_error_max: w.heading_error_max.max(m.heading_error_max),
-                        v_ratio: w.v_ratio.max(m.v_ratio),
-                        a_ratio: w.a_ratio.max(m.a_ratio),
-                        j_ratio: w.j_ratio.max(m.j_ratio),
-                        recoveries: w.recoveries.max(m.recoveries),
-                        planner_failures: w.planner_failures.max(m.planner_failures),
-                        time_over_first_plan: w.time_over_first_plan.max(m.time_over_first_plan),
-                    }
-                });
+            let worst =
+                cases
+                    .iter()
+                    .filter(|c| c.error.is_none())
+                    .fold(CaseMetrics::default(), |w, c| {
+                        let m = &c.metrics;
+                        CaseMetrics {
+                            cross_track_max: w.cross_track_max.max(m.cross_track_max),
+                            cross_track_rms: w.cross_track_rms.max(m.cross_track_rms),
+                            heading_error_max: w.heading_error_max.max(m.heading_error_max),
+                            v_ratio: w.v_ratio.max(m.v_ratio),
+                            a_ratio: w.a_ratio.max(m.a_ratio),
+                            j_ratio: w.j_ratio.max(m.j_ratio),
+                            recoveries: w.recoveries.max(m.recoveries),
+                            planner_failures: w.planner_failures.max(m.planner_failures),
+                            time_over_first_plan: w
+                                .time_over_first_plan
+                                .max(m.time_over_first_plan),
+                        }
+                    });
             let _ = writeln!(
                 out,
                 "{:<20} {:>5} {:>5} {:>5}  {:>9.4} {:>9.4} {:>8.4} {:>6.3} {:>6.3} {:>6.3} {:>5} {:>5} {:>6.3}",
@@ -292,11 +297,13 @@ impl SweepReport {
                 "  {} {}: {}{}",
                 c.verdict,
                 c.case.id,
-                c.error.clone().unwrap_or_else(|| if c.failed_checks.is_empty() {
-                    c.outcome.clone()
-                } else {
-                    format!("failed {}", c.failed_checks.join(", "))
-                }),
+                c.error
+                    .clone()
+                    .unwrap_or_else(|| if c.failed_checks.is_empty() {
+                        c.outcome.clone()
+                    } else {
+                        format!("failed {}", c.failed_checks.join(", "))
+                    }),
                 c.mcap
                     .as_ref()
                     .map_or(String::new(), |m| format!(" (recorded: {m})"))

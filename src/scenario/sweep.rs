@@ -64,8 +64,14 @@ impl Shard {
     pub fn parse(text: &str) -> Result<Shard, SweepError> {
         let bad = |reason: &str| argument("--shard", text, reason);
         let (k, n) = text.split_once('/').ok_or_else(|| bad("is not K/N"))?;
-        let k: usize = k.trim().parse().map_err(|_| bad("K is not a whole number"))?;
-        let n: usize = n.trim().parse().map_err(|_| bad("N is not a whole number"))?;
+        let k: usize = k
+            .trim()
+            .parse()
+            .map_err(|_| bad("K is not a whole number"))?;
+        let n: usize = n
+            .trim()
+            .parse()
+            .map_err(|_| bad("N is not a whole number"))?;
         if n == 0 || k == 0 || k > n {
             return Err(bad("needs 1 <= K <= N"));
         }
@@ -126,7 +132,9 @@ fn split_values(text: &str) -> Vec<String> {
 
 /// Parses `--set FIELD=V1,V2,...` into the field and its values.
 pub fn parse_set(text: &str) -> Result<(String, Vec<String>), SweepError> {
-    let o: Override = text.parse().map_err(|e: String| argument("--set", text, e))?;
+    let o: Override = text
+        .parse()
+        .map_err(|e: String| argument("--set", text, e))?;
     let values = split_values(&o.value);
     if values.iter().any(String::is_empty) {
         return Err(argument("--set", text, "has an empty value"));

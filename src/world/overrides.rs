@@ -120,7 +120,12 @@ fn set_in_table(
     set_in_item(item, rest, &join(walked, &Segment::Key(key)), value)
 }
 
-fn set_in_item(item: &mut Item, path: &[Segment], walked: &str, value: &Value) -> Result<(), String> {
+fn set_in_item(
+    item: &mut Item,
+    path: &[Segment],
+    walked: &str,
+    value: &Value,
+) -> Result<(), String> {
     let Some((first, rest)) = path.split_first() else {
         if item.is_table() || item.is_array_of_tables() || item.is_inline_table() {
             return Err(format!("`{walked}` is a table, not a value"));

@@ -1,0 +1,228 @@
+//! `itersteer sweep` and `itersteer merge`.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use clap::{Args, ValueEnum};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+
+use itersteer::record::output::write_atomically;
+use itersteer::scenario::report::{SweepReport, FORMAT};
+use itersteer::scenario::sweep::{
+    parse_seeds, parse_set, run_case, world_files, RecordPolicy, Shard, Sweep,
+};
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum Record {
+    /// Record nothing.
+    None,
+    /// Keep the MCAP file of every run that did not do what its world expects.
+    Failed,
+    /// Keep every run's MCAP file.
+    All,
+}
+
+/// Run every world × `--set` combination × seed, in parallel, and judge each
+/// run against its world's criteria.
+///
+/// Exit code 0 when every run does what its world expects, 3 when one does
+/// not, 130 when interrupted, 1 on an error (a bad world or override stops
+/// the sweep before anything runs).
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// World files, or directories of them (their `*.toml`, sorted).
+    #[arg(required = true)]
+    worlds: Vec<PathBuf>,
+    /// Seeds: `A..B` (inclusive), `A..=B` or `1,2,5`; default each world's own.
+    #[arg(long)]
+    seeds: Option<String>,
+    /// Override a world field for every run: `FIELD=V1,V2,...` sweeps its
+    /// values (repeatable; all combinations run).
+    #[arg(long = "set", value_name = "FIELD=V1,V2")]
+    sets: Vec<String>,
+    /// Parallel runs; default the number of cores.
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Run only the K-th of N disjoint parts: `K/N`.
+    #[arg(long)]
+    shard: Option<String>,
+    /// Directory for the MCAP files and `results.json`.
+    #[arg(long, default_value = "logs/sweep")]
+    out: PathBuf,
+    /// Also write the JUnit XML here.
+    #[arg(long, value_name = "FILE.xml")]
+    junit: Option<PathBuf>,
+    /// Also write the JSON results here (they always go to OUT/results.json).
+    #[arg(long, value_name = "FILE.json")]
+    json: Option<PathBuf>,
+    /// Which runs keep their MCAP file in OUT.
+    #[arg(long, value_enum, default_value = "failed")]
+    record: Record,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn interrupt_flag() -> Result<Arc<AtomicBool>> {
+    let flag = Arc::new(AtomicBool::new(false));
+    let handler = flag.clone();
+    ctrlc::set_handler(move || {
+        if handler.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+    })
+    .context("cannot install the Ctrl-C handler")?;
+    Ok(flag)
+}
+
+fn write_reports(report: &SweepReport, json: &[PathBuf], junit: Option<&PathBuf>) -> Result<()> {
+    for path in json {
+        write_atomically(path, report.to_json().as_bytes())?;
+    }
+    if let Some(path) = junit {
+        write_atomically(path, report.to_junit().as_bytes())?;
+    }
+    Ok(())
+}
+
+pub fn run(args: SweepArgs) -> Result<u8> {
+    let mut files = Vec::new();
+    for path in &args.worlds {
+        files.extend(world_files(path)?);
+    }
+    let seeds = args.seeds.as_deref().map(parse_seeds).transpose()?;
+    let sets = args
+        .sets
+        .iter()
+        .map(|s| parse_set(s))
+        .collect::<Result<Vec<_>, _>>()?;
+    let shard = args.shard.as_deref().map(Shard::parse).transpose()?;
+    if args.jobs == Some(0) {
+        anyhow::bail!("--jobs 0: needs at least one job");
+    }
+    let sweep = Sweep::new(&files, &sets, seeds.as_deref())?;
+    let cases: Vec<_> = sweep
+        .cases
+        .iter()
+        .filter(|c| shard.is_none_or(|s| s.holds(c.index)))
+        .collect();
+    let policy = match args.record {
+        Record::None => RecordPolicy::None,
+        Record::Failed => RecordPolicy::Failed,
+        Record::All => RecordPolicy::All,
+    };
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create {}", args.out.display()))?;
+
+    let jobs = args
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .context("cannot start the worker threads")?;
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        let bar =
+            ProgressBar::with_draw_target(Some(cases.len() as u64), ProgressDrawTarget::stderr());
+        bar.set_style(
+            ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} runs, {msg}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar())
+                .progress_chars("=> "),
+        );
+        bar
+    };
+    let interrupted = interrupt_flag()?;
+    let stop = || interrupted.load(Ordering::SeqCst);
+    let failed = std::sync::atomic::AtomicUsize::new(0);
+    let started = Instant::now();
+    let results: Vec<_> = pool.install(|| {
+        cases
+            .par_iter()
+            .map(|case| {
+                let r = run_case(&sweep.worlds[case.variant], case, policy, &args.out, &stop);
+                if !r.ok {
+                    failed.fetch_add(1, Ordering::Relaxed);
+                }
+                bar.set_message(format!(
+                    "{} not as expected",
+                    failed.load(Ordering::Relaxed)
+                ));
+                bar.inc(1);
+                r
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    let wall = started.elapsed().as_secs_f64();
+    let report = SweepReport {
+        format: FORMAT.into(),
+        total_cases: sweep.cases.len(),
+        shards: shard.into_iter().collect(),
+        cases: results,
+    };
+    let mut json = vec![args.out.join("results.json")];
+    json.extend(args.json.clone());
+    write_reports(&report, &json, args.junit.as_ref())?;
+    print!("{}", report.table());
+    let simulated: f64 = report.cases.iter().map(|c| c.duration).sum();
+    eprintln!(
+        "{} runs in {wall:.1} s on {jobs} jobs: {:.1} runs per minute, {:.0} s simulated ({:.1}x real time); results in {}",
+        report.cases.len(),
+        report.cases.len() as f64 / wall.max(1e-9) * 60.0,
+        simulated,
+        simulated / wall.max(1e-9),
+        args.out.join("results.json").display()
+    );
+    Ok(if stop() {
+        130
+    } else if report.ok() {
+        0
+    } else {
+        3
+    })
+}
+
+/// Merge the results of sweep shards into one JSON and JUnit report.
+///
+/// Exit code 0 when every run did what its world expects, 3 when one did
+/// not, 1 when the shards do not make up one whole sweep.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// Shard output directories (their `results.json`) or JSON result files.
+    #[arg(required = true)]
+    inputs: Vec<PathBuf>,
+    /// Write the merged JSON here.
+    #[arg(long, value_name = "FILE.json")]
+    json: Option<PathBuf>,
+    /// Write the merged JUnit XML here.
+    #[arg(long, value_name = "FILE.xml")]
+    junit: Option<PathBuf>,
+}
+
+fn results_file(input: &Path) -> PathBuf {
+    if input.is_dir() {
+        input.join("results.json")
+    } else {
+        input.to_path_buf()
+    }
+}
+
+pub fn merge(args: MergeArgs) -> Result<u8> {
+    let mut reports = Vec::new();
+    for input in &args.inputs {
+        let file = results_file(input);
+        let name = file.display().to_string();
+        let text = std::fs::read_to_string(&file).with_context(|| format!("cannot read {name}"))?;
+        reports.push((name.clone(), SweepReport::from_json(&text, &name)?));
+    }
+    let merged = SweepReport::merge(&reports)?;
+    write_reports(&merged, args.json.as_slice(), args.junit.as_ref())?;
+    print!("{}", merged.table());
+    Ok(if merged.ok() { 0 } else { 3 })
+}

@@ -1,0 +1,108 @@
+//! The regression suite: every shipped world with its criteria, and small
+//! seeded sweeps over replan periods and sensor noise, each run doing what
+//! its world documents — passing, or failing exactly its
+//! `expected_failures` (the wall across the path).
+
+use std::path::{Path, PathBuf};
+
+use rayon::prelude::*;
+
+use itersteer::scenario::sweep::{
+    parse_seeds, parse_set, run_case, world_files, CaseResult, RecordPolicy, Sweep,
+};
+
+fn run_sweep(files: &[PathBuf], sets: &[&str], seeds: Option<&str>) -> Vec<CaseResult> {
+    let sets: Vec<_> = sets.iter().map(|s| parse_set(s).unwrap()).collect();
+    let seeds = seeds.map(|s| parse_seeds(s).unwrap());
+    let sweep = Sweep::new(files, &sets, seeds.as_deref()).unwrap();
+    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("regression");
+    sweep
+        .cases
+        .par_iter()
+        .map(|c| {
+            run_case(
+                &sweep.worlds[c.variant],
+                c,
+                RecordPolicy::None,
+                &out,
+                &|| false,
+            )
+        })
+        .collect()
+}
+
+fn assert_all_as_expected(results: &[CaseResult]) {
+    let wrong: Vec<String> = results
+        .iter()
+        .filter(|r| !r.ok)
+        .map(|r| format!("{} {}: {:?}", r.verdict, r.case.id, r.failed_checks))
+        .collect();
+    assert!(wrong.is_empty(), "{wrong:#?}");
+}
+
+#[test]
+fn every_shipped_world_does_what_it_documents() {
+    let files = world_files(Path::new("worlds")).unwrap();
+    assert_eq!(files.len(), 10);
+    let results = run_sweep(&files, &[], None);
+    assert_all_as_expected(&results);
+    for r in &results {
+        let world = itersteer::world::World::load(Path::new(&r.case.world_file)).unwrap();
+        let expected = &world.spec.criteria.expected_failures;
+        if expected.is_empty() {
+            assert_eq!(r.verdict, "PASS", "{}", r.case.id);
+        } else {
+            assert_eq!(r.verdict, "EXPECTED_FAIL", "{}", r.case.id);
+            assert_eq!(&r.failed_checks, expected, "{}", r.case.id);
+        }
+    }
+    let wall = results
+        .iter()
+        .find(|r| r.case.world_file.ends_with("wall_across_path.toml"))
+        .unwrap();
+    assert!(
+        wall.outcome.starts_with("collision at "),
+        "{}",
+        wall.outcome
+    );
+}
+
+#[test]
+fn seeded_sweep_over_replan_periods_passes() {
+    let files = ["s_curve", "corridor", "low_friction_curve"]
+        .map(|w| PathBuf::from(format!("worlds/{w}.toml")));
+    let results = run_sweep(
+        &files,
+        &["supervisor.replan_period=0.1,0.2,0.5"],
+        Some("1..2"),
+    );
+    assert_eq!(results.len(), 18);
+    assert_all_as_expected(&results);
+}
+
+#[test]
+fn sweep_over_sensor_noise_passes_at_the_noisy_worlds_seed_and_period() {
+    // The noisy world's own seed and replan period, its noise halved and
+    // kept, in position and velocity.
+    let results = run_sweep(
+        &[PathBuf::from("worlds/noisy_sensors.toml")],
+        &[
+            "disturbances[0].velocity_std=0.01,0.02",
+            "disturbances[0].position_std=0.005,0.01",
+        ],
+        None,
+    );
+    assert_eq!(results.len(), 4);
+    assert_all_as_expected(&results);
+}
+
+#[test]
+fn world_expecting_failures_that_do_not_come_is_not_as_expected() {
+    let results = run_sweep(
+        &[PathBuf::from("worlds/paper_example_1.toml")],
+        &["criteria.expected_failures=[\"no_collision\"]"],
+        None,
+    );
+    assert_eq!(results[0].verdict, "UNEXPECTED_PASS");
+    assert!(!results[0].ok);
+}
