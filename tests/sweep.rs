@@ -324,3 +324,50 @@ fn failed_run_keeps_its_mcap_and_carries_its_checks_in_junit() {
     assert_eq!(cases[1]["verdict"], "PASS");
     assert_eq!(o.status.code(), Some(3));
 }
+
+#[test]
+fn interrupted_sweep_reports_what_ran_and_starts_nothing_more() {
+    let out = dir("interrupted");
+    let child = Command::new(env!("CARGO_BIN_EXE_itersteer"))
+        .args([
+            "sweep",
+            "worlds/figure_eight.toml",
+            "--seeds",
+            "1..20",
+            "--jobs",
+            "1",
+            "--record",
+            "none",
+            "--quiet",
+            "--out",
+            p(&out),
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Each 74 s figure-eight run takes seconds; stop during the first.
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(130),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    let cases = doc["cases"].as_array().unwrap();
+    assert!(
+        !cases.is_empty() && cases.len() < 20,
+        "{} cases",
+        cases.len()
+    );
+    assert_eq!(cases.last().unwrap()["verdict"], "INTERRUPTED");
+    assert_eq!(doc["total_cases"], 20);
+}

@@ -144,6 +144,9 @@ pub fn run(args: SweepArgs) -> Result<u8> {
     let results: Vec<_> = pool.install(|| {
         cases
             .par_iter()
+            // After Ctrl-C the runs under way end as interrupted; the rest
+            // do not start, and the report holds what ran.
+            .filter(|_| !stop())
             .map(|case| {
                 let r = run_case(&sweep.worlds[case.variant], case, policy, &args.out, &stop);
                 if !r.ok {

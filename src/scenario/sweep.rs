@@ -373,7 +373,19 @@ pub fn run_case(
     };
     let file = out_dir.join(format!("{}.mcap", case.id));
     let result = match policy {
-        RecordPolicy::None => Ok(super::run_until(world, options, &mut NullRecorder, stop)),
+        // A panic in the loop is this run's error, not the sweep's end (with
+        // a recording, `run_to_file` catches it and finishes the file).
+        RecordPolicy::None => std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            super::run_until(world, options, &mut NullRecorder, stop)
+        }))
+        .map_err(|payload| {
+            let reason = payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "panic with a non-text payload".into());
+            format!("the run failed: {reason}")
+        }),
         _ => run_to_file(
             world,
             options,
