@@ -4,6 +4,8 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
+use itersteer::report::{self, plan_figure, plan_figure::PlanFigure};
+
 use anyhow::{anyhow, bail, Result};
 use clap::{Args, ValueEnum};
 use serde::Serialize;
@@ -85,6 +87,10 @@ pub struct PlanArgs {
     /// Write the output to this file (atomically) instead of stdout.
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
+    /// Draw the plan like the paper's figures (jerk and acceleration;
+    /// velocity and position; limits dashed) into FILE.svg or FILE.png.
+    #[arg(long, value_name = "FILE.svg|FILE.png")]
+    plot: Option<PathBuf>,
 }
 
 fn parse_state(text: &str) -> Result<State, String> {
@@ -352,9 +358,25 @@ fn csv(plan: &Plan) -> String {
 pub fn run(args: PlanArgs) -> Result<()> {
     let request = build_request(&args)?;
     let settings = build_settings(&args);
+    // Refuse a plot name without a format before planning.
+    let plot_format = args.plot.as_deref().map(report::Format::of).transpose()?;
     let started = Instant::now();
     let plan = mtc::plan(&request, &settings)?;
     let seconds = started.elapsed().as_secs_f64();
+    if let (Some(path), Some(format)) = (&args.plot, plot_format) {
+        let figure = PlanFigure {
+            plan: &plan,
+            limits: request.limits,
+            t_end: args.example.and_then(plan_figure::paper_span),
+            title: match args.example {
+                Some(n) => format!("MTC plan, paper example {n} (Ts = {} s)", request.ts),
+                None => format!("MTC plan (Ts = {} s)", request.ts),
+            },
+        };
+        let bytes = report::render(&figure, format)?;
+        itersteer::record::output::write_atomically(path, &bytes)?;
+        eprintln!("wrote {}", path.display());
+    }
 
     let text = match args.format {
         Format::Table => table(&request, &settings, &plan, seconds),
