@@ -5,6 +5,7 @@
 mod check;
 mod inspect;
 mod plan;
+mod report;
 mod run;
 mod sweep;
 
@@ -36,6 +37,8 @@ enum Command {
     Sweep(sweep::SweepArgs),
     /// Merge the results of sweep shards into one JSON and JUnit report.
     Merge(sweep::MergeArgs),
+    /// Draw a recorded run as a self-contained HTML page, or one SVG or PNG.
+    Report(report::ReportArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -47,6 +50,7 @@ pub fn main() -> ExitCode {
         Command::Inspect(args) => inspect::run(args).map(|()| 0),
         Command::Sweep(args) => sweep::run(args),
         Command::Merge(args) => sweep::merge(args),
+        Command::Report(args) => report::run(args).map(|()| 0),
     };
     match result {
         Ok(code) => ExitCode::from(code),

@@ -21,6 +21,7 @@
 pub mod inspect;
 pub mod messages;
 pub mod output;
+pub mod read;
 mod scene;
 
 use std::collections::BTreeMap;

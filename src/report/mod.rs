@@ -4,6 +4,7 @@
 //! through the `dejavu` crate, so no system font is needed).
 
 pub mod plan_figure;
+pub mod run_report;
 
 use std::sync::Once;
 

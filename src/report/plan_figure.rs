@@ -53,7 +53,7 @@ fn range(values: impl Iterator<Item = f64>, pad: f64) -> std::ops::Range<f64> {
 
 /// The corner of a panel that the curves cross least, for the legend;
 /// `points` are in fractions of the panel (0 to 1 on both axes).
-fn quiet_corner(points: impl Iterator<Item = (f64, f64)>) -> SeriesLabelPosition {
+pub(crate) fn quiet_corner(points: impl Iterator<Item = (f64, f64)>) -> SeriesLabelPosition {
     let mut counts = [0usize; 4];
     for (x, y) in points {
         let left = x < 0.4;
@@ -95,7 +95,7 @@ pub fn tick_label(span: f64) -> impl Fn(&f64) -> String {
     }
 }
 
-fn fraction(value: f64, range: &std::ops::Range<f64>) -> f64 {
+pub(crate) fn fraction(value: f64, range: &std::ops::Range<f64>) -> f64 {
     (value - range.start) / (range.end - range.start)
 }
 
