@@ -2,6 +2,9 @@
 //! by reading the SVG back: panels, axes, series, dashed limits, the time
 //! span of the paper's figure, and the between-sample velocity peak.
 
+mod common;
+
+use common::svg_texts;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::process::{Command, Output};
@@ -17,23 +20,6 @@ fn out(name: &str) -> PathBuf {
     let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("plots");
     std::fs::create_dir_all(&d).unwrap();
     d.join(name)
-}
-
-/// Every `<text>` element's content, in order.
-fn texts(svg: &str) -> Vec<String> {
-    use quick_xml::events::Event;
-    let mut reader = quick_xml::Reader::from_str(svg);
-    let (mut out, mut inside) = (Vec::new(), false);
-    loop {
-        match reader.read_event().unwrap() {
-            Event::Start(e) if e.name().as_ref() == b"text" => inside = true,
-            Event::End(e) if e.name().as_ref() == b"text" => inside = false,
-            Event::Text(t) if inside => out.push(t.decode().unwrap().trim().to_string()),
-            Event::Eof => break,
-            _ => {}
-        }
-    }
-    out
 }
 
 /// Horizontal two-point polylines by stroke colour: `colour -> {y: count}`.
@@ -95,7 +81,7 @@ fn paper_examples_plot_both_panels_with_dashed_limits_over_the_papers_time_span(
             String::from_utf8_lossy(&o.stderr)
         );
         let svg = std::fs::read_to_string(&path).unwrap();
-        let t = texts(&svg);
+        let t = svg_texts(&svg);
         let has = |s: &str| t.iter().any(|x| x == s);
         assert!(has(&format!(
             "MTC plan, paper example {example} (Ts = 0.01 s)"

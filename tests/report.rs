@@ -1,6 +1,9 @@
 //! `itersteer report`: the pictures of recorded runs of shipped worlds,
 //! checked by reading the SVG and HTML back against the MCAP file.
 
+mod common;
+
+use common::svg_texts;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -64,22 +67,6 @@ fn replans(path: &Path) -> (Vec<String>, usize) {
     (outcomes, timings)
 }
 
-fn texts(svg: &str) -> Vec<String> {
-    use quick_xml::events::Event;
-    let mut reader = quick_xml::Reader::from_str(svg);
-    let (mut out, mut inside) = (Vec::new(), false);
-    loop {
-        match reader.read_event().unwrap() {
-            Event::Start(e) if e.name().as_ref() == b"text" => inside = true,
-            Event::End(e) if e.name().as_ref() == b"text" => inside = false,
-            Event::Text(t) if inside => out.push(t.decode().unwrap().trim().to_string()),
-            Event::Eof => break,
-            _ => {}
-        }
-    }
-    out
-}
-
 fn report_svg(mcap: &Path, name: &str) -> String {
     let svg = out(name);
     let o = itersteer(&["report", p(mcap), "--out", p(&svg)]);
@@ -102,7 +89,7 @@ fn report_draws_every_panel_and_one_marker_per_replan() {
     ] {
         let mcap = record(world, &format!("{name}.mcap"), &[]);
         let svg = report_svg(&mcap, &format!("{name}.svg"));
-        let t = texts(&svg);
+        let t = svg_texts(&svg);
         let has = |s: &str| t.iter().any(|x| x == s);
         for label in [
             "top view (world frame)",
@@ -154,7 +141,7 @@ fn report_shows_obstacles_friction_zones_and_solve_times() {
         &["--solve-times"],
     );
     let svg = report_svg(&corridor, "corridor_timed.svg");
-    let t = texts(&svg);
+    let t = svg_texts(&svg);
     assert!(t.iter().any(|x| x == "obstacles"));
     let (_, timings) = replans(&corridor);
     assert!(
@@ -165,7 +152,7 @@ fn report_shows_obstacles_friction_zones_and_solve_times() {
     assert!(t.iter().any(|x| x == "solve time [ms]"));
 
     let ice = record("worlds/low_friction_curve.toml", "ice_zone.mcap", &[]);
-    let t = texts(&report_svg(&ice, "ice_zone.svg"));
+    let t = svg_texts(&report_svg(&ice, "ice_zone.svg"));
     assert!(
         t.iter().any(|x| x.starts_with("friction zone μ = ")),
         "{t:?}"

@@ -7,6 +7,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 
 use itersteer::record::inspect::{inspect, verify, Inspection};
+use itersteer::scenario::CheckResult;
 
 /// Show a recorded run's channels, message counts and rates, time span,
 /// attachments, and its summary and verdict from the metadata.
@@ -36,24 +37,10 @@ fn clock(ns: u64) -> String {
 
 /// The summary metadata's checks, one line each.
 fn checks(summary: &serde_json::Value, out: &mut String) {
-    for c in summary["checks"].as_array().into_iter().flatten() {
-        let _ = writeln!(
-            out,
-            "  {} {:<25} {} (expected {}){}",
-            if c["passed"].as_bool() == Some(true) {
-                "pass"
-            } else {
-                "FAIL"
-            },
-            c["name"].as_str().unwrap_or("?"),
-            c["actual"].as_str().unwrap_or("?"),
-            c["expected"].as_str().unwrap_or("?"),
-            if c["optional"].as_bool() == Some(true) {
-                " [optional]"
-            } else {
-                ""
-            }
-        );
+    let checks: Vec<CheckResult> =
+        serde_json::from_value(summary["checks"].clone()).unwrap_or_default();
+    for c in &checks {
+        let _ = writeln!(out, "  {}", c.line());
     }
 }
 

@@ -134,15 +134,7 @@ pub fn summary_text(file: &str, s: &RunSummary) -> String {
         s.contact_steps
     );
     for c in &s.checks {
-        let _ = writeln!(
-            out,
-            "  {} {:<25} {} (expected {}){}",
-            if c.passed { "pass" } else { "FAIL" },
-            c.name,
-            c.actual,
-            c.expected,
-            if c.optional { " [optional]" } else { "" }
-        );
+        let _ = writeln!(out, "  {}", c.line());
     }
     if !s.as_expected || !s.passed {
         let _ = writeln!(

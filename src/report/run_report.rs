@@ -7,6 +7,7 @@
 
 use std::fmt::Write as _;
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -205,6 +206,35 @@ impl TopView<'_> {
     }
 }
 
+type TimeChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// A panel over time `t` (s) with its caption, mesh and axis labels.
+fn time_panel<'a, DB: DrawingBackend>(
+    area: &Area<'a, DB>,
+    caption: &str,
+    y_desc: &str,
+    t: &std::ops::Range<f64>,
+    y: &std::ops::Range<f64>,
+) -> Result<TimeChart<'a, DB>, FigureError> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, (FONT, 16))
+        .margin(8)
+        .x_label_area_size(30)
+        .y_label_area_size(60)
+        .build_cartesian_2d(t.clone(), y.clone())
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("t [s]")
+        .y_desc(y_desc)
+        .x_label_formatter(&tick_label(t.end - t.start))
+        .y_label_formatter(&tick_label(y.end - y.start))
+        .label_style((FONT, 12))
+        .draw()
+        .map_err(err)?;
+    Ok(chart)
+}
+
 /// Measured, true and reference `v`, `a`, `j` with limits and replan lines.
 pub struct Profiles<'a>(pub &'a RunLog);
 
@@ -237,22 +267,13 @@ impl Profiles<'_> {
                     .chain([limit, -limit]),
                 0.1,
             );
-            let mut chart = ChartBuilder::on(area)
-                .caption(format!("{name}: measured, true, reference"), (FONT, 16))
-                .margin(8)
-                .x_label_area_size(30)
-                .y_label_area_size(55)
-                .build_cartesian_2d(t.clone(), y.clone())
-                .map_err(err)?;
-            chart
-                .configure_mesh()
-                .x_desc("t [s]")
-                .y_desc(format!("{name} [{unit}]"))
-                .x_label_formatter(&tick_label(t.end - t.start))
-                .y_label_formatter(&tick_label(y.end - y.start))
-                .label_style((FONT, 12))
-                .draw()
-                .map_err(err)?;
+            let mut chart = time_panel(
+                area,
+                &format!("{name}: measured, true, reference"),
+                &format!("{name} [{unit}]"),
+                &t,
+                &y,
+            )?;
             chart
                 .draw_series(replans.iter().map(|&r| {
                     PathElement::new(
@@ -339,22 +360,7 @@ impl Tracking<'_> {
                 _ => r.3,
             };
             let y = span(log.tracking.iter().map(pick).chain([0.0]), 0.1);
-            let mut chart = ChartBuilder::on(area)
-                .caption(title, (FONT, 16))
-                .margin(8)
-                .x_label_area_size(30)
-                .y_label_area_size(60)
-                .build_cartesian_2d(t.clone(), y.clone())
-                .map_err(err)?;
-            chart
-                .configure_mesh()
-                .x_desc("t [s]")
-                .y_desc(format!("[{unit}]"))
-                .x_label_formatter(&tick_label(t.end - t.start))
-                .y_label_formatter(&tick_label(y.end - y.start))
-                .label_style((FONT, 12))
-                .draw()
-                .map_err(err)?;
+            let mut chart = time_panel(area, title, &format!("[{unit}]"), &t, &y)?;
             chart
                 .draw_series(LineSeries::new(
                     log.tracking.iter().map(|r| (r.0, pick(r))),

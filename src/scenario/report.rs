@@ -332,15 +332,7 @@ fn checks_text(c: &CaseResult, failed_only: bool) -> String {
         );
     }
     for check in c.checks.iter().filter(|k| !failed_only || !k.passed) {
-        let _ = writeln!(
-            out,
-            "{} {}: {} (expected {}){}",
-            if check.passed { "pass" } else { "FAIL" },
-            check.name,
-            check.actual,
-            check.expected,
-            if check.optional { " [optional]" } else { "" }
-        );
+        let _ = writeln!(out, "{}", check.line());
     }
     out
 }

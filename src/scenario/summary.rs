@@ -102,7 +102,23 @@ pub struct CheckResult {
     /// Whether it holds.
     pub passed: bool,
     /// Reported only: it does not decide the verdict.
+    #[serde(default)]
     pub optional: bool,
+}
+
+impl CheckResult {
+    /// One line: `pass name  actual (expected …)`, marked `[optional]` for
+    /// a check that does not decide the verdict.
+    pub fn line(&self) -> String {
+        format!(
+            "{} {:<25} {} (expected {}){}",
+            if self.passed { "pass" } else { "FAIL" },
+            self.name,
+            self.actual,
+            self.expected,
+            if self.optional { " [optional]" } else { "" }
+        )
+    }
 }
 
 /// Wall-clock figures: never part of a determinism comparison.

@@ -54,3 +54,20 @@ pub fn assert_minimal(request: &PlanRequest, plan: &Plan, settings: &PlannerSett
         plan.kf_star
     );
 }
+
+/// Every `<text>` element's content of an SVG document, in order.
+pub fn svg_texts(svg: &str) -> Vec<String> {
+    use quick_xml::events::Event;
+    let mut reader = quick_xml::Reader::from_str(svg);
+    let (mut out, mut inside) = (Vec::new(), false);
+    loop {
+        match reader.read_event().unwrap() {
+            Event::Start(e) if e.name().as_ref() == b"text" => inside = true,
+            Event::End(e) if e.name().as_ref() == b"text" => inside = false,
+            Event::Text(t) if inside => out.push(t.decode().unwrap().trim().to_string()),
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    out
+}
