@@ -80,14 +80,12 @@ fn report_svg(mcap: &Path, name: &str) -> String {
 }
 
 #[test]
-fn report_draws_every_panel_and_one_marker_per_replan() {
-    for (world, name) in [
-        ("worlds/s_curve.toml", "s_curve"),
-        ("worlds/corridor.toml", "corridor"),
-        ("worlds/low_friction_curve.toml", "ice"),
-        ("worlds/wall_across_path.toml", "wall"),
-    ] {
-        let mcap = record(world, &format!("{name}.mcap"), &[]);
+fn report_draws_every_panel_and_one_marker_per_replan_for_every_shipped_world() {
+    let worlds = itersteer::scenario::sweep::world_files(Path::new("worlds")).unwrap();
+    assert_eq!(worlds.len(), 10);
+    for world in &worlds {
+        let name = world.file_stem().unwrap().to_str().unwrap();
+        let mcap = record(p(world), &format!("{name}.mcap"), &[]);
         let svg = report_svg(&mcap, &format!("{name}.svg"));
         let t = svg_texts(&svg);
         let has = |s: &str| t.iter().any(|x| x == s);
