@@ -427,11 +427,13 @@ impl SolveTimes<'_> {
     }
 }
 
+/// Each figure's `Figure` impl: fill, draw, present, at [`WIDTH`] by the
+/// figure's own `height()`.
 macro_rules! figure {
-    ($name:ident, $height:expr) => {
+    ($name:ident) => {
         impl Figure for $name<'_> {
             fn size(&self) -> (u32, u32) {
-                (WIDTH, $height)
+                (WIDTH, self.height())
             }
             fn draw_svg(&self, root: &Area<SVGBackend<'_>>) -> Result<(), FigureError> {
                 root.fill(&WHITE).map_err(err)?;
@@ -470,31 +472,43 @@ impl TopView<'_> {
     }
 }
 
-impl Figure for TopView<'_> {
-    fn size(&self) -> (u32, u32) {
-        (WIDTH, self.height())
-    }
-    fn draw_svg(&self, root: &Area<SVGBackend<'_>>) -> Result<(), FigureError> {
-        root.fill(&WHITE).map_err(err)?;
-        self.draw(root)?;
-        root.present().map_err(err)
-    }
-    fn draw_bitmap(&self, root: &Area<BitMapBackend<'_>>) -> Result<(), FigureError> {
-        root.fill(&WHITE).map_err(err)?;
-        self.draw(root)?;
-        root.present().map_err(err)
+impl Profiles<'_> {
+    /// Height, pixels.
+    pub fn height(&self) -> u32 {
+        840
     }
 }
-figure!(Profiles, 840);
-figure!(Tracking, 600);
-figure!(SolveTimes, 280);
+
+impl Tracking<'_> {
+    /// Height, pixels.
+    pub fn height(&self) -> u32 {
+        600
+    }
+}
+
+impl SolveTimes<'_> {
+    /// Height, pixels.
+    pub fn height(&self) -> u32 {
+        280
+    }
+}
+
+figure!(TopView);
+figure!(Profiles);
+figure!(Tracking);
+figure!(SolveTimes);
 
 /// Every figure stacked: the one-file SVG or PNG report.
 pub struct Report<'a>(pub &'a RunLog);
 
 impl Report<'_> {
     fn heights(&self) -> [u32; 4] {
-        [TopView(self.0).height(), 840, 600, 280]
+        [
+            TopView(self.0).height(),
+            Profiles(self.0).height(),
+            Tracking(self.0).height(),
+            SolveTimes(self.0).height(),
+        ]
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &Area<DB>) -> Result<(), FigureError> {
