@@ -2,10 +2,9 @@
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::atomic::Ordering;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
 
 use itersteer::record::RecordSettings;
@@ -152,23 +151,6 @@ pub fn summary_text(file: &str, s: &RunSummary) -> String {
     out
 }
 
-/// Exit code of a run stopped by Ctrl-C: 128 + SIGINT, as shells report it.
-pub const EXIT_INTERRUPTED: u8 = 130;
-
-/// Sets a flag on the first Ctrl-C (SIGINT); a second one ends the process
-/// at once.
-fn interrupt_flag() -> Result<Arc<AtomicBool>> {
-    let flag = Arc::new(AtomicBool::new(false));
-    let handler_flag = flag.clone();
-    ctrlc::set_handler(move || {
-        if handler_flag.swap(true, Ordering::SeqCst) {
-            std::process::exit(i32::from(EXIT_INTERRUPTED));
-        }
-    })
-    .context("cannot install the Ctrl-C handler")?;
-    Ok(flag)
-}
-
 pub fn run(args: RunArgs) -> Result<u8> {
     let world = match &args.world {
         Some(path) => World::load(path)?,
@@ -181,7 +163,7 @@ pub fn run(args: RunArgs) -> Result<u8> {
         replans: 0,
     };
     let options = RunOptions { seed: args.seed };
-    let interrupted = interrupt_flag()?;
+    let interrupted = super::interrupt_flag()?;
     let stop = || interrupted.load(Ordering::SeqCst);
     let summary = match &args.out {
         None => scenario::run_until(&world, options, &mut progress, &stop),
@@ -206,7 +188,7 @@ pub fn run(args: RunArgs) -> Result<u8> {
         print!("{}", summary_text(&world.file, &summary));
     }
     Ok(match summary.outcome {
-        Some(Outcome::Interrupted { .. }) => EXIT_INTERRUPTED,
+        Some(Outcome::Interrupted { .. }) => super::EXIT_INTERRUPTED,
         _ if summary.passed => 0,
         _ => 3,
     })

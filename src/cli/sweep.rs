@@ -1,8 +1,7 @@
 //! `itersteer sweep` and `itersteer merge`.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::atomic::Ordering;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
@@ -67,18 +66,6 @@ pub struct SweepArgs {
     quiet: bool,
 }
 
-fn interrupt_flag() -> Result<Arc<AtomicBool>> {
-    let flag = Arc::new(AtomicBool::new(false));
-    let handler = flag.clone();
-    ctrlc::set_handler(move || {
-        if handler.swap(true, Ordering::SeqCst) {
-            std::process::exit(130);
-        }
-    })
-    .context("cannot install the Ctrl-C handler")?;
-    Ok(flag)
-}
-
 fn write_reports(report: &SweepReport, json: &[PathBuf], junit: Option<&PathBuf>) -> Result<()> {
     for path in json {
         write_atomically(path, report.to_json().as_bytes())?;
@@ -137,7 +124,7 @@ pub fn run(args: SweepArgs) -> Result<u8> {
         );
         bar
     };
-    let interrupted = interrupt_flag()?;
+    let interrupted = super::interrupt_flag()?;
     let stop = || interrupted.load(Ordering::SeqCst);
     let failed = std::sync::atomic::AtomicUsize::new(0);
     let started = Instant::now();
@@ -183,7 +170,7 @@ pub fn run(args: SweepArgs) -> Result<u8> {
         args.out.join("results.json").display()
     );
     Ok(if stop() {
-        130
+        super::EXIT_INTERRUPTED
     } else if report.ok() {
         0
     } else {
