@@ -193,12 +193,7 @@ pub fn run_until(
         ViolationWatch::new("acceleration", limits.a_abs_max(), tolerance),
         ViolationWatch::new("jerk", limits.j_max, tolerance),
     ];
-    let mut shaper = CommandShaper::new(
-        spec.start.v,
-        spec.start.a,
-        limits.j_max,
-        (limits.a_min * 1.1, limits.a_max * 1.1),
-    );
+    let mut shaper = CommandShaper::new(spec.start.v, spec.start.a, limits);
 
     let outcome = loop {
         let step = sim.step_index();

@@ -17,7 +17,7 @@
 //! arc length, for small errors). The wheel speeds are the unicycle's
 //! inverse kinematics `(v ∓ ω track/2) / r`.
 
-use crate::mtc::State;
+use crate::mtc::{Limits, State};
 use crate::sim::WheelCommand;
 use crate::world::GainsSpec;
 
@@ -74,42 +74,69 @@ pub fn track(
     }
 }
 
-/// Shapes the forward command so that the drive never sees a jump: the
-/// commanded velocity follows the controller's through an acceleration that
-/// moves by at most `j_max·(1 + JERK_MARGIN)·dt` per step, with the plan's
-/// acceleration as feedforward. A replan restarts the reference from the
-/// measured state, which differs from the old reference by tracking error and
-/// noise; without shaping, that difference reaches the wheels as a force step,
-/// an unbounded jerk.
+/// Shapes the forward command so that what reaches the drive keeps every
+/// limit: its acceleration moves by at most `j_max·dt` per step, stays
+/// within `[a_min, a_max]`, and never exceeds what the jerk limit can still
+/// bring back to zero before the velocity crosses `v_max` (or `v_min`) — the
+/// governor `−√(2 j (v − v_min)) ≤ a ≤ √(2 j (v_max − v))`, Proposition 1
+/// of the planner applied to the command. The plan's acceleration is the
+/// feedforward, the controller's velocity the target.
+///
+/// A replan restarts the reference from the measured state, which differs
+/// from the old reference by tracking error and noise; without shaping,
+/// that difference would reach the wheels as a force step, an unbounded
+/// jerk.
+///
+/// # Timing
+/// The velocity handed to the drive is the setpoint at the *start* of the
+/// step and the acceleration the one to hold through it, so that the
+/// drive's speed feedback `k (v_set − v)` sees zero error when the robot
+/// follows the command exactly. Handing it the end-of-step velocity (as an
+/// earlier version did) adds `k·a·dt` of acceleration the feedforward does
+/// not know about; its settling after every change of the jerk put the
+/// true jerk 5 % (at `j_max` = 1 m/s³) to 12 % (at 0.5 m/s³) above the
+/// commanded one.
 #[derive(Clone, Copy, Debug)]
 pub struct CommandShaper {
     v: f64,
     a: f64,
     gain: f64,
-    j_max: f64,
-    a_bounds: (f64, f64),
+    limits: Limits,
 }
 
-/// Slack of the shaped command's jerk over the limit (fraction).
-pub const JERK_MARGIN: f64 = 0.0;
 /// Gain of the shaped velocity towards the controller's, 1/s.
 pub const SHAPER_GAIN: f64 = 8.0;
 
 impl CommandShaper {
-    /// Starts at velocity `v` (m/s) and acceleration `a` (m/s²).
-    pub fn new(v: f64, a: f64, j_max: f64, a_bounds: (f64, f64)) -> Self {
+    /// Starts at velocity `v` (m/s) and acceleration `a` (m/s²), holding
+    /// the command within `limits`.
+    pub fn new(v: f64, a: f64, limits: Limits) -> Self {
         Self {
             v,
             a,
             gain: SHAPER_GAIN,
-            j_max: j_max * (1.0 + JERK_MARGIN),
-            a_bounds,
+            limits,
         }
     }
 
     /// The shaped (commanded) acceleration now, m/s².
     pub fn acceleration(&self) -> f64 {
         self.a
+    }
+
+    /// The shaped (commanded) velocity now, m/s.
+    pub fn velocity(&self) -> f64 {
+        self.v
+    }
+
+    /// The acceleration bounds at velocity `v`: the limits and the governor
+    /// of the type docs, m/s².
+    fn acceleration_bounds(&self, v: f64) -> (f64, f64) {
+        let l = &self.limits;
+        let two_j = 2.0 * l.j_max;
+        let hi = l.a_max.min((two_j * (l.v_max - v).max(0.0)).sqrt());
+        let lo = l.a_min.max(-(two_j * (v - l.v_min).max(0.0)).sqrt());
+        (lo.min(hi), hi)
     }
 
     /// One step of `dt` towards `command` with feedforward `a_ff`; returns
@@ -122,17 +149,17 @@ impl CommandShaper {
         track_width: f64,
         wheel_radius: f64,
     ) -> TrackingCommand {
-        let wanted =
-            (a_ff + self.gain * (command.v - self.v)).clamp(self.a_bounds.0, self.a_bounds.1);
-        let step = self.j_max * dt;
+        let (lo, hi) = self.acceleration_bounds(self.v);
+        let wanted = (a_ff + self.gain * (command.v - self.v)).clamp(lo, hi);
+        let step = self.limits.j_max * dt;
         self.a += (wanted - self.a).clamp(-step, step);
-        self.v += self.a * dt;
         command.v = self.v;
         command.wheels = WheelCommand {
             left: (self.v - command.omega * track_width / 2.0) / wheel_radius,
             right: (self.v + command.omega * track_width / 2.0) / wheel_radius,
             accel: self.a,
         };
+        self.v += self.a * dt;
         command
     }
 }
