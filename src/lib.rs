@@ -1,3 +1,4 @@
+pub mod estimate;
 pub mod mtc;
 pub mod path;
 pub mod record;

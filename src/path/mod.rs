@@ -142,7 +142,8 @@ pub struct Path {
 /// Largest spacing of the coarse index, m.
 const INDEX_SPACING: f64 = 0.02;
 
-fn wrap_angle(a: f64) -> f64 {
+/// `a` wrapped into [-π, π), rad.
+pub fn wrap_angle(a: f64) -> f64 {
     let w =
         (a + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) - std::f64::consts::PI;
     if w <= -std::f64::consts::PI {

@@ -4,8 +4,10 @@
 use std::time::Duration;
 
 use crate::mtc::{Plan, State};
-use crate::sim::{Measurement, TrueState};
-use crate::steer::{Replan, TrackingCommand, TrackingErrors};
+use crate::estimate::Estimate;
+use crate::sim::{Reading, TrueState};
+use super::Outcome;
+use crate::steer::{Replan, ReplanOutcome, TrackingCommand, TrackingErrors};
 
 /// Everything about one physics step.
 #[derive(Clone, Debug)]
@@ -24,22 +26,24 @@ pub struct StepRecord {
     pub a_true: f64,
     /// True jerk (10 ms difference), m/s³.
     pub j_true: f64,
-    /// What the supervisor measured.
-    pub measurement: Measurement,
-    /// Measured arc length, m.
-    pub s_measured: f64,
-    /// Measured jerk (10 ms difference of the measured acceleration), m/s³.
-    pub j_measured: f64,
+    /// What reached the estimator.
+    pub reading: Reading,
+    /// The estimate the supervisor and the controller acted on.
+    pub estimate: Estimate,
+    /// Estimated jerk (10 ms difference of the estimated acceleration), m/s³.
+    pub j_estimated: f64,
     /// The active plan's state now.
     pub reference: State,
     /// The active plan's jerk now, m/s³.
     pub reference_jerk: f64,
-    /// Errors of the measured pose, which the controller acts on.
+    /// Errors of the estimated pose, which the controller acts on.
     pub errors: TrackingErrors,
     /// The controller's command.
     pub command: TrackingCommand,
     /// Whether the robot touched an obstacle in the step before.
     pub in_contact: bool,
+    /// Whether the step counts for limit compliance.
+    pub judged: bool,
 }
 
 /// One replan and its wall-clock solve time.
@@ -112,6 +116,35 @@ pub enum Event {
 }
 
 impl Event {
+    /// The event of a replan at `t` (s), if it is one worth a log line.
+    pub fn of_replan(t: f64, outcome: &ReplanOutcome) -> Option<Event> {
+        match outcome {
+            ReplanOutcome::Planned {
+                recovery: Some(r), ..
+            } => Some(Event::Recovery {
+                t,
+                cause: r.cause.condition.to_string(),
+                excess_v: r.excess.v_above_max.max(r.excess.v_below_min),
+                excess_a: r.excess.a_above_max.max(r.excess.a_below_min),
+            }),
+            ReplanOutcome::Failed { error } => Some(Event::PlannerFailure {
+                t,
+                error: error.clone(),
+            }),
+            _ => None,
+        }
+    }
+
+    /// The event of how a run ended.
+    pub fn of_outcome(outcome: &Outcome) -> Event {
+        match *outcome {
+            Outcome::GoalReached { time } => Event::GoalReached { t: time },
+            Outcome::Collision { time } => Event::Collision { t: time },
+            Outcome::Timeout { time } => Event::Timeout { t: time },
+            Outcome::Interrupted { time } => Event::Interrupted { t: time },
+        }
+    }
+
     /// Simulated time, s.
     pub fn time(&self) -> f64 {
         match *self {

@@ -296,17 +296,17 @@ impl RunSummary {
     /// `judged`: the step counts for limit compliance (the 10 ms differences
     /// have a full window, and no impulse happened in the last
     /// [`PUSH_EXCLUSION`] s).
-    pub(super) fn add_step(&mut self, r: &StepRecord, judged: bool) {
+    pub(super) fn add_step(&mut self, r: &StepRecord) {
         self.steps += 1;
         let d = r.true_errors.lateral.abs();
         self.cross_track_max = self.cross_track_max.max(d);
         self.cross_track_sq += d * d;
         self.slip_max = self.slip_max.max(r.truth.v_lateral.abs());
         self.heading_error_max = self.heading_error_max.max(r.true_errors.heading.abs());
-        if judged {
-            self.velocity.add(r.measurement.v, r.truth.v_forward);
-            self.acceleration.add(r.measurement.a, r.a_true);
-            self.jerk.add(r.j_measured, r.j_true);
+        if r.judged {
+            self.velocity.add(r.estimate.v, r.truth.v_forward);
+            self.acceleration.add(r.estimate.a, r.a_true);
+            self.jerk.add(r.j_estimated, r.j_true);
         }
         if r.in_contact {
             self.contact_steps += 1;

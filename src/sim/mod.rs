@@ -22,19 +22,14 @@
 //! which the default build already is (tested).
 //!
 //! # Sensors
-//! The supervisor never sees the true state. [`Sensors`] adds the world's
-//! seeded Gaussian noise and bias to pose, velocity and acceleration, delays
-//! them by the configured number of steps, and low-pass filters velocity and
-//! acceleration with a first-order filter of time constant
-//! [`SENSOR_FILTER_TAU`] (what a wheel-odometry/IMU fusion with a short
-//! window does), compensating the velocity filter's lag with the filtered
-//! acceleration. The true state is kept for metrics.
+//! The supervisor never sees the true state: [`Sensors`] turns it into the
+//! readings a robot has (see [`sensors`]); the true state is kept for
+//! metrics.
+
+pub mod sensors;
 
 use std::collections::VecDeque;
 
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, Normal};
 use rapier2d::prelude::*;
 
 use crate::path::Pose;
@@ -42,8 +37,6 @@ use crate::world::{DisturbanceSpec, Footprint, ObstacleSpec, World, GRAVITY};
 
 /// Bandwidth of each wheel's speed controller, 1/s.
 pub const WHEEL_SPEED_GAIN: f64 = 40.0;
-/// Time constant of the velocity and acceleration filter, s.
-pub const SENSOR_FILTER_TAU: f64 = 0.02;
 
 /// Wheel speed setpoints (rad/s) and the acceleration feedforward of the
 /// drive (m/s²), which the wheel controllers add to their speed feedback.
@@ -72,16 +65,7 @@ pub struct TrueState {
     pub a_forward: f64,
 }
 
-/// What the supervisor measures.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Measurement {
-    /// Measured pose.
-    pub pose: Pose,
-    /// Measured, filtered velocity along the heading, m/s.
-    pub v: f64,
-    /// Measured, filtered acceleration along the heading, m/s².
-    pub a: f64,
-}
+pub use sensors::{Reading, Sensors};
 
 struct Push {
     step: u64,
@@ -357,97 +341,3 @@ impl Sim {
     }
 }
 
-/// Noise, bias, delay and filtering between the true state and the supervisor.
-pub struct Sensors {
-    rng: ChaCha8Rng,
-    position: Option<Normal<f64>>,
-    heading: Option<Normal<f64>>,
-    velocity: Option<Normal<f64>>,
-    acceleration: Option<Normal<f64>>,
-    velocity_bias: f64,
-    acceleration_bias: f64,
-    delayed: VecDeque<Measurement>,
-    delay_steps: usize,
-    filtered: Option<(f64, f64)>,
-    alpha: f64,
-}
-
-fn normal(std: f64) -> Option<Normal<f64>> {
-    (std > 0.0).then(|| Normal::new(0.0, std).expect("a positive standard deviation"))
-}
-
-impl Sensors {
-    /// The sensors of `world`, seeded with `seed`.
-    pub fn new(world: &World, seed: u64) -> Sensors {
-        let mut s = Sensors {
-            rng: ChaCha8Rng::seed_from_u64(seed),
-            position: None,
-            heading: None,
-            velocity: None,
-            acceleration: None,
-            velocity_bias: 0.0,
-            acceleration_bias: 0.0,
-            delayed: VecDeque::new(),
-            delay_steps: 0,
-            filtered: None,
-            alpha: world.spec.sim.dt / (SENSOR_FILTER_TAU + world.spec.sim.dt),
-        };
-        for d in &world.spec.disturbances {
-            if let DisturbanceSpec::SensorNoise {
-                position_std,
-                heading_std,
-                velocity_std,
-                acceleration_std,
-                velocity_bias,
-                acceleration_bias,
-                delay,
-            } = d
-            {
-                s.position = normal(*position_std);
-                s.heading = normal(*heading_std);
-                s.velocity = normal(*velocity_std);
-                s.acceleration = normal(*acceleration_std);
-                s.velocity_bias = *velocity_bias;
-                s.acceleration_bias = *acceleration_bias;
-                s.delay_steps = (delay / world.spec.sim.dt).round() as usize;
-            }
-        }
-        s
-    }
-
-    /// Takes one reading of `truth`; returns what the supervisor sees now.
-    pub fn read(&mut self, truth: &TrueState) -> Measurement {
-        let mut draw = |n: &Option<Normal<f64>>| n.map_or(0.0, |n| n.sample(&mut self.rng));
-        let dx = draw(&self.position);
-        let dy = draw(&self.position);
-        let dtheta = draw(&self.heading);
-        let dv = draw(&self.velocity);
-        let da = draw(&self.acceleration);
-        let raw_v = truth.v_forward + dv + self.velocity_bias;
-        let raw_a = truth.a_forward + da + self.acceleration_bias;
-        let (v, a) = match self.filtered {
-            None => (raw_v, raw_a),
-            Some((v, a)) => (v + self.alpha * (raw_v - v), a + self.alpha * (raw_a - a)),
-        };
-        self.filtered = Some((v, a));
-        // A first-order filter lags a ramp by exactly tau times its slope:
-        // adding that back keeps the velocity estimate unbiased while the
-        // robot accelerates (otherwise every replan would start a few mm/s
-        // behind the robot and the drive would jerk to catch up).
-        let v = v + SENSOR_FILTER_TAU * a;
-        let now = Measurement {
-            pose: Pose {
-                x: truth.pose.x + dx,
-                y: truth.pose.y + dy,
-                theta: truth.pose.theta + dtheta,
-            },
-            v,
-            a,
-        };
-        self.delayed.push_back(now);
-        if self.delayed.len() > self.delay_steps + 1 {
-            self.delayed.pop_front();
-        }
-        self.delayed[0]
-    }
-}

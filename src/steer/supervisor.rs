@@ -204,6 +204,11 @@ impl Supervisor {
         }
     }
 
+    /// The physics step, s.
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
     /// The sampling period for a horizon of `remaining` seconds.
     pub fn sampling_period(&self, remaining: f64) -> f64 {
         let mut ts = self.ts;

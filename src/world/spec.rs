@@ -37,6 +37,9 @@ pub struct WorldSpec {
     /// Things that happen to the robot.
     #[serde(default)]
     pub disturbances: Vec<DisturbanceSpec>,
+    /// The state estimator between the sensors and the supervisor.
+    #[serde(default)]
+    pub estimator: EstimatorSpec,
     /// Pass/fail thresholds of the scenario runner.
     #[serde(default)]
     pub criteria: CriteriaSpec,
@@ -384,15 +387,105 @@ pub enum DisturbanceSpec {
         /// Constant acceleration bias, m/s². Default 0.
         #[serde(default)]
         acceleration_bias: f64,
-        /// Measurement delay, s. Default 0.
+        /// Measurement delay, s: every reading reaches the estimator this
+        /// late. Default 0.
         #[serde(default)]
         delay: f64,
+        /// Encoder resolution, ticks per wheel revolution; 0 for ideal
+        /// encoders. The odometry velocity is the tick count over
+        /// [`ODOMETRY_WINDOW`] s. Default 0.
+        #[serde(default)]
+        encoder_ticks: u32,
+        /// Random walk of the accelerometer bias, m/s² per √s (the bias
+        /// starts at `acceleration_bias`). Default 0.
+        #[serde(default)]
+        acceleration_bias_walk: f64,
+        /// Standard deviation of the gyro's yaw rate, rad/s. Default 0.
+        #[serde(default)]
+        gyro_std: f64,
+        /// Constant gyro bias, rad/s. Default 0.
+        #[serde(default)]
+        gyro_bias: f64,
+        /// Rate of the pose fixes (localization), Hz; 0 for a fix every
+        /// physics step. Default 0.
+        #[serde(default)]
+        pose_rate: f64,
+        /// Intervals in which one sensor gives nothing. Default: none.
+        #[serde(default)]
+        dropouts: Vec<DropoutSpec>,
     },
     /// A delay between a wheel command and its effect, s.
     ActuatorDelay {
         /// Delay, s.
         delay: f64,
     },
+}
+
+/// Window of the odometry's tick count, s.
+pub const ODOMETRY_WINDOW: f64 = 0.01;
+
+/// A sensor of the robot.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SensorKind {
+    /// The pose fixes (localization).
+    Pose,
+    /// The wheel encoders.
+    Odometry,
+    /// The accelerometer and the gyro.
+    Imu,
+}
+
+/// An interval in which one sensor gives nothing.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DropoutSpec {
+    /// The sensor.
+    pub sensor: SensorKind,
+    /// Start, s of simulated time.
+    pub start: f64,
+    /// Length, s.
+    pub duration: f64,
+}
+
+/// Which state estimator the loop runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum EstimatorKind {
+    /// The Kalman filter along the path (the default).
+    #[default]
+    Kalman,
+    /// The readings as they come, first-order filtered: for comparison.
+    Raw,
+}
+
+/// The state estimator.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EstimatorSpec {
+    /// `kalman` or `raw`. Default `kalman`.
+    #[serde(default)]
+    pub kind: EstimatorKind,
+    /// How fast the true acceleration may drift from what the commanded
+    /// jerk predicts (actuator lag, friction, slope), as the random walk of
+    /// the unmodelled jerk, m/s² per √s. Default 0.3.
+    #[serde(default = "EstimatorSpec::default_acceleration_walk")]
+    pub acceleration_walk: f64,
+}
+
+impl EstimatorSpec {
+    fn default_acceleration_walk() -> f64 {
+        0.3
+    }
+}
+
+impl Default for EstimatorSpec {
+    fn default() -> Self {
+        Self {
+            kind: EstimatorKind::default(),
+            acceleration_walk: Self::default_acceleration_walk(),
+        }
+    }
 }
 
 /// Pass/fail thresholds of the scenario runner.

@@ -441,26 +441,7 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
                     return Err(c.error(&f("friction"), friction, "is above 3, beyond any tyre"));
                 }
             }
-            DisturbanceSpec::SensorNoise {
-                position_std,
-                heading_std,
-                velocity_std,
-                acceleration_std,
-                velocity_bias,
-                acceleration_bias,
-                delay,
-            } => {
-                c.non_negative(&f("position_std"), *position_std)?;
-                c.non_negative(&f("heading_std"), *heading_std)?;
-                c.non_negative(&f("velocity_std"), *velocity_std)?;
-                c.non_negative(&f("acceleration_std"), *acceleration_std)?;
-                c.finite(&f("velocity_bias"), *velocity_bias)?;
-                c.finite(&f("acceleration_bias"), *acceleration_bias)?;
-                c.non_negative(&f("delay"), *delay)?;
-                if *delay > 0.0 {
-                    c.multiple(&f("delay"), *delay, dt, "sim.dt")?;
-                }
-            }
+            DisturbanceSpec::SensorNoise { .. } => sensor_noise(&c, k, d, dt, spec.goal.timeout)?,
             DisturbanceSpec::ActuatorDelay { delay } => {
                 c.non_negative(&f("delay"), *delay)?;
                 if *delay > 0.0 {
@@ -469,6 +450,11 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
             }
         }
     }
+
+    c.positive(
+        "estimator.acceleration_walk",
+        spec.estimator.acceleration_walk,
+    )?;
 
     // Criteria.
     c.non_negative(
@@ -603,4 +589,86 @@ pub(super) fn min_clearance(path: &Path, obstacles: &[ObstacleSpec]) -> Option<(
         }
     }
     best
+}
+
+/// The checks of one `sensor_noise` disturbance, `disturbances[k]`.
+fn sensor_noise(
+    c: &Checker,
+    k: usize,
+    d: &DisturbanceSpec,
+    dt: f64,
+    timeout: f64,
+) -> Result<(), WorldError> {
+    let DisturbanceSpec::SensorNoise {
+        position_std,
+        heading_std,
+        velocity_std,
+        acceleration_std,
+        velocity_bias,
+        acceleration_bias,
+        delay,
+        encoder_ticks: _,
+        acceleration_bias_walk,
+        gyro_std,
+        gyro_bias,
+        pose_rate,
+        dropouts,
+    } = d
+    else {
+        return Ok(());
+    };
+    let f = |name: &str| format!("disturbances[{k}].{name}");
+    for (name, value) in [
+        ("position_std", position_std),
+        ("heading_std", heading_std),
+        ("velocity_std", velocity_std),
+        ("acceleration_std", acceleration_std),
+        ("acceleration_bias_walk", acceleration_bias_walk),
+        ("gyro_std", gyro_std),
+        ("pose_rate", pose_rate),
+        ("delay", delay),
+    ] {
+        c.non_negative(&f(name), *value)?;
+    }
+    for (name, value) in [
+        ("velocity_bias", velocity_bias),
+        ("acceleration_bias", acceleration_bias),
+        ("gyro_bias", gyro_bias),
+    ] {
+        c.finite(&f(name), *value)?;
+    }
+    if *delay > 0.0 {
+        c.multiple(&f("delay"), *delay, dt, "sim.dt")?;
+    }
+    if *pose_rate > 1.0 / dt {
+        return Err(c.error(
+            &f("pose_rate"),
+            pose_rate,
+            format!("is above the physics rate 1/sim.dt = {} Hz", 1.0 / dt),
+        ));
+    }
+    let period_steps = 1.0 / (pose_rate * dt);
+    if *pose_rate > 0.0 && (period_steps - period_steps.round()).abs() > 1e-6 * period_steps {
+        return Err(c.error(
+            &f("pose_rate"),
+            pose_rate,
+            format!(
+                "its period {:.6} s is not a whole number of sim.dt = {dt} s",
+                1.0 / pose_rate
+            ),
+        ));
+    }
+    for (i, dropout) in dropouts.iter().enumerate() {
+        let g = |name: &str| format!("disturbances[{k}].dropouts[{i}].{name}");
+        c.non_negative(&g("start"), dropout.start)?;
+        c.positive(&g("duration"), dropout.duration)?;
+        if dropout.start > timeout {
+            return Err(c.error(
+                &g("start"),
+                dropout.start,
+                format!("comes after goal.timeout = {timeout} s"),
+            ));
+        }
+    }
+    Ok(())
 }
