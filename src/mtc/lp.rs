@@ -62,6 +62,9 @@ pub enum Feasibility {
     Infeasible {
         /// The smallest worst violation the elastic LP found.
         violation: f64,
+        /// The elastic LP's jerk sequence, clipped and polished: the least
+        /// violation at this horizon (empty for `kf = 0`).
+        jerk: Vec<f64>,
     },
 }
 
@@ -73,7 +76,7 @@ impl Feasibility {
     /// The worst violation: achieved (feasible) or smallest possible.
     pub fn violation(&self) -> f64 {
         match self {
-            Feasibility::Feasible { violation, .. } | Feasibility::Infeasible { violation } => {
+            Feasibility::Feasible { violation, .. } | Feasibility::Infeasible { violation, .. } => {
                 *violation
             }
         }
@@ -114,7 +117,10 @@ pub fn test_horizon(
                 violation,
             }
         } else {
-            Feasibility::Infeasible { violation }
+            Feasibility::Infeasible {
+                violation,
+                jerk: Vec::new(),
+            }
         };
         let probe = LpProbe {
             kf,
@@ -161,7 +167,7 @@ pub fn test_horizon(
             } else {
                 violation
             };
-            Some(Feasibility::Infeasible { violation })
+            Some(Feasibility::Infeasible { violation, jerk })
         } else {
             None
         };

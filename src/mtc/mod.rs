@@ -42,6 +42,9 @@ pub use error::PlanError;
 pub use input::{paper_example, Limits, PlanRequest, State};
 pub use lp::{Feasibility, LpProbe, SampledProblem};
 pub use outside_limits::{ConditionViolation, LimitExcess, Proposition1, Recovery};
-pub use planner::{feasibility, plan, validate, GuessSource, Minimality, Plan, SearchStats};
+pub use planner::{
+    feasibility, plan, plan_least_violation, validate, Degradation, GivenUp, GuessSource, Minimality,
+    Plan, SearchStats,
+};
 pub use settings::{Formulation, PlannerSettings, RecoveryPolicy};
 pub use trajectory::{Extremes, Trajectory};

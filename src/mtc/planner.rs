@@ -95,6 +95,11 @@ pub struct Plan {
     pub proposition1: Proposition1,
     /// The recovery, when the start was outside the limits.
     pub recovery: Option<Recovery>,
+    /// Set on a least-violation plan ([`plan_least_violation`]): the
+    /// constraint it gives up and by how much. `None` on every plan that
+    /// meets all its constraints.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub degradation: Option<Degradation>,
     /// The search.
     pub stats: SearchStats,
 }
@@ -419,7 +424,7 @@ fn search(
                 hi = Some((g - 1, jerk));
                 walk_down_from = Some(g - 1);
             }
-            (Feasibility::Infeasible { .. }, Feasibility::Infeasible { violation }) => {
+            (Feasibility::Infeasible { .. }, Feasibility::Infeasible { violation, .. }) => {
                 lo = g;
                 lo_tested = true;
                 violation_at_lo = violation;
@@ -429,7 +434,7 @@ fn search(
     } else {
         match prober.one(g)? {
             Feasibility::Feasible { jerk, .. } => hi = Some((g, jerk)),
-            Feasibility::Infeasible { violation } => {
+            Feasibility::Infeasible { violation, .. } => {
                 lo = g;
                 lo_tested = true;
                 violation_at_lo = violation;
@@ -476,7 +481,7 @@ fn search(
                         hi = Some((kf, jerk));
                         break;
                     }
-                    Feasibility::Infeasible { violation } => {
+                    Feasibility::Infeasible { violation, .. } => {
                         lo = kf;
                         violation_at_lo = violation;
                     }
@@ -508,43 +513,82 @@ fn search(
     Ok((hi_kf, hi_jerk, minimality))
 }
 
-/// Plans the minimum-time motion for `request`.
-pub fn plan(request: &PlanRequest, settings: &PlannerSettings) -> Result<Plan, PlanError> {
+/// The start the search plans from: the request's, or the handover state
+/// of a recovery from outside the limits.
+struct Prepared {
+    verdict: Proposition1,
+    limits: Limits,
+    recovery: Option<Recovery>,
+    prefix: Option<Trajectory>,
+    start: State,
+}
+
+fn prepare(request: &PlanRequest, settings: &PlannerSettings) -> Result<Prepared, PlanError> {
     validate(request, settings)?;
     let verdict = proposition1(request.start, request.goal, &request.limits);
     let limits = sampled_limits(request, settings);
-
-    // Recovery from a start whose violation is unavoidable.
-    let mut recovery = None;
-    let mut prefix: Option<Trajectory> = None;
-    let mut start = request.start;
-    if let Some(cause) =
-        start_violations(request.start, &request.limits, &limits, settings.tolerance)
-            .into_iter()
-            .next()
-    {
-        match settings.recovery {
-            RecoveryPolicy::Reject => {
-                return Err(PlanError::StartOutsideLimits {
-                    condition: cause.condition,
-                    quantity: cause.quantity,
-                    value: cause.value,
-                    bound: cause.bound,
-                });
-            }
-            RecoveryPolicy::BrakeToLimits => {
-                let bounds = RecoveryBounds {
-                    limits,
-                    ts: request.ts,
-                };
-                let (trajectory, report) = recover(request.start, cause, &bounds, &request.limits);
-                start = report.handover;
-                prefix = Some(trajectory);
-                recovery = Some(report);
-            }
+    let mut prepared = Prepared {
+        verdict,
+        limits,
+        recovery: None,
+        prefix: None,
+        start: request.start,
+    };
+    let Some(cause) = start_violations(request.start, &request.limits, &limits, settings.tolerance)
+        .into_iter()
+        .next()
+    else {
+        return Ok(prepared);
+    };
+    match settings.recovery {
+        RecoveryPolicy::Reject => Err(PlanError::StartOutsideLimits {
+            condition: cause.condition,
+            quantity: cause.quantity,
+            value: cause.value,
+            bound: cause.bound,
+        }),
+        RecoveryPolicy::BrakeToLimits => {
+            let bounds = RecoveryBounds {
+                limits,
+                ts: request.ts,
+            };
+            let (trajectory, report) = recover(request.start, cause, &bounds, &request.limits);
+            prepared.start = report.handover;
+            prepared.prefix = Some(trajectory);
+            prepared.recovery = Some(report);
+            Ok(prepared)
         }
     }
-    let prefix_steps = prefix.as_ref().map_or(0, Trajectory::steps);
+}
+
+impl Prepared {
+    /// The plan of `jerk` from the prepared start, the recovery before it.
+    fn assemble(self, request: &PlanRequest, jerk: Vec<f64>, kf_star: usize, stats: SearchStats) -> Plan {
+        let planned = Trajectory::from_jerk(self.start, jerk, request.ts);
+        let trajectory = match self.prefix {
+            Some(mut t) => {
+                t.append(planned);
+                t
+            }
+            None => planned,
+        };
+        Plan {
+            trajectory,
+            kf_star,
+            proposition1: self.verdict,
+            recovery: self.recovery,
+            degradation: None,
+            stats,
+        }
+    }
+}
+
+/// Plans the minimum-time motion for `request`.
+pub fn plan(request: &PlanRequest, settings: &PlannerSettings) -> Result<Plan, PlanError> {
+    let prepared = prepare(request, settings)?;
+    let prefix_steps = prepared.prefix.as_ref().map_or(0, Trajectory::steps);
+    let start = prepared.start;
+    let limits = prepared.limits;
     let problem = sampled_problem(start, request, &limits);
     let max_steps = settings.max_steps.saturating_sub(prefix_steps).max(1);
 
@@ -554,14 +598,7 @@ pub fn plan(request: &PlanRequest, settings: &PlannerSettings) -> Result<Plan, P
     } else {
         None
     };
-    let (guess, guess_source) = match (request.kf_hint, continuous_time) {
-        (Some(h), _) => (h, GuessSource::Hint),
-        (None, Some(t)) => (
-            ((t / request.ts) - 1e-9).ceil().max(0.0) as usize,
-            GuessSource::ContinuousTime,
-        ),
-        (None, None) => (lb, GuessSource::LowerBound),
-    };
+    let (guess, guess_source) = first_guess(request, continuous_time, lb);
 
     let mut prober = Prober {
         problem: &problem,
@@ -589,28 +626,169 @@ pub fn plan(request: &PlanRequest, settings: &PlannerSettings) -> Result<Plan, P
             })?;
         (kf, jerk, minimality, g)
     };
-    let probes = prober.probes;
-
-    let planned = Trajectory::from_jerk(start, jerk, request.ts);
-    let trajectory = match prefix {
-        Some(mut t) => {
-            t.append(planned);
-            t
-        }
-        None => planned,
+    let stats = SearchStats {
+        probes: prober.probes,
+        lower_bound: lb,
+        first_guess,
+        guess_source,
+        continuous_time,
+        minimality,
     };
-    Ok(Plan {
-        trajectory,
-        kf_star,
-        proposition1: verdict,
-        recovery,
-        stats: SearchStats {
-            probes,
-            lower_bound: lb,
-            first_guess,
-            guess_source,
-            continuous_time,
-            minimality,
-        },
-    })
+    Ok(prepared.assemble(request, jerk, kf_star, stats))
+}
+
+/// The search's first guess and where it came from.
+fn first_guess(request: &PlanRequest, continuous_time: Option<f64>, lb: usize) -> (usize, GuessSource) {
+    match (request.kf_hint, continuous_time) {
+        (Some(h), _) => (h, GuessSource::Hint),
+        (None, Some(t)) => (
+            ((t / request.ts) - 1e-9).ceil().max(0.0) as usize,
+            GuessSource::ContinuousTime,
+        ),
+        (None, None) => (lb, GuessSource::LowerBound),
+    }
+}
+
+/// The constraint a least-violation plan gives up.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GivenUp {
+    /// A velocity bound at some sample.
+    Velocity,
+    /// An acceleration bound at some sample.
+    Acceleration,
+    /// The goal's position.
+    GoalPosition,
+    /// The goal's velocity.
+    GoalVelocity,
+    /// The goal's acceleration.
+    GoalAcceleration,
+}
+
+impl GivenUp {
+    /// The name used in messages and recordings.
+    pub fn name(self) -> &'static str {
+        match self {
+            GivenUp::Velocity => "velocity",
+            GivenUp::Acceleration => "acceleration",
+            GivenUp::GoalPosition => "goal position",
+            GivenUp::GoalVelocity => "goal velocity",
+            GivenUp::GoalAcceleration => "goal acceleration",
+        }
+    }
+
+    /// The unit of the amount given up.
+    pub fn unit(self) -> &'static str {
+        match self {
+            GivenUp::Velocity | GivenUp::GoalVelocity => "m/s",
+            GivenUp::Acceleration | GivenUp::GoalAcceleration => "m/s²",
+            GivenUp::GoalPosition => "m",
+        }
+    }
+}
+
+/// What a least-violation plan gives up, and by how much.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Degradation {
+    /// The constraint with the largest violation.
+    pub constraint: GivenUp,
+    /// Its violation, in the constraint's unit.
+    pub amount: f64,
+    /// The worst violation over every constraint (the elastic optimum's
+    /// verified figure), SI units.
+    pub violation: f64,
+}
+
+/// Horizons a least-violation plan tries, as multiples of the first guess.
+const LEAST_VIOLATION_HORIZONS: [usize; 3] = [1, 2, 4];
+
+/// [`plan`], and when no horizon meets every limit
+/// ([`PlanError::NoFeasibleHorizon`]), the plan of least violation instead:
+/// of the elastic LP's jerk sequences at the first guess and at two and four
+/// times it, the one whose worst violation is smallest (the shortest on a
+/// tie). Its [`Plan::degradation`] says which constraint it gives up and by
+/// how much. Every other error stays an error.
+pub fn plan_least_violation(
+    request: &PlanRequest,
+    settings: &PlannerSettings,
+) -> Result<Plan, PlanError> {
+    match plan(request, settings) {
+        Err(PlanError::NoFeasibleHorizon { .. }) => least_violation(request, settings),
+        other => other,
+    }
+}
+
+fn least_violation(request: &PlanRequest, settings: &PlannerSettings) -> Result<Plan, PlanError> {
+    let prepared = prepare(request, settings)?;
+    let problem = sampled_problem(prepared.start, request, &prepared.limits);
+    let lb = lower_bound(&problem, settings.tolerance).max(1);
+    let continuous_time = min_time(prepared.start, request.goal, &prepared.limits);
+    let (guess, guess_source) = first_guess(request, continuous_time, lb);
+    let guess = guess.clamp(lb, settings.max_steps.max(lb));
+    let mut probes = Vec::new();
+    let mut best: Option<(f64, usize, Vec<f64>)> = None;
+    for factor in LEAST_VIOLATION_HORIZONS {
+        let kf = guess * factor;
+        let (verdict, probe) = test_horizon(
+            &problem,
+            kf,
+            settings.formulation,
+            settings.tolerance,
+            settings.max_solver_iterations,
+        )?;
+        probes.push(probe);
+        let (violation, jerk) = match verdict {
+            Feasibility::Feasible { jerk, violation } | Feasibility::Infeasible { violation, jerk } => {
+                (violation, jerk)
+            }
+        };
+        if jerk.len() == kf && best.as_ref().is_none_or(|b| violation < b.0) {
+            best = Some((violation, kf, jerk));
+        }
+    }
+    let Some((violation, kf, jerk)) = best else {
+        return Err(no_feasible_horizon(settings, request.ts, f64::INFINITY));
+    };
+    let (constraint, amount) = given_up(&problem, &jerk);
+    let stats = SearchStats {
+        probes,
+        lower_bound: lb,
+        first_guess: guess,
+        guess_source,
+        continuous_time,
+        minimality: Minimality::Tested,
+    };
+    let mut plan = prepared.assemble(request, jerk, kf, stats);
+    plan.degradation = Some(Degradation {
+        constraint,
+        amount,
+        violation,
+    });
+    Ok(plan)
+}
+
+/// The constraint `jerk` violates most from the problem's start, and by
+/// how much.
+fn given_up(problem: &SampledProblem, jerk: &[f64]) -> (GivenUp, f64) {
+    let mut x = problem.start;
+    let (mut v_excess, mut a_excess) = (0.0_f64, 0.0_f64);
+    let kf = jerk.len();
+    for (k, &j) in jerk.iter().enumerate() {
+        x = super::dynamics::integrate(x, j, problem.ts);
+        if k + 1 < kf {
+            v_excess = v_excess.max(x.v - problem.v_hi).max(problem.v_lo - x.v);
+            a_excess = a_excess.max(x.a - problem.a_hi).max(problem.a_lo - x.a);
+        }
+    }
+    let goal = problem.goal;
+    [
+        (GivenUp::Velocity, v_excess),
+        (GivenUp::Acceleration, a_excess),
+        (GivenUp::GoalPosition, (x.s - goal.s).abs()),
+        (GivenUp::GoalVelocity, (x.v - goal.v).abs()),
+        (GivenUp::GoalAcceleration, (x.a - goal.a).abs()),
+    ]
+    .into_iter()
+    .max_by(|a, b| a.1.total_cmp(&b.1))
+    .unwrap_or((GivenUp::GoalPosition, 0.0))
 }

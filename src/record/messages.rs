@@ -107,12 +107,61 @@ pub struct TrackingErrors {
     pub slip_velocity: f64,
 }
 
+/// `/estimate`: the estimator's state along the path, its uncertainty, its
+/// error against the truth and the innovations of the step's updates.
+#[derive(Encode)]
+pub struct EstimatorState {
+    /// Simulated time, s.
+    pub t: f64,
+    /// Estimated arc length, m.
+    pub s: f64,
+    /// Estimated forward velocity, m/s.
+    pub v: f64,
+    /// Estimated forward acceleration, m/s².
+    pub a: f64,
+    /// Standard deviation of `s`, m (0 for the raw estimator).
+    pub std_s: f64,
+    /// Standard deviation of `v`, m/s.
+    pub std_v: f64,
+    /// Standard deviation of `a`, m/s².
+    pub std_a: f64,
+    /// Covariance of `s` and `v`, m²/s.
+    pub cov_sv: f64,
+    /// Covariance of `s` and `a`, m²/s².
+    pub cov_sa: f64,
+    /// Covariance of `v` and `a`, m²/s³.
+    pub cov_va: f64,
+    /// Estimate minus truth: arc length, m.
+    pub error_s: f64,
+    /// Estimate minus truth: velocity, m/s.
+    pub error_v: f64,
+    /// Estimate minus truth: acceleration (10 ms difference), m/s².
+    pub error_a: f64,
+    /// Estimated odometry velocity bias, m/s.
+    pub velocity_bias: f64,
+    /// Estimated accelerometer bias, m/s².
+    pub acceleration_bias: f64,
+    /// Innovation of the pose fix's arc length, m (0 without a fix).
+    pub innovation_s: f64,
+    /// Innovation of the odometry velocity, m/s (0 without a reading).
+    pub innovation_v: f64,
+    /// Innovation of the accelerometer, m/s² (0 without a reading).
+    pub innovation_a: f64,
+    /// Whether a pose fix reached the estimator at this step.
+    pub pose_fix: bool,
+    /// Whether an odometry reading did.
+    pub odometry: bool,
+    /// Whether an IMU reading did.
+    pub imu: bool,
+}
+
 /// `/planner/stats`: one replan, without wall-clock time.
 #[derive(Encode)]
 pub struct PlannerStats {
     /// Simulated time of the replan, s.
     pub t: f64,
-    /// `planned`, `final_approach` (skipped near the goal) or `failed`.
+    /// `planned`, `degraded` (least-violation plan), `final_approach`
+    /// (skipped near the goal) or `failed`.
     pub outcome: String,
     /// The planner's error, when it failed.
     pub error: String,
@@ -148,6 +197,15 @@ pub struct PlannerStats {
     pub clamped: bool,
     /// Whether the plan needed the full limits (no planning margin).
     pub full_limits: bool,
+    /// Whether the plan brakes to a curve's lateral cap below the current
+    /// speed (not a recovery).
+    pub slowdown: bool,
+    /// On a degraded plan, the constraint given up: `velocity`,
+    /// `acceleration`, `goal position`, `goal velocity`, `goal
+    /// acceleration`; empty otherwise.
+    pub given_up: String,
+    /// How much it is given up by, in its unit (m, m/s or m/s²).
+    pub given_up_amount: f64,
 }
 
 /// `/planner/timing`: the wall-clock solve time of one replan; recorded only

@@ -38,7 +38,10 @@ pub use scene::{scene, OBSTACLE_HEIGHT, PATH_LINE_SPACING};
 
 use crate::mtc::Plan;
 use crate::world::World;
-use messages::{LimitChecks, PlanProfile, PlannerStats, PlannerTiming, RobotState, TrackingErrors};
+use messages::{
+    EstimatorState, LimitChecks, PlanProfile, PlannerStats, PlannerTiming, RobotState,
+    TrackingErrors,
+};
 
 /// Version of the channel layout, in the `run` metadata; bumped whenever a
 /// channel or field changes meaning.
@@ -138,6 +141,8 @@ pub enum Topic {
     Limits,
     /// Tracking errors, [`TrackingErrors`].
     Tracking,
+    /// The estimator's state, covariance and innovations, [`EstimatorState`].
+    Estimate,
     /// One message per replan, [`PlannerStats`].
     PlannerStats,
     /// Wall-clock solve times, [`PlannerTiming`]; only when asked.
@@ -148,7 +153,7 @@ pub enum Topic {
 
 impl Topic {
     /// Every topic, in channel-id order.
-    pub const ALL: [Topic; 12] = [
+    pub const ALL: [Topic; 13] = [
         Topic::Tf,
         Topic::RobotPose,
         Topic::Path,
@@ -158,6 +163,7 @@ impl Topic {
         Topic::State,
         Topic::Limits,
         Topic::Tracking,
+        Topic::Estimate,
         Topic::PlannerStats,
         Topic::PlannerTiming,
         Topic::Events,
@@ -175,6 +181,7 @@ impl Topic {
             Topic::State => "/state",
             Topic::Limits => "/limits",
             Topic::Tracking => "/tracking",
+            Topic::Estimate => "/estimate",
             Topic::PlannerStats => "/planner/stats",
             Topic::PlannerTiming => "/planner/timing",
             Topic::Events => "/events",
@@ -191,6 +198,7 @@ impl Topic {
             Topic::State => RobotState::get_schema(),
             Topic::Limits => LimitChecks::get_schema(),
             Topic::Tracking => TrackingErrors::get_schema(),
+            Topic::Estimate => EstimatorState::get_schema(),
             Topic::PlannerStats => PlannerStats::get_schema(),
             Topic::PlannerTiming => PlannerTiming::get_schema(),
             Topic::Events => Log::get_schema(),

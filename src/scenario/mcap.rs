@@ -6,6 +6,7 @@ use std::io::{Seek, Write};
 
 use super::{Event, Recorder, ReplanRecord, RunSummary, StepRecord};
 use crate::record::messages::{
+    EstimatorState,
     LimitCheck, LimitChecks, PlannerStats, PlannerTiming, RobotState, TrackingErrors,
 };
 use crate::record::{LogLevel, McapWriter, RecordError, RecordSettings, Topic};
@@ -123,6 +124,7 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
                 jerk: check(r.j_true, l.j_max),
             },
         );
+        self.writer.write(Topic::Estimate, r.t, &estimator_state(r));
         self.writer.write(
             Topic::Tracking,
             r.t,
@@ -159,6 +161,9 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
             proposition1_holds: true,
             clamped: rp.clamped,
             full_limits: rp.relaxed,
+            slowdown: false,
+            given_up: String::new(),
+            given_up_amount: 0.0,
         };
         match (&rp.outcome, r.plan) {
             (
@@ -167,11 +172,13 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
                     tf,
                     lp_solves,
                     recovery,
+                    slowdown,
                     proposition1_holds,
                 },
                 plan,
             ) => {
                 stats.outcome = "planned".into();
+                stats.slowdown = *slowdown;
                 stats.kf_star = *kf_star as u32;
                 stats.tf = *tf;
                 stats.lp_solves = *lp_solves as u32;
@@ -201,6 +208,22 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
                     ),
                 );
             }
+            (
+                ReplanOutcome::Degraded {
+                    kf_star,
+                    tf,
+                    lp_solves,
+                    degradation,
+                },
+                _,
+            ) => {
+                stats.outcome = "degraded".into();
+                stats.kf_star = *kf_star as u32;
+                stats.tf = *tf;
+                stats.lp_solves = *lp_solves as u32;
+                stats.given_up = degradation.constraint.name().into();
+                stats.given_up_amount = degradation.amount;
+            }
             (ReplanOutcome::FinalApproach, _) => {
                 stats.outcome = "final_approach".into();
                 self.writer.log(
@@ -224,7 +247,9 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
                 solve_time_ms: r.solve_time.as_secs_f64() * 1e3,
             },
         );
-        if let (ReplanOutcome::Planned { .. }, Some(plan)) = (&rp.outcome, r.plan) {
+        if let (ReplanOutcome::Planned { .. } | ReplanOutcome::Degraded { .. }, Some(plan)) =
+            (&rp.outcome, r.plan)
+        {
             self.writer.write_plan(r.t, plan);
         }
     }
@@ -241,6 +266,19 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
                 "planner",
                 format!(
                     "recovery: the measured state broke {cause}; excess {excess_v:.4} m/s, {excess_a:.4} m/s²"
+                ),
+            ),
+            Event::DegradedPlan {
+                constraint,
+                amount,
+                ..
+            } => (
+                LogLevel::Warning,
+                "planner",
+                format!(
+                    "degraded plan: no horizon meets every limit; the least-violation plan gives up the {} by {amount:.4} {}",
+                    constraint.name(),
+                    constraint.unit()
                 ),
             ),
             Event::PlannerFailure { error, .. } => (
@@ -267,5 +305,34 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
             Event::Interrupted { .. } => (LogLevel::Error, "run", "interrupted".into()),
         };
         self.writer.log(e.time(), level, name, message);
+    }
+}
+
+/// The `/estimate` message of one step.
+fn estimator_state(r: &StepRecord) -> EstimatorState {
+    let e = &r.estimate;
+    let [std_s, std_v, std_a] = e.std();
+    EstimatorState {
+        t: r.t,
+        s: e.s,
+        v: e.v,
+        a: e.a,
+        std_s,
+        std_v,
+        std_a,
+        cov_sv: e.covariance[0][1],
+        cov_sa: e.covariance[0][2],
+        cov_va: e.covariance[1][2],
+        error_s: e.s - r.s_true,
+        error_v: e.v - r.truth.v_forward,
+        error_a: e.a - r.a_true,
+        velocity_bias: e.velocity_bias,
+        acceleration_bias: e.acceleration_bias,
+        innovation_s: e.innovation.s.unwrap_or(0.0),
+        innovation_v: e.innovation.v.unwrap_or(0.0),
+        innovation_a: e.innovation.a.unwrap_or(0.0),
+        pose_fix: r.reading.pose.is_some(),
+        odometry: r.reading.odometry.is_some(),
+        imu: r.reading.accelerometer.is_some(),
     }
 }

@@ -3,7 +3,7 @@
 
 use std::time::Duration;
 
-use crate::mtc::{Plan, State};
+use crate::mtc::{GivenUp, Plan, State};
 use crate::estimate::Estimate;
 use crate::sim::{Reading, TrueState};
 use super::Outcome;
@@ -72,6 +72,15 @@ pub enum Event {
         /// Acceleration excess, m/s².
         excess_a: f64,
     },
+    /// No horizon met every limit; the least-violation plan is used.
+    DegradedPlan {
+        /// Simulated time, s.
+        t: f64,
+        /// The constraint it gives up.
+        constraint: GivenUp,
+        /// By how much, in the constraint's unit.
+        amount: f64,
+    },
     /// The planner failed; the previous plan stays.
     PlannerFailure {
         /// Simulated time, s.
@@ -127,6 +136,11 @@ impl Event {
                 excess_v: r.excess.v_above_max.max(r.excess.v_below_min),
                 excess_a: r.excess.a_above_max.max(r.excess.a_below_min),
             }),
+            ReplanOutcome::Degraded { degradation, .. } => Some(Event::DegradedPlan {
+                t,
+                constraint: degradation.constraint,
+                amount: degradation.amount,
+            }),
             ReplanOutcome::Failed { error } => Some(Event::PlannerFailure {
                 t,
                 error: error.clone(),
@@ -150,6 +164,7 @@ impl Event {
         match *self {
             Event::Recovery { t, .. }
             | Event::PlannerFailure { t, .. }
+            | Event::DegradedPlan { t, .. }
             | Event::Collision { t }
             | Event::GoalReached { t }
             | Event::Timeout { t }
@@ -195,7 +210,7 @@ impl Recorder for MemoryRecorder {
     }
     fn replan(&mut self, record: &ReplanRecord) {
         let plan = match record.replan.outcome {
-            crate::steer::ReplanOutcome::Planned { .. } => record.plan.cloned(),
+            ReplanOutcome::Planned { .. } | ReplanOutcome::Degraded { .. } => record.plan.cloned(),
             _ => None,
         };
         self.replans.push((record.replan.clone(), plan));

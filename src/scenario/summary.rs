@@ -193,6 +193,11 @@ pub struct RunSummary {
     pub recoveries: u32,
     /// Replans that failed.
     pub planner_failures: u32,
+    /// Replans that found no horizon within every limit and used the
+    /// least-violation plan.
+    pub degraded_plans: u32,
+    /// Replans that brake to a curve's lateral cap below the current speed.
+    pub slowdowns: u32,
     /// Replans skipped on the final approach.
     pub final_approach_skips: u32,
     /// LP solves per replan: mean.
@@ -255,6 +260,8 @@ impl RunSummary {
             replans: 0,
             recoveries: 0,
             planner_failures: 0,
+            degraded_plans: 0,
+            slowdowns: 0,
             final_approach_skips: 0,
             lp_solves_mean: 0.0,
             lp_solves_max: 0,
@@ -276,21 +283,29 @@ impl RunSummary {
                 tf,
                 lp_solves,
                 recovery,
+                slowdown,
                 ..
             } => {
-                if self.first_plan_tf.is_none() {
-                    self.first_plan_tf = Some(*tf);
-                }
-                self.replans += 1;
-                self.lp_solves_total += lp_solves;
-                self.lp_solves_max = self.lp_solves_max.max(*lp_solves);
-                if recovery.is_some() {
-                    self.recoveries += 1;
-                }
+                self.count_plan(*tf, *lp_solves);
+                self.recoveries += u32::from(recovery.is_some());
+                self.slowdowns += u32::from(*slowdown);
+            }
+            ReplanOutcome::Degraded { tf, lp_solves, .. } => {
+                self.count_plan(*tf, *lp_solves);
+                self.degraded_plans += 1;
             }
             ReplanOutcome::FinalApproach => self.final_approach_skips += 1,
             ReplanOutcome::Failed { .. } => self.planner_failures += 1,
         }
+    }
+
+    fn count_plan(&mut self, tf: f64, lp_solves: usize) {
+        if self.first_plan_tf.is_none() {
+            self.first_plan_tf = Some(tf);
+        }
+        self.replans += 1;
+        self.lp_solves_total += lp_solves;
+        self.lp_solves_max = self.lp_solves_max.max(lp_solves);
     }
 
     /// `judged`: the step counts for limit compliance (the 10 ms differences
@@ -422,6 +437,12 @@ impl RunSummary {
             format!("<= {}", c.max_planner_failures),
             self.planner_failures.to_string(),
             self.planner_failures <= c.max_planner_failures,
+        );
+        check(
+            "max_degraded_plans",
+            format!("<= {}", c.max_degraded_plans),
+            self.degraded_plans.to_string(),
+            self.degraded_plans <= c.max_degraded_plans,
         );
         if let Some(bound) = c.max_recoveries {
             check(

@@ -56,7 +56,10 @@
 //!   is conservatism: the robot slows at the window's distance before a
 //!   curve rather than exactly at it.
 
-use crate::mtc::{plan, Limits, Plan, PlanRequest, PlannerSettings, Recovery, State};
+use crate::mtc::{
+    plan, plan_least_violation, Degradation, Limits, Plan, PlanError, PlanRequest, PlannerSettings,
+    Recovery, State,
+};
 use crate::world::World;
 
 /// Spacing of the precomputed lateral speed cap, m.
@@ -99,10 +102,29 @@ pub enum ReplanOutcome {
         tf: f64,
         /// LP solves it took.
         lp_solves: usize,
-        /// The recovery, when the measured state was outside the limits.
+        /// The recovery, when the measured state was outside the world's
+        /// limits.
         recovery: Option<Recovery>,
+        /// Whether the plan starts by braking to a lateral-acceleration
+        /// cap that came into the look-ahead window below the current
+        /// speed: the state is inside the world's limits, only the coming
+        /// curve's cap is lower (see the module docs). Not a recovery.
+        slowdown: bool,
         /// Whether Proposition 1 held for the measured state.
         proposition1_holds: bool,
+    },
+    /// No horizon met every limit from the measured state (noise or a
+    /// disturbance put it where the goal cannot be reached within them):
+    /// the least-violation plan replaced the old one.
+    Degraded {
+        /// Its horizon, steps.
+        kf_star: usize,
+        /// Its duration, recovery included, s.
+        tf: f64,
+        /// LP solves it took, the failed search included.
+        lp_solves: usize,
+        /// What it gives up, and by how much.
+        degradation: Degradation,
     },
     /// Too close to the goal to replan.
     FinalApproach,
@@ -152,6 +174,9 @@ pub struct Supervisor {
     caps: Vec<f64>,
     lookahead: f64,
     active: Option<ActivePlan>,
+    /// The last replan failed or was degraded: no deviation-triggered
+    /// replan until the next periodic one, so one episode counts once.
+    holding: bool,
 }
 
 impl Supervisor {
@@ -201,6 +226,7 @@ impl Supervisor {
             caps,
             lookahead,
             active: None,
+            holding: false,
         }
     }
 
@@ -230,10 +256,14 @@ impl Supervisor {
         if step % self.replan_steps == 0 {
             return true;
         }
-        // Without a plan (the first one failed), retry every period only.
+        // Without a plan (the first one failed), or after a failed or
+        // degraded replan, retry every period only.
         let Some(active) = &self.active else {
             return false;
         };
+        if self.holding {
+            return false;
+        }
         let holdoff = (DEVIATION_HOLDOFF / self.dt).round() as u64;
         if step < active.start_step + holdoff {
             return false;
@@ -360,45 +390,28 @@ impl Supervisor {
                 .max_steps((self.timeout / ts).ceil() as usize + 100),
         };
         let mut relaxed = false;
+        let full = self.full_limits_capped(v_max);
         let result = plan(&request, &settings).or_else(|first| {
             // The margin is a preference: a state that needs the full
             // limits to reach the goal gets them.
             relaxed = true;
-            let full = Limits {
-                v_max,
-                ..self.full_limits
-            };
-            let full = Limits {
-                a_max: full.a_max.max(self.goal.a),
-                a_min: full.a_min.min(self.goal.a),
-                ..full
-            };
             let (start, _) = self.clamp(measured, &full);
             let retry = PlanRequest {
                 start,
                 limits: full,
                 ..request
             };
-            plan(&retry, &settings).map_err(|_| first)
+            plan(&retry, &settings).map_err(|e| (first, e, retry))
         });
         let outcome = match result {
-            Ok(p) => {
-                let outcome = ReplanOutcome::Planned {
-                    kf_star: p.kf_star,
-                    tf: p.tf(),
-                    lp_solves: p.lp_solves(),
-                    recovery: p.recovery.clone(),
-                    proposition1_holds: p.proposition1.holds,
-                };
-                self.active = Some(ActivePlan {
-                    plan: p,
-                    start_step: step,
-                });
-                outcome
+            Ok(p) => self.adopt(step, measured, p),
+            Err((_, PlanError::NoFeasibleHorizon { .. }, retry)) => {
+                match plan_least_violation(&retry, &settings) {
+                    Ok(p) => self.adopt(step, measured, p),
+                    Err(e) => self.failed(e),
+                }
             }
-            Err(e) => ReplanOutcome::Failed {
-                error: e.to_string(),
-            },
+            Err((first, _, _)) => self.failed(first),
         };
         Replan {
             step,
@@ -410,6 +423,71 @@ impl Supervisor {
             hint,
             ts,
             outcome,
+        }
+    }
+
+    /// The full limits with the capped `v_max`, never excluding the goal's
+    /// own acceleration.
+    fn full_limits_capped(&self, v_max: f64) -> Limits {
+        let full = Limits {
+            v_max,
+            ..self.full_limits
+        };
+        Limits {
+            a_max: full.a_max.max(self.goal.a),
+            a_min: full.a_min.min(self.goal.a),
+            ..full
+        }
+    }
+
+    /// Whether `x` is outside the world's own limits (not a curve's cap):
+    /// beyond a bound, or where the jerk limit can no longer keep the
+    /// velocity within `[v_min, v_max]` (Proposition 1, (14)/(15)).
+    fn outside_world_limits(&self, x: State) -> bool {
+        let l = &self.full_limits;
+        let stop = x.v + x.a * x.a.abs() / (2.0 * l.j_max);
+        let tol = 1e-9;
+        x.v > l.v_max + tol
+            || x.v < l.v_min - tol
+            || x.a > l.a_max.max(self.goal.a) + tol
+            || x.a < l.a_min.min(self.goal.a) - tol
+            || stop > l.v_max + tol
+            || stop < l.v_min - tol
+    }
+
+    /// Makes `p` the active plan from step `step`; its outcome.
+    fn adopt(&mut self, step: u64, measured: State, p: Plan) -> ReplanOutcome {
+        let outcome = match p.degradation {
+            Some(degradation) => ReplanOutcome::Degraded {
+                kf_star: p.kf_star,
+                tf: p.tf(),
+                lp_solves: p.lp_solves(),
+                degradation,
+            },
+            None => {
+                let outside = self.outside_world_limits(measured);
+                ReplanOutcome::Planned {
+                    kf_star: p.kf_star,
+                    tf: p.tf(),
+                    lp_solves: p.lp_solves(),
+                    recovery: p.recovery.clone().filter(|_| outside),
+                    slowdown: p.recovery.is_some() && !outside,
+                    proposition1_holds: p.proposition1.holds,
+                }
+            }
+        };
+        self.holding = matches!(outcome, ReplanOutcome::Degraded { .. });
+        self.active = Some(ActivePlan {
+            plan: p,
+            start_step: step,
+        });
+        outcome
+    }
+
+    fn failed(&mut self, e: PlanError) -> ReplanOutcome {
+        self.holding = true;
+        ReplanOutcome::Failed {
+            error: e.to_string(),
         }
     }
 

@@ -499,18 +499,21 @@ pub struct CriteriaSpec {
     #[serde(default = "CriteriaSpec::default_cross_track")]
     pub max_cross_track_error: f64,
     /// Largest true `|v|`, `|a|`, `|j|` over their limits, as a fraction of
-    /// the limit. Default 0.15: the command shaper holds the commanded jerk
-    /// at `j_max`, and the wheels' own speed feedback and the slip add up to
-    /// about 13 % on the shipped nominal worlds (measured as 10 ms
-    /// differences of the true velocity).
+    /// the limit. Default 0.02: the command shaper keeps the command within
+    /// every limit and the drive follows it; what is left is the 10 ms
+    /// differencing of rapier's velocities and the drive's settling.
     #[serde(default = "CriteriaSpec::default_limit_tolerance")]
     pub limit_tolerance: f64,
     /// No contact with an obstacle. Default true.
     #[serde(default = "yes")]
     pub no_collision: bool,
-    /// Largest number of failed replans. Default 0.
+    /// Largest number of failed replans (planner errors). Default 0.
     #[serde(default)]
     pub max_planner_failures: u32,
+    /// Largest number of least-violation plans: replans from a state where
+    /// no horizon met every limit. Default 0.
+    #[serde(default)]
+    pub max_degraded_plans: u32,
     /// Largest RMS true cross-track error, m. Default: not checked.
     #[serde(default)]
     pub max_rms_cross_track_error: Option<f64>,
@@ -544,7 +547,7 @@ pub struct CriteriaSpec {
 }
 
 /// The names of every check, in the order they are reported.
-pub const CHECK_NAMES: [&str; 12] = [
+pub const CHECK_NAMES: [&str; 13] = [
     "reach_goal",
     "max_cross_track_error",
     "max_rms_cross_track_error",
@@ -555,6 +558,7 @@ pub const CHECK_NAMES: [&str; 12] = [
     "max_time_over_limit",
     "no_collision",
     "max_planner_failures",
+    "max_degraded_plans",
     "max_recoveries",
     "max_time_over_first_plan",
 ];
@@ -568,7 +572,7 @@ impl CriteriaSpec {
         0.1
     }
     fn default_limit_tolerance() -> f64 {
-        0.15
+        0.02
     }
 }
 
@@ -580,6 +584,7 @@ impl Default for CriteriaSpec {
             limit_tolerance: Self::default_limit_tolerance(),
             no_collision: true,
             max_planner_failures: 0,
+            max_degraded_plans: 0,
             max_rms_cross_track_error: None,
             max_heading_error: None,
             max_time_over_limit: None,
