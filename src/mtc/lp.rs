@@ -45,7 +45,16 @@ pub struct SampledProblem {
     pub j_max: f64,
     /// Sampling period, s.
     pub ts: f64,
+    /// How many times the goal's elastic slack may exceed the limits' when
+    /// the problem is infeasible: 1 in the feasibility test; a least-violation
+    /// plan sets [`GOAL_WEIGHT`] so that it gives up the goal before a limit.
+    /// A violation of the goal counts divided by it.
+    pub goal_weight: f64,
 }
+
+/// The goal weight of a least-violation plan: a millimetre past the goal
+/// weighs as much as 10 µm/s over the velocity limit.
+pub const GOAL_WEIGHT: f64 = 100.0;
 
 /// The outcome of one feasibility test. Not an error: an infeasible horizon
 /// is an ordinary answer.
@@ -215,7 +224,7 @@ pub fn violation(problem: &SampledProblem, jerk: &[f64]) -> f64 {
                 .max(problem.a_lo - x.a);
         }
     }
-    worst.max(terminal_error(x, problem.goal))
+    worst.max(terminal_error(x, problem.goal) / problem.goal_weight)
 }
 
 /// The interior-point result lands on the goal only to the solver's
@@ -457,11 +466,23 @@ fn push_elastic_pair(
     hi: f64,
     t: usize,
 ) {
+    push_weighted_pair(rows, expr, offset, (lo, hi), (t, 1.0));
+}
+
+/// [`push_elastic_pair`] with the slack `t` scaled by `weight`:
+/// `lo − weight·t ≤ expr + offset ≤ hi + weight·t`.
+fn push_weighted_pair(
+    rows: &mut Rows,
+    expr: &[(usize, f64)],
+    offset: f64,
+    (lo, hi): (f64, f64),
+    (t, weight): (usize, f64),
+) {
     let mut upper: Vec<(usize, f64)> = expr.to_vec();
-    upper.push((t, -1.0));
+    upper.push((t, -weight));
     rows.push(&upper, hi - offset);
     let mut lower: Vec<(usize, f64)> = expr.iter().map(|&(c, v)| (c, -v)).collect();
-    lower.push((t, -1.0));
+    lower.push((t, -weight));
     rows.push(&lower, offset - lo);
 }
 
@@ -530,9 +551,10 @@ fn build_sparse(p: &SampledProblem, kf: usize) -> ElasticLp {
         s_row.push((a(k), t2 / 2.0));
     }
     s_row.push((a(kf), t2 / 6.0));
-    push_elastic_pair(&mut ineq, &s_row, s_const, p.goal.s, p.goal.s, t);
-    push_elastic_pair(&mut ineq, &[(v(kf), 1.0)], 0.0, p.goal.v, p.goal.v, t);
-    push_elastic_pair(&mut ineq, &[(a(kf), 1.0)], 0.0, p.goal.a, p.goal.a, t);
+    let w = (t, p.goal_weight);
+    push_weighted_pair(&mut ineq, &s_row, s_const, (p.goal.s, p.goal.s), w);
+    push_weighted_pair(&mut ineq, &[(v(kf), 1.0)], 0.0, (p.goal.v, p.goal.v), w);
+    push_weighted_pair(&mut ineq, &[(a(kf), 1.0)], 0.0, (p.goal.a, p.goal.a), w);
     ineq.push(&[(t, -1.0)], 0.0);
 
     assemble(
@@ -576,7 +598,7 @@ fn build_dense(p: &SampledProblem, kf: usize) -> ElasticLp {
     let goal = [p.goal.s, p.goal.v, p.goal.a];
     for c in 0..3 {
         let heq: Vec<(usize, f64)> = (0..kf).map(|i| (i, g[kf - 1 - i][c])).collect();
-        push_elastic_pair(&mut ineq, &heq, free[c], goal[c], goal[c], t);
+        push_weighted_pair(&mut ineq, &heq, free[c], (goal[c], goal[c]), (t, p.goal_weight));
     }
     ineq.push(&[(t, -1.0)], 0.0);
     assemble(eq, ineq, n, t, JerkLayout::Direct, kf)

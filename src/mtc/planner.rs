@@ -24,7 +24,7 @@
 use serde::Serialize;
 
 use super::continuous::min_time;
-use super::lp::{test_horizon, Feasibility, LpProbe, SampledProblem};
+use super::lp::{test_horizon, Feasibility, LpProbe, SampledProblem, GOAL_WEIGHT};
 use super::outside_limits::{
     proposition1, recover, start_violations, Proposition1, Recovery, RecoveryBounds,
 };
@@ -279,6 +279,7 @@ fn sampled_problem(start: State, request: &PlanRequest, limits: &Limits) -> Samp
         a_hi: limits.a_max,
         j_max: limits.j_max,
         ts: request.ts,
+        goal_weight: 1.0,
     }
 }
 
@@ -700,13 +701,17 @@ pub struct Degradation {
 }
 
 /// Horizons a least-violation plan tries, as multiples of the first guess.
-const LEAST_VIOLATION_HORIZONS: [usize; 3] = [1, 2, 4];
+const LEAST_VIOLATION_HORIZONS: [usize; 2] = [1, 2];
+/// A longer horizon replaces a shorter one only when it lowers the
+/// violation below this share of the shorter one's.
+const LONGER_HORIZON_GAIN: f64 = 0.5;
 
 /// [`plan`], and when no horizon meets every limit
 /// ([`PlanError::NoFeasibleHorizon`]), the plan of least violation instead:
-/// of the elastic LP's jerk sequences at the first guess and at two and four
-/// times it, the one whose worst violation is smallest (the shortest on a
-/// tie). Its [`Plan::degradation`] says which constraint it gives up and by
+/// the elastic LP's jerk sequence at the first guess, or at twice it when
+/// that halves the violation. The goal's slack is weighted by
+/// [`GOAL_WEIGHT`], so the plan gives up the goal (stopping a little past
+/// it, say) before it gives up a velocity or acceleration limit. Its [`Plan::degradation`] says which constraint it gives up and by
 /// how much. Every other error stays an error.
 pub fn plan_least_violation(
     request: &PlanRequest,
@@ -720,7 +725,10 @@ pub fn plan_least_violation(
 
 fn least_violation(request: &PlanRequest, settings: &PlannerSettings) -> Result<Plan, PlanError> {
     let prepared = prepare(request, settings)?;
-    let problem = sampled_problem(prepared.start, request, &prepared.limits);
+    let problem = SampledProblem {
+        goal_weight: GOAL_WEIGHT,
+        ..sampled_problem(prepared.start, request, &prepared.limits)
+    };
     let lb = lower_bound(&problem, settings.tolerance).max(1);
     let continuous_time = min_time(prepared.start, request.goal, &prepared.limits);
     let (guess, guess_source) = first_guess(request, continuous_time, lb);
@@ -742,7 +750,7 @@ fn least_violation(request: &PlanRequest, settings: &PlannerSettings) -> Result<
                 (violation, jerk)
             }
         };
-        if jerk.len() == kf && best.as_ref().is_none_or(|b| violation < b.0) {
+        if jerk.len() == kf && best.as_ref().is_none_or(|b| violation < LONGER_HORIZON_GAIN * b.0) {
             best = Some((violation, kf, jerk));
         }
     }

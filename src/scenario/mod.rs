@@ -134,7 +134,8 @@ fn supervise(
     let start = State::new(estimate.s, estimate.v, estimate.a);
     if supervisor.due(step, start) {
         let t0 = Instant::now();
-        let replan = supervisor.replan(step, start);
+        let [_, sigma_v, sigma_a] = estimate.std();
+        let replan = supervisor.replan(step, start, State::new(0.0, sigma_v, sigma_a));
         let solve_time = t0.elapsed();
         timing.add_solve(solve_time);
         summary.count_replan(&replan);

@@ -177,7 +177,13 @@ pub struct Supervisor {
     /// The last replan failed or was degraded: no deviation-triggered
     /// replan until the next periodic one, so one episode counts once.
     holding: bool,
+    /// Standard deviations of the estimate at the last replan.
+    sigma: State,
 }
+
+/// Standard deviations of the estimate by which a state outside a limit is
+/// taken for noise and clamped onto it.
+pub const NOISE_SIGMAS: f64 = 3.0;
 
 impl Supervisor {
     /// The supervisor of `world`.
@@ -227,6 +233,7 @@ impl Supervisor {
             lookahead,
             active: None,
             holding: false,
+            sigma: State::new(0.0, 0.0, 0.0),
         }
     }
 
@@ -298,45 +305,50 @@ impl Supervisor {
         self.limits.v_max.min(cap).max(self.goal.v)
     }
 
-    /// Moves a state that is outside `limits` by less than the clamp margin
-    /// onto them; returns it and whether it moved.
+    /// The clamp margins of velocity and acceleration (m/s, m/s²): the
+    /// larger of [`CLAMP_MARGIN`] of the limit and [`NOISE_SIGMAS`] standard
+    /// deviations of the estimate.
+    fn margins(&self, limits: &Limits) -> (f64, f64) {
+        (
+            (CLAMP_MARGIN * limits.v_max).max(NOISE_SIGMAS * self.sigma.v),
+            (CLAMP_MARGIN * limits.a_abs_max()).max(NOISE_SIGMAS * self.sigma.a),
+        )
+    }
+
+    /// Moves a state that is outside `limits` by less than the clamp
+    /// margins onto them; returns it and whether it moved.
     fn clamp(&self, x: State, limits: &Limits) -> (State, bool) {
-        let m = CLAMP_MARGIN;
+        let (mv, ma) = self.margins(limits);
         let j = limits.j_max;
         let mut y = x;
-        if y.v > limits.v_max && y.v <= limits.v_max * (1.0 + m) {
+        if y.v > limits.v_max && y.v <= limits.v_max + mv {
             y.v = limits.v_max;
         }
-        if y.v < limits.v_min && y.v >= limits.v_min - m * limits.v_max {
+        if y.v < limits.v_min && y.v >= limits.v_min - mv {
             y.v = limits.v_min;
         }
-        if y.a > limits.a_max && y.a <= limits.a_max * (1.0 + m) {
+        if y.a > limits.a_max && y.a <= limits.a_max + ma {
             y.a = limits.a_max;
         }
-        if y.a < limits.a_min && y.a >= limits.a_min * (1.0 + m) {
+        if y.a < limits.a_min && y.a >= limits.a_min - ma {
             y.a = limits.a_min;
         }
         // Proposition 1, (14)/(15): the acceleration that just stops at the bound.
         let stop = y.v + y.a * y.a.abs() / (2.0 * j);
-        if y.a > 0.0
-            && stop > limits.v_max
-            && stop <= limits.v_max * (1.0 + m)
-            && y.v <= limits.v_max
-        {
+        if y.a > 0.0 && stop > limits.v_max && stop <= limits.v_max + mv && y.v <= limits.v_max {
             y.a = (2.0 * j * (limits.v_max - y.v)).max(0.0).sqrt();
         }
-        if y.a < 0.0
-            && stop < limits.v_min
-            && stop >= limits.v_min - m * limits.v_max
-            && y.v >= limits.v_min
-        {
+        if y.a < 0.0 && stop < limits.v_min && stop >= limits.v_min - mv && y.v >= limits.v_min {
             y.a = -(2.0 * j * (y.v - limits.v_min)).max(0.0).sqrt();
         }
         (y, y != x)
     }
 
-    /// Replans from the measured state at physics step `step`.
-    pub fn replan(&mut self, step: u64, measured: State) -> Replan {
+    /// Replans from the measured state at physics step `step`; `sigma`
+    /// holds the estimate's standard deviations of `s`, `v` and `a`
+    /// (m, m/s, m/s²; zero when unknown), which widen the clamp margins.
+    pub fn replan(&mut self, step: u64, measured: State, sigma: State) -> Replan {
+        self.sigma = sigma;
         let v_max = self.capped_v_max(measured.s);
         let remaining = match &self.active {
             Some(a) => (a.plan.tf() - (step - a.start_step) as f64 * self.dt).max(0.0),
@@ -443,16 +455,17 @@ impl Supervisor {
     /// Whether `x` is outside the world's own limits (not a curve's cap):
     /// beyond a bound, or where the jerk limit can no longer keep the
     /// velocity within `[v_min, v_max]` (Proposition 1, (14)/(15)).
+    /// Beyond the clamp margins, that is: noise is not a recovery.
     fn outside_world_limits(&self, x: State) -> bool {
         let l = &self.full_limits;
+        let (mv, ma) = self.margins(l);
         let stop = x.v + x.a * x.a.abs() / (2.0 * l.j_max);
-        let tol = 1e-9;
-        x.v > l.v_max + tol
-            || x.v < l.v_min - tol
-            || x.a > l.a_max.max(self.goal.a) + tol
-            || x.a < l.a_min.min(self.goal.a) - tol
-            || stop > l.v_max + tol
-            || stop < l.v_min - tol
+        x.v > l.v_max + mv
+            || x.v < l.v_min - mv
+            || x.a > l.a_max.max(self.goal.a) + ma
+            || x.a < l.a_min.min(self.goal.a) - ma
+            || stop > l.v_max + mv
+            || stop < l.v_min - mv
     }
 
     /// Makes `p` the active plan from step `step`; its outcome.
