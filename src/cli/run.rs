@@ -104,10 +104,21 @@ pub fn summary_text(file: &str, s: &RunSummary) -> String {
             l.share_above * 100.0
         );
     }
+    let e = &s.estimation;
     let _ = writeln!(
         out,
-        "  replans            {} ({} recoveries, {} failures, {} skipped on the final approach)",
-        s.replans, s.recoveries, s.planner_failures, s.final_approach_skips
+        "  estimate           RMS error s {:.4} m, v {:.4} m/s, a {:.4} m/s²; mean NEES (s, v) {:.2}",
+        e.rms_s, e.rms_v, e.rms_a, e.nees_mean
+    );
+    let _ = writeln!(
+        out,
+        "  replans            {} ({} recoveries, {} degraded, {} failures, {} curve slowdowns, {} skipped on the final approach)",
+        s.replans,
+        s.recoveries,
+        s.degraded_plans,
+        s.planner_failures,
+        s.slowdowns,
+        s.final_approach_skips
     );
     let t = &s.timing;
     let _ = writeln!(

@@ -13,7 +13,7 @@
 //!
 //! with the biases constant. What the command does not explain (the drive's
 //! speed feedback, friction, a push) is white jerk of density
-//! `q = acceleration_walk²` (`[estimator]`, default 0.3 m/s²/√s), giving the
+//! `q = acceleration_walk²` (`[estimator]`, default 0.1 m/s²/√s), giving the
 //! usual `Q = q [dt⁵/20 dt⁴/8 dt³/6; dt⁴/8 dt³/3 dt²/2; dt³/6 dt²/2 dt]`; the
 //! accelerometer bias walks at the sensor's `acceleration_bias_walk`.
 //!

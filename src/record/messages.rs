@@ -135,7 +135,7 @@ pub struct EstimatorState {
     pub error_s: f64,
     /// Estimate minus truth: velocity, m/s.
     pub error_v: f64,
-    /// Estimate minus truth: acceleration (10 ms difference), m/s².
+    /// Estimate minus truth: acceleration (over the last physics step), m/s².
     pub error_a: f64,
     /// Estimated odometry velocity bias, m/s.
     pub velocity_bias: f64,

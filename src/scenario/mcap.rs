@@ -325,7 +325,7 @@ fn estimator_state(r: &StepRecord) -> EstimatorState {
         cov_va: e.covariance[1][2],
         error_s: e.s - r.s_true,
         error_v: e.v - r.truth.v_forward,
-        error_a: e.a - r.a_true,
+        error_a: e.a - r.truth.a_forward,
         velocity_bias: e.velocity_bias,
         acceleration_bias: e.acceleration_bias,
         innovation_s: e.innovation.s.unwrap_or(0.0),

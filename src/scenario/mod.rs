@@ -44,7 +44,9 @@ pub use self::mcap::McapRecorder;
 pub use judge::{Differ, Judge, Sample};
 pub use recorder::{Event, MemoryRecorder, NullRecorder, Recorder, ReplanRecord, StepRecord, Tee};
 pub use recording::{run_to_file, RecordingError};
-pub use summary::{CheckResult, LimitStat, Outcome, RunSummary, Timing, PUSH_EXCLUSION};
+pub use summary::{
+    nees2, CheckResult, EstimationStats, LimitStat, Outcome, RunSummary, Timing, PUSH_EXCLUSION,
+};
 
 use crate::estimate::{Actuation, Estimate};
 use crate::mtc::State;

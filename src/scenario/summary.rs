@@ -90,6 +90,57 @@ impl LimitStat {
     }
 }
 
+/// How well the estimator did, over the judged steps.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct EstimationStats {
+    /// RMS error of the estimated arc length, m.
+    pub rms_s: f64,
+    /// RMS error of the estimated velocity, m/s.
+    pub rms_v: f64,
+    /// RMS error of the estimated acceleration against the true one over
+    /// the last physics step, m/s².
+    pub rms_a: f64,
+    /// Mean normalized estimation error squared of `(s, v)` (2 degrees of
+    /// freedom: 2 for a consistent filter); 0 when the estimator gives no
+    /// covariance.
+    pub nees_mean: f64,
+    #[serde(skip)]
+    sums: [f64; 4],
+    #[serde(skip)]
+    count: u64,
+}
+
+impl EstimationStats {
+    fn add(&mut self, r: &StepRecord) {
+        let e = &r.estimate;
+        let errors = [e.s - r.s_true, e.v - r.truth.v_forward, e.a - r.truth.a_forward];
+        for (sum, x) in self.sums.iter_mut().zip(errors) {
+            *sum += x * x;
+        }
+        self.sums[3] += nees2(e.covariance, errors[0], errors[1]);
+        self.count += 1;
+    }
+
+    fn finish(&mut self) {
+        let n = self.count.max(1) as f64;
+        self.rms_s = (self.sums[0] / n).sqrt();
+        self.rms_v = (self.sums[1] / n).sqrt();
+        self.rms_a = (self.sums[2] / n).sqrt();
+        self.nees_mean = self.sums[3] / n;
+    }
+}
+
+/// `(ds, dv) P⁻¹ (ds, dv)ᵀ` with `P` the `(s, v)` block of `covariance`;
+/// 0 when that block is singular (no covariance).
+pub fn nees2(covariance: [[f64; 3]; 3], ds: f64, dv: f64) -> f64 {
+    let (pss, psv, pvv) = (covariance[0][0], covariance[0][1], covariance[1][1]);
+    let det = pss * pvv - psv * psv;
+    if det <= 0.0 {
+        return 0.0;
+    }
+    (pvv * ds * ds - 2.0 * psv * ds * dv + pss * dv * dv) / det
+}
+
 /// One criterion's check.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CheckResult {
@@ -181,6 +232,8 @@ pub struct RunSummary {
     pub heading_error_max: f64,
     /// Largest true lateral slip velocity, m/s.
     pub slip_max: f64,
+    /// The estimator's errors.
+    pub estimation: EstimationStats,
     /// Velocity against its limit.
     pub velocity: LimitStat,
     /// Acceleration against its limit.
@@ -254,6 +307,7 @@ impl RunSummary {
             cross_track_rms: 0.0,
             heading_error_max: 0.0,
             slip_max: 0.0,
+            estimation: EstimationStats::default(),
             velocity: stat(l.v_max.max(-l.v_min)),
             acceleration: stat(l.a_abs_max()),
             jerk: stat(l.j_max),
@@ -319,6 +373,7 @@ impl RunSummary {
         self.slip_max = self.slip_max.max(r.truth.v_lateral.abs());
         self.heading_error_max = self.heading_error_max.max(r.true_errors.heading.abs());
         if r.judged {
+            self.estimation.add(r);
             self.velocity.add(r.estimate.v, r.truth.v_forward);
             self.acceleration.add(r.estimate.a, r.a_true);
             self.jerk.add(r.j_estimated, r.j_true);
@@ -334,6 +389,7 @@ impl RunSummary {
         self.duration = time;
         let n = self.steps.max(1) as f64;
         self.cross_track_rms = (self.cross_track_sq / n).sqrt();
+        self.estimation.finish();
         for s in [&mut self.velocity, &mut self.acceleration, &mut self.jerk] {
             s.share_above = s.above as f64 / n;
         }

@@ -468,14 +468,14 @@ pub struct EstimatorSpec {
     pub kind: EstimatorKind,
     /// How fast the true acceleration may drift from what the commanded
     /// jerk predicts (actuator lag, friction, slope), as the random walk of
-    /// the unmodelled jerk, m/s² per √s. Default 0.3.
+    /// the unmodelled jerk, m/s² per √s. Default 0.1.
     #[serde(default = "EstimatorSpec::default_acceleration_walk")]
     pub acceleration_walk: f64,
 }
 
 impl EstimatorSpec {
     fn default_acceleration_walk() -> f64 {
-        0.3
+        0.1
     }
 }
 
