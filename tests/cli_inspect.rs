@@ -89,7 +89,7 @@ fn inspect_json_matches_the_statistics() {
     assert_eq!(doc["bytes"], bytes.len());
     assert_eq!(doc["compression"], "zstd");
     assert_eq!(doc["metadata"]["summary"]["verdict"], "PASS");
-    assert_eq!(doc["channels"].as_array().unwrap().len(), 11);
+    assert_eq!(doc["channels"].as_array().unwrap().len(), 12);
 }
 
 #[test]

@@ -75,7 +75,8 @@ fn unset_criteria_are_not_checked() {
             "acceleration_limit",
             "jerk_limit",
             "no_collision",
-            "max_planner_failures"
+            "max_planner_failures",
+            "max_degraded_plans"
         ]
     );
 }

@@ -95,7 +95,7 @@ fn independent_reader_decodes_every_message_of_a_recorded_run() {
     );
     let report = read(&path).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(their_counts(&report), own_counts(&path));
-    assert_eq!(report["channels"].as_object().unwrap().len(), 12);
+    assert_eq!(report["channels"].as_object().unwrap().len(), 13);
     assert_eq!(
         report["channels"]["/scene"]["schema"],
         "foxglove.SceneUpdate"

@@ -90,6 +90,9 @@ fn text(world: &World, s: &WorldSummary) -> String {
             );
         }
     }
+    for w in &s.envelope_warnings {
+        let _ = writeln!(out, "  warning            {w}");
+    }
     out
 }
 

@@ -104,6 +104,9 @@ pub fn summary_text(file: &str, s: &RunSummary) -> String {
             l.share_above * 100.0
         );
     }
+    for w in &s.envelope_warnings {
+        let _ = writeln!(out, "  warning            {w}");
+    }
     let e = &s.estimation;
     let _ = writeln!(
         out,

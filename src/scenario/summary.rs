@@ -234,6 +234,9 @@ pub struct RunSummary {
     pub slip_max: f64,
     /// The estimator's errors.
     pub estimation: EstimationStats,
+    /// Where the world is outside the supported envelope
+    /// ([`crate::world::envelope`]), one line each.
+    pub envelope_warnings: Vec<String>,
     /// Velocity against its limit.
     pub velocity: LimitStat,
     /// Acceleration against its limit.
@@ -308,6 +311,10 @@ impl RunSummary {
             heading_error_max: 0.0,
             slip_max: 0.0,
             estimation: EstimationStats::default(),
+            envelope_warnings: crate::world::envelope::outside_envelope(&world.spec)
+                .iter()
+                .map(ToString::to_string)
+                .collect(),
             velocity: stat(l.v_max.max(-l.v_min)),
             acceleration: stat(l.a_abs_max()),
             jerk: stat(l.j_max),

@@ -1,6 +1,7 @@
 //! World files: the TOML format ([`spec`]), parsing with file, line and
 //! field in every error, and validation into a [`World`] ready to run.
 
+pub mod envelope;
 mod overrides;
 pub mod spec;
 mod validate;
@@ -127,6 +128,9 @@ pub struct WorldSummary {
     pub limits: crate::mtc::Limits,
     /// Proposition 1 for the nominal start and goal.
     pub proposition1: Proposition1,
+    /// Where the world is outside the supported envelope
+    /// ([`envelope`]), one line each.
+    pub envelope_warnings: Vec<String>,
 }
 
 impl World {
@@ -217,6 +221,10 @@ impl World {
             goal_s: self.goal_s,
             limits,
             proposition1: crate::mtc::outside_limits::proposition1(start, goal, &limits),
+            envelope_warnings: envelope::outside_envelope(&self.spec)
+                .iter()
+                .map(ToString::to_string)
+                .collect(),
         }
     }
 }
