@@ -155,6 +155,19 @@ impl<'a> Kalman<'a> {
         }
     }
 
+    /// Sets the prior standard deviations of `s`, `v` and `a` (m, m/s,
+    /// m/s²; default [`START_STD`] each) — how wrong the start may be.
+    pub fn with_start_std(mut self, std: [f64; 3]) -> Self {
+        for (i, sd) in std.into_iter().enumerate() {
+            for j in 0..5 {
+                self.p[(i, j)] = 0.0;
+                self.p[(j, i)] = 0.0;
+            }
+            self.p[(i, i)] = sd * sd;
+        }
+        self
+    }
+
     /// One scalar measurement `z = h·x + noise(r)`; returns the innovation.
     fn update(&mut self, h: Vec5, z: f64, r: f64) -> f64 {
         let y = z - h.dot(&self.x);

@@ -59,6 +59,19 @@ pub struct StateSample {
     pub j: [f64; 3],
 }
 
+/// One sample of `/estimate`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EstimateSample {
+    /// Time, s.
+    pub t: f64,
+    /// Estimate minus truth of `s`, `v`, `a` (m, m/s, m/s²).
+    pub error: [f64; 3],
+    /// Standard deviations of `s`, `v`, `a`.
+    pub std: [f64; 3],
+    /// Innovation of the pose fix's arc length, m, when a fix arrived.
+    pub fix_innovation: Option<f64>,
+}
+
 /// One replan from `/planner/stats`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ReplanSample {
@@ -81,6 +94,8 @@ pub struct RunLog {
     pub limits: [f64; 3],
     /// `/tracking`: time (s), cross-track (m), heading (rad), along-track (m).
     pub tracking: Vec<(f64, f64, f64, f64)>,
+    /// `/estimate` (empty in recordings made before it existed).
+    pub estimates: Vec<EstimateSample>,
     /// `/planner/stats`.
     pub replans: Vec<ReplanSample>,
     /// `/planner/timing` solve times, ms (empty when not recorded).
@@ -90,9 +105,12 @@ pub struct RunLog {
 }
 
 impl RunLog {
-    /// The planned replans: when a new plan took over.
+    /// The planned replans: when a new plan took over (degraded plans
+    /// included).
     pub fn planned(&self) -> impl Iterator<Item = &ReplanSample> {
-        self.replans.iter().filter(|r| r.outcome == "planned")
+        self.replans
+            .iter()
+            .filter(|r| r.outcome == "planned" || r.outcome == "degraded")
     }
 }
 
@@ -212,6 +230,7 @@ pub fn read(bytes: &[u8]) -> Result<RunLog, ReadError> {
                 | "/state"
                 | "/limits"
                 | "/tracking"
+                | "/estimate"
                 | "/planner/stats"
                 | "/planner/timing"
         ) {
@@ -269,6 +288,15 @@ pub fn read(bytes: &[u8]) -> Result<RunLog, ReadError> {
                 f(&m, "heading"),
                 f(&m, "along_track"),
             )),
+            "/estimate" => log.estimates.push(EstimateSample {
+                t,
+                error: [f(&m, "error_s"), f(&m, "error_v"), f(&m, "error_a")],
+                std: [f(&m, "std_s"), f(&m, "std_v"), f(&m, "std_a")],
+                fix_innovation: field(&m, "pose_fix")
+                    .and_then(|v| v.as_bool())
+                    .filter(|&fix| fix)
+                    .map(|_| f(&m, "innovation_s")),
+            }),
             "/planner/stats" => log.replans.push(ReplanSample {
                 t,
                 outcome: text(&m, "outcome"),

@@ -13,7 +13,7 @@ use plotters::prelude::*;
 
 use super::plan_figure::{fraction, quiet_corner, tick_label};
 use super::{Figure, FigureError, FONT};
-use crate::record::read::RunLog;
+use crate::record::read::{EstimateSample, RunLog};
 
 /// Width of every figure, pixels.
 pub const WIDTH: u32 = 900;
@@ -372,6 +372,89 @@ impl Tracking<'_> {
     }
 }
 
+/// The estimator's error against the truth with its ±3σ band, per state.
+pub struct Estimation<'a>(pub &'a RunLog);
+
+impl Estimation<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &Area<DB>) -> Result<(), FigureError> {
+        let log = self.0;
+        if log.estimates.is_empty() {
+            root.draw(&Text::new(
+                "estimation: no /estimate channel in this recording",
+                (20, 20),
+                (FONT, 16),
+            ))
+            .map_err(err)?;
+            return Ok(());
+        }
+        let t = t_range(log);
+        let panels = root.split_evenly((3, 1));
+        let titles = [
+            ("estimation error of s, ±3σ; dots: pose-fix innovations", "m"),
+            ("estimation error of v, ±3σ", "m/s"),
+            ("estimation error of a, ±3σ", "m/s²"),
+        ];
+        for (i, (area, (title, unit))) in panels.iter().zip(titles).enumerate() {
+            self.panel(area, i, title, unit, &t)?;
+        }
+        Ok(())
+    }
+
+    fn panel<DB: DrawingBackend>(
+        &self,
+        area: &Area<DB>,
+        i: usize,
+        title: &str,
+        unit: &str,
+        t: &std::ops::Range<f64>,
+    ) -> Result<(), FigureError> {
+        let e = &self.0.estimates;
+        let band = |r: &EstimateSample| 3.0 * r.std[i];
+        let y = span(
+            e.iter()
+                .flat_map(|r| [r.error[i], band(r), -band(r)])
+                .chain([0.0]),
+            0.1,
+        );
+        let mut chart = time_panel(area, title, &format!("[{unit}]"), t, &y)?;
+        let style = LIMIT.stroke_width(1);
+        let dashed = |sign: f64| {
+            DashedLineSeries::new(e.iter().map(move |r| (r.t, sign * band(r))), 6, 4, style)
+        };
+        chart
+            .draw_series(dashed(1.0))
+            .map_err(err)?
+            .label("±3σ")
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+        chart.draw_series(dashed(-1.0)).map_err(err)?;
+        chart
+            .draw_series(LineSeries::new(
+                e.iter().map(|r| (r.t, r.error[i])),
+                TRUE.stroke_width(2),
+            ))
+            .map_err(err)?
+            .label("estimate − truth")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], TRUE.stroke_width(2)));
+        if i == 0 {
+            chart
+                .draw_series(e.iter().filter_map(|r| {
+                    r.fix_innovation
+                        .map(|v| Circle::new((r.t, v), 2, MEASURED.filled()))
+                }))
+                .map_err(err)?;
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font((FONT, 12))
+            .draw()
+            .map_err(err)?;
+        Ok(())
+    }
+}
+
 /// A histogram of the planner's wall-clock solve times.
 pub struct SolveTimes<'a>(pub &'a RunLog);
 
@@ -486,6 +569,13 @@ impl Tracking<'_> {
     }
 }
 
+impl Estimation<'_> {
+    /// Height, pixels.
+    pub fn height(&self) -> u32 {
+        600
+    }
+}
+
 impl SolveTimes<'_> {
     /// Height, pixels.
     pub fn height(&self) -> u32 {
@@ -496,17 +586,19 @@ impl SolveTimes<'_> {
 figure!(TopView);
 figure!(Profiles);
 figure!(Tracking);
+figure!(Estimation);
 figure!(SolveTimes);
 
 /// Every figure stacked: the one-file SVG or PNG report.
 pub struct Report<'a>(pub &'a RunLog);
 
 impl Report<'_> {
-    fn heights(&self) -> [u32; 4] {
+    fn heights(&self) -> [u32; 5] {
         [
             TopView(self.0).height(),
             Profiles(self.0).height(),
             Tracking(self.0).height(),
+            Estimation(self.0).height(),
             SolveTimes(self.0).height(),
         ]
     }
@@ -520,6 +612,7 @@ impl Report<'_> {
                 0 => TopView(self.0).draw(&area)?,
                 1 => Profiles(self.0).draw(&area)?,
                 2 => Tracking(self.0).draw(&area)?,
+                3 => Estimation(self.0).draw(&area)?,
                 _ => SolveTimes(self.0).draw(&area)?,
             }
             rest = below;
@@ -595,10 +688,11 @@ pub fn html(log: &RunLog, source: &str) -> Result<String, FigureError> {
         }
         out.push_str("</table>\n");
     }
-    let figures: [(&str, &str, &dyn Figure); 4] = [
+    let figures: [(&str, &str, &dyn Figure); 5] = [
         ("top-view", "Top view: obstacles, friction zones, the fixed path, the driven trajectory coloured by speed, replan points.", &TopView(log)),
         ("profiles", "Measured and true v, a, j against the active plan's reference and the limits; replans as vertical lines.", &Profiles(log)),
         ("tracking", "Tracking errors of the true pose.", &Tracking(log)),
+        ("estimation", "The estimator's error against the truth with its ±3σ band; pose-fix innovations as dots.", &Estimation(log)),
         ("solve-times", "Planner solve times (wall clock).", &SolveTimes(log)),
     ];
     for (id, caption, figure) in figures {
