@@ -80,7 +80,10 @@ fn kalman_is_never_overconfident_with_real_sensors() {
     // covariance is conservative — but never too small.
     for seed in [3, 4] {
         let (total, _, hi) = nees_sum("worlds/realistic_robot.toml", seed);
-        assert!(total <= hi, "seed {seed}: NEES sum {total:.1} above {hi:.1}");
+        assert!(
+            total <= hi,
+            "seed {seed}: NEES sum {total:.1} above {hi:.1}"
+        );
     }
 }
 
@@ -112,8 +115,18 @@ fn kalman_converges_from_a_wrong_initial_state() {
     let s_true = w.path.project_pose(truth.pose, Some(e.s)).s;
     let [std_s, std_v, _] = e.std();
     assert!((e.s - s_true).abs() < 0.02, "s {} vs {}", e.s, s_true);
-    assert!((e.v - truth.v_forward).abs() < 0.01, "v {} vs {}", e.v, truth.v_forward);
-    assert!((e.a - truth.a_forward).abs() < 0.03, "a {} vs {}", e.a, truth.a_forward);
+    assert!(
+        (e.v - truth.v_forward).abs() < 0.01,
+        "v {} vs {}",
+        e.v,
+        truth.v_forward
+    );
+    assert!(
+        (e.a - truth.a_forward).abs() < 0.03,
+        "a {} vs {}",
+        e.a,
+        truth.a_forward
+    );
     assert!((e.s - s_true).abs() < 3.0 * std_s && (e.v - truth.v_forward).abs() < 3.0 * std_v);
 }
 
@@ -125,7 +138,12 @@ fn kalman_beats_raw_on_the_same_seed_and_meets_its_targets() {
     let (r, _) = run_kept(&raw, 3);
     let m = itersteer::sim::sensors::SensorModel::of(&kalman);
     let (ke, re) = (k.estimation, r.estimation);
-    assert!(ke.rms_v < 0.5 * re.rms_v, "kalman {} raw {}", ke.rms_v, re.rms_v);
+    assert!(
+        ke.rms_v < 0.5 * re.rms_v,
+        "kalman {} raw {}",
+        ke.rms_v,
+        re.rms_v
+    );
     assert!(ke.rms_a < re.rms_a, "kalman {} raw {}", ke.rms_a, re.rms_a);
     assert!(ke.rms_s < re.rms_s, "kalman {} raw {}", ke.rms_s, re.rms_s);
     // The targets: 30 % of the raw noise of each sensor.
@@ -144,7 +162,10 @@ fn kalman_beats_raw_on_the_same_seed_and_meets_its_targets() {
 fn delay_is_compensated_by_prediction() {
     // The same world with a 50 ms delay: the estimate for now stays as good
     // as without delay, because the filter predicts through the commands.
-    let w = world("worlds/realistic_robot.toml", &["disturbances[0].delay=0.05"]);
+    let w = world(
+        "worlds/realistic_robot.toml",
+        &["disturbances[0].delay=0.05"],
+    );
     let (s, _) = run_kept(&w, 3);
     let e = s.estimation;
     assert!(e.rms_v <= 0.3 * odometry_std(&w), "{}", e.rms_v);

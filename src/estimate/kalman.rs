@@ -114,11 +114,31 @@ impl<'a> Kalman<'a> {
         let dt = m.dt;
         let walk = world.spec.estimator.acceleration_walk;
         let f = Mat5::from_row_slice(&[
-            1.0, dt, dt * dt / 2.0, 0.0, 0.0, //
-            0.0, 1.0, dt, 0.0, 0.0, //
-            0.0, 0.0, 1.0, 0.0, 0.0, //
-            0.0, 0.0, 0.0, 1.0, 0.0, //
-            0.0, 0.0, 0.0, 0.0, 1.0,
+            1.0,
+            dt,
+            dt * dt / 2.0,
+            0.0,
+            0.0, //
+            0.0,
+            1.0,
+            dt,
+            0.0,
+            0.0, //
+            0.0,
+            0.0,
+            1.0,
+            0.0,
+            0.0, //
+            0.0,
+            0.0,
+            0.0,
+            1.0,
+            0.0, //
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            1.0,
         ]);
         let b = Vec5::new(dt.powi(3) / 6.0, dt * dt / 2.0, dt, 0.0, 0.0);
         let q = process_noise(dt, walk * walk, &m);
@@ -246,12 +266,9 @@ impl Estimator for Kalman<'_> {
             self.pose.correct(fix);
         }
         let (x, p) = self.now();
-        let pose = self
-            .inputs
-            .iter()
-            .fold(self.pose.pose(), |pose, i| {
-                unicycle(pose, i.actuation.v, i.actuation.omega, self.dt)
-            });
+        let pose = self.inputs.iter().fold(self.pose.pose(), |pose, i| {
+            unicycle(pose, i.actuation.v, i.actuation.omega, self.dt)
+        });
         Estimate {
             pose,
             s: x[0],

@@ -45,15 +45,17 @@ pub struct SampledProblem {
     pub j_max: f64,
     /// Sampling period, s.
     pub ts: f64,
-    /// How many times the goal's elastic slack may exceed the limits' when
-    /// the problem is infeasible: 1 in the feasibility test; a least-violation
-    /// plan sets [`GOAL_WEIGHT`] so that it gives up the goal before a limit.
-    /// A violation of the goal counts divided by it.
+    /// How many times the goal position's elastic slack may exceed the
+    /// other constraints' when the problem is infeasible: 1 in the
+    /// feasibility test; a least-violation plan sets [`GOAL_WEIGHT`] so that
+    /// it gives up the goal's position before a limit or the goal's velocity
+    /// and acceleration. A violation of the goal position counts divided by
+    /// it.
     pub goal_weight: f64,
 }
 
-/// The goal weight of a least-violation plan: a millimetre past the goal
-/// weighs as much as 10 µm/s over the velocity limit.
+/// The goal-position weight of a least-violation plan: a millimetre past
+/// the goal weighs as much as 10 µm/s over the velocity limit.
 pub const GOAL_WEIGHT: f64 = 100.0;
 
 /// The outcome of one feasibility test. Not an error: an infeasible horizon
@@ -224,7 +226,11 @@ pub fn violation(problem: &SampledProblem, jerk: &[f64]) -> f64 {
                 .max(problem.a_lo - x.a);
         }
     }
-    worst.max(terminal_error(x, problem.goal) / problem.goal_weight)
+    let goal = problem.goal;
+    worst
+        .max((x.s - goal.s).abs() / problem.goal_weight)
+        .max((x.v - goal.v).abs())
+        .max((x.a - goal.a).abs())
 }
 
 /// The interior-point result lands on the goal only to the solver's
@@ -553,8 +559,8 @@ fn build_sparse(p: &SampledProblem, kf: usize) -> ElasticLp {
     s_row.push((a(kf), t2 / 6.0));
     let w = (t, p.goal_weight);
     push_weighted_pair(&mut ineq, &s_row, s_const, (p.goal.s, p.goal.s), w);
-    push_weighted_pair(&mut ineq, &[(v(kf), 1.0)], 0.0, (p.goal.v, p.goal.v), w);
-    push_weighted_pair(&mut ineq, &[(a(kf), 1.0)], 0.0, (p.goal.a, p.goal.a), w);
+    push_elastic_pair(&mut ineq, &[(v(kf), 1.0)], 0.0, p.goal.v, p.goal.v, t);
+    push_elastic_pair(&mut ineq, &[(a(kf), 1.0)], 0.0, p.goal.a, p.goal.a, t);
     ineq.push(&[(t, -1.0)], 0.0);
 
     assemble(
@@ -598,7 +604,13 @@ fn build_dense(p: &SampledProblem, kf: usize) -> ElasticLp {
     let goal = [p.goal.s, p.goal.v, p.goal.a];
     for c in 0..3 {
         let heq: Vec<(usize, f64)> = (0..kf).map(|i| (i, g[kf - 1 - i][c])).collect();
-        push_weighted_pair(&mut ineq, &heq, free[c], (goal[c], goal[c]), (t, p.goal_weight));
+        push_weighted_pair(
+            &mut ineq,
+            &heq,
+            free[c],
+            (goal[c], goal[c]),
+            (t, p.goal_weight),
+        );
     }
     ineq.push(&[(t, -1.0)], 0.0);
     assemble(eq, ineq, n, t, JerkLayout::Direct, kf)

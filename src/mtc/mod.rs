@@ -43,8 +43,8 @@ pub use input::{paper_example, Limits, PlanRequest, State};
 pub use lp::{Feasibility, LpProbe, SampledProblem};
 pub use outside_limits::{ConditionViolation, LimitExcess, Proposition1, Recovery};
 pub use planner::{
-    feasibility, plan, plan_least_violation, validate, Degradation, GivenUp, GuessSource, Minimality,
-    Plan, SearchStats,
+    feasibility, plan, plan_least_violation, validate, Degradation, GivenUp, GuessSource,
+    Minimality, Plan, SearchStats,
 };
 pub use settings::{Formulation, PlannerSettings, RecoveryPolicy};
 pub use trajectory::{Extremes, Trajectory};

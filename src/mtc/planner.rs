@@ -564,7 +564,13 @@ fn prepare(request: &PlanRequest, settings: &PlannerSettings) -> Result<Prepared
 
 impl Prepared {
     /// The plan of `jerk` from the prepared start, the recovery before it.
-    fn assemble(self, request: &PlanRequest, jerk: Vec<f64>, kf_star: usize, stats: SearchStats) -> Plan {
+    fn assemble(
+        self,
+        request: &PlanRequest,
+        jerk: Vec<f64>,
+        kf_star: usize,
+        stats: SearchStats,
+    ) -> Plan {
         let planned = Trajectory::from_jerk(self.start, jerk, request.ts);
         let trajectory = match self.prefix {
             Some(mut t) => {
@@ -639,7 +645,11 @@ pub fn plan(request: &PlanRequest, settings: &PlannerSettings) -> Result<Plan, P
 }
 
 /// The search's first guess and where it came from.
-fn first_guess(request: &PlanRequest, continuous_time: Option<f64>, lb: usize) -> (usize, GuessSource) {
+fn first_guess(
+    request: &PlanRequest,
+    continuous_time: Option<f64>,
+    lb: usize,
+) -> (usize, GuessSource) {
     match (request.kf_hint, continuous_time) {
         (Some(h), _) => (h, GuessSource::Hint),
         (None, Some(t)) => (
@@ -707,11 +717,15 @@ const LEAST_VIOLATION_HORIZONS: [usize; 2] = [1, 2];
 const LONGER_HORIZON_GAIN: f64 = 0.5;
 
 /// [`plan`], and when no horizon meets every limit
-/// ([`PlanError::NoFeasibleHorizon`]), the plan of least violation instead:
-/// the elastic LP's jerk sequence at the first guess, or at twice it when
-/// that halves the violation. The goal's slack is weighted by
-/// [`GOAL_WEIGHT`], so the plan gives up the goal (stopping a little past
-/// it, say) before it gives up a velocity or acceleration limit. Its [`Plan::degradation`] says which constraint it gives up and by
+/// ([`PlanError::NoFeasibleHorizon`]), the plan of least violation instead.
+/// The elastic LP runs at the first guess (at least the time the velocity
+/// and acceleration change into the goal's takes), or at twice it when that
+/// halves the violation, with the goal position's slack weighted by
+/// [`GOAL_WEIGHT`], so that the goal's position is given up before a limit.
+/// When the goal position is what it gives up, the result is the
+/// minimum-time plan to where that sequence stops — every limit met, the
+/// goal missed by the amount reported; otherwise the elastic sequence
+/// itself, with the constraint it violates most. Its [`Plan::degradation`] says which constraint it gives up and by
 /// how much. Every other error stays an error.
 pub fn plan_least_violation(
     request: &PlanRequest,
@@ -732,7 +746,10 @@ fn least_violation(request: &PlanRequest, settings: &PlannerSettings) -> Result<
     let lb = lower_bound(&problem, settings.tolerance).max(1);
     let continuous_time = min_time(prepared.start, request.goal, &prepared.limits);
     let (guess, guess_source) = first_guess(request, continuous_time, lb);
-    let guess = guess.clamp(lb, settings.max_steps.max(lb));
+    // Long enough at least to change the velocity and acceleration into
+    // the goal's, wherever that leaves the position.
+    let transition = velocity_change_steps(prepared.start, request.goal, &prepared.limits, request.ts);
+    let guess = guess.max(transition).clamp(lb, settings.max_steps.max(lb));
     let mut probes = Vec::new();
     let mut best: Option<(f64, usize, Vec<f64>)> = None;
     for factor in LEAST_VIOLATION_HORIZONS {
@@ -746,11 +763,14 @@ fn least_violation(request: &PlanRequest, settings: &PlannerSettings) -> Result<
         )?;
         probes.push(probe);
         let (violation, jerk) = match verdict {
-            Feasibility::Feasible { jerk, violation } | Feasibility::Infeasible { violation, jerk } => {
-                (violation, jerk)
-            }
+            Feasibility::Feasible { jerk, violation }
+            | Feasibility::Infeasible { violation, jerk } => (violation, jerk),
         };
-        if jerk.len() == kf && best.as_ref().is_none_or(|b| violation < LONGER_HORIZON_GAIN * b.0) {
+        if jerk.len() == kf
+            && best
+                .as_ref()
+                .is_none_or(|b| violation < LONGER_HORIZON_GAIN * b.0)
+        {
             best = Some((violation, kf, jerk));
         }
     }
@@ -758,6 +778,11 @@ fn least_violation(request: &PlanRequest, settings: &PlannerSettings) -> Result<
         return Err(no_feasible_horizon(settings, request.ts, f64::INFINITY));
     };
     let (constraint, amount) = given_up(&problem, &jerk);
+    if constraint == GivenUp::GoalPosition {
+        if let Some(p) = to_reachable_goal(request, settings, &problem, &jerk) {
+            return Ok(p);
+        }
+    }
     let stats = SearchStats {
         probes,
         lower_bound: lb,
@@ -773,6 +798,75 @@ fn least_violation(request: &PlanRequest, settings: &PlannerSettings) -> Result<
         violation,
     });
     Ok(plan)
+}
+
+/// Tries of [`to_reachable_goal`], each a step further past the stop.
+const REACHABLE_TRIES: usize = 4;
+
+/// When only the goal's position is out of reach: the minimum-time plan
+/// to the nearest position where the goal's velocity and acceleration can
+/// be met within every limit — the end of the time-optimal change of
+/// `(v, a)` into the goal's, moved a little further (a sample's travel at
+/// a time) if the sampled plan needs it; `None` if none is found.
+fn to_reachable_goal(
+    request: &PlanRequest,
+    settings: &PlannerSettings,
+    problem: &SampledProblem,
+    jerk: &[f64],
+) -> Option<Plan> {
+    let start = problem.start;
+    let limits = Limits {
+        v_min: problem.v_lo,
+        v_max: problem.v_hi,
+        a_min: problem.a_lo,
+        a_max: problem.a_hi,
+        j_max: problem.j_max,
+    };
+    let phases = super::continuous::velocity_transition(
+        (start.v, start.a.clamp(limits.a_min, limits.a_max)),
+        (request.goal.v, request.goal.a),
+        limits.a_min,
+        limits.a_max,
+        limits.j_max,
+    );
+    let (stop, _, _) = super::continuous::run_phases(start, &phases);
+    let elastic_end = jerk
+        .iter()
+        .fold(start, |x, &j| super::dynamics::integrate(x, j, problem.ts));
+    let past = (elastic_end.s - request.goal.s).signum();
+    let step = (start.v.abs() * problem.ts).max(1e-3) * past;
+    (0..REACHABLE_TRIES).find_map(|k| {
+        let s = stop.s + k as f64 * step;
+        let reachable = PlanRequest {
+            goal: State::new(s, request.goal.v, request.goal.a),
+            kf_hint: Some(jerk.len()),
+            ..*request
+        };
+        let mut p = plan(&reachable, settings).ok()?;
+        let amount = (s - request.goal.s).abs();
+        p.degradation = Some(Degradation {
+            constraint: GivenUp::GoalPosition,
+            amount,
+            violation: amount,
+        });
+        Some(p)
+    })
+}
+
+/// Steps of the time-optimal change of `(v, a)` from `start` into the
+/// goal's, position left free.
+fn velocity_change_steps(start: State, goal: State, limits: &Limits, ts: f64) -> usize {
+    let a0 = start.a.clamp(limits.a_min, limits.a_max);
+    let a1 = goal.a.clamp(limits.a_min, limits.a_max);
+    let phases = super::continuous::velocity_transition(
+        (start.v, a0),
+        (goal.v, a1),
+        limits.a_min,
+        limits.a_max,
+        limits.j_max,
+    );
+    let t: f64 = phases.iter().map(|p| p.0.max(0.0)).sum();
+    (t / ts).ceil() as usize
 }
 
 /// The constraint `jerk` violates most from the problem's start, and by

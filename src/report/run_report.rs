@@ -390,7 +390,10 @@ impl Estimation<'_> {
         let t = t_range(log);
         let panels = root.split_evenly((3, 1));
         let titles = [
-            ("estimation error of s, ±3σ; dots: pose-fix innovations", "m"),
+            (
+                "estimation error of s, ±3σ; dots: pose-fix innovations",
+                "m",
+            ),
             ("estimation error of v, ±3σ", "m/s"),
             ("estimation error of a, ±3σ", "m/s²"),
         ];

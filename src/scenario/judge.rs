@@ -3,7 +3,9 @@
 
 use std::collections::VecDeque;
 
-use super::{Event, Outcome, RunSummary, StepRecord, Timing, DIFF_WINDOW, PUSH_EXCLUSION, STOPPED_SPEED};
+use super::{
+    Event, Outcome, RunSummary, StepRecord, Timing, DIFF_WINDOW, PUSH_EXCLUSION, STOPPED_SPEED,
+};
 use crate::estimate::{ArcLength, Estimate};
 use crate::mtc::State;
 use crate::sim::{Reading, TrueState};

@@ -6,8 +6,8 @@ use std::io::{Seek, Write};
 
 use super::{Event, Recorder, ReplanRecord, RunSummary, StepRecord};
 use crate::record::messages::{
-    EstimatorState,
-    LimitCheck, LimitChecks, PlannerStats, PlannerTiming, RobotState, TrackingErrors,
+    EstimatorState, LimitCheck, LimitChecks, PlannerStats, PlannerTiming, RobotState,
+    TrackingErrors,
 };
 use crate::record::{LogLevel, McapWriter, RecordError, RecordSettings, Topic};
 use crate::steer::ReplanOutcome;

@@ -90,13 +90,20 @@ impl<'a> Control<'a> {
         Control {
             world,
             shaper: CommandShaper::new(start.v, start.a, limits),
-            v_bounds: (limits.v_min - V_COMMAND_SLACK, limits.v_max + V_COMMAND_SLACK),
+            v_bounds: (
+                limits.v_min - V_COMMAND_SLACK,
+                limits.v_max + V_COMMAND_SLACK,
+            ),
         }
     }
 
     /// The errors of the estimate against the path and `reference`, and
     /// the shaped command that corrects them.
-    fn command(&mut self, estimate: &Estimate, reference: State) -> (TrackingErrors, TrackingCommand) {
+    fn command(
+        &mut self,
+        estimate: &Estimate,
+        reference: State,
+    ) -> (TrackingErrors, TrackingCommand) {
         let path = &self.world.path;
         let robot = &self.world.spec.robot;
         let proj = path.project_pose(estimate.pose, Some(estimate.s));
@@ -115,9 +122,13 @@ impl<'a> Control<'a> {
             robot.wheel_radius,
         );
         let dt = self.world.spec.sim.dt;
-        let command = self
-            .shaper
-            .shape(command, reference.a, dt, robot.wheel_track, robot.wheel_radius);
+        let command = self.shaper.shape(
+            command,
+            reference.a,
+            dt,
+            robot.wheel_track,
+            robot.wheel_radius,
+        );
         (errors, command)
     }
 }

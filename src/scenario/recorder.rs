@@ -3,10 +3,10 @@
 
 use std::time::Duration;
 
-use crate::mtc::{GivenUp, Plan, State};
-use crate::estimate::Estimate;
-use crate::sim::{Reading, TrueState};
 use super::Outcome;
+use crate::estimate::Estimate;
+use crate::mtc::{GivenUp, Plan, State};
+use crate::sim::{Reading, TrueState};
 use crate::steer::{Replan, ReplanOutcome, TrackingCommand, TrackingErrors};
 
 /// Everything about one physics step.

@@ -113,7 +113,11 @@ pub struct EstimationStats {
 impl EstimationStats {
     fn add(&mut self, r: &StepRecord) {
         let e = &r.estimate;
-        let errors = [e.s - r.s_true, e.v - r.truth.v_forward, e.a - r.truth.a_forward];
+        let errors = [
+            e.s - r.s_true,
+            e.v - r.truth.v_forward,
+            e.a - r.truth.a_forward,
+        ];
         for (sum, x) in self.sums.iter_mut().zip(errors) {
             *sum += x * x;
         }

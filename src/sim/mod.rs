@@ -340,4 +340,3 @@ impl Sim {
             .any(|pair| pair.has_any_active_contact())
     }
 }
-

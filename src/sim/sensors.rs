@@ -226,8 +226,7 @@ impl Sensors {
         let z = self.draw();
         let step = self.step;
         self.step += 1;
-        self.acceleration_bias +=
-            z[6] * self.model.acceleration_bias_walk * self.model.dt.sqrt();
+        self.acceleration_bias += z[6] * self.model.acceleration_bias_walk * self.model.dt.sqrt();
         let odometry = self.odometry(truth);
         let m = &self.model;
         let fix = step % m.pose_every == 0 && !m.dropped(SensorKind::Pose, step);
