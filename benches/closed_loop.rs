@@ -13,7 +13,7 @@ fn closed_loop(c: &mut Criterion) {
     group
         .sample_size(10)
         .measurement_time(Duration::from_secs(20));
-    for name in ["paper_example_1", "corridor", "s_curve"] {
+    for name in ["paper_example_1", "corridor", "s_curve", "realistic_robot"] {
         let path = format!("{}/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR"));
         let world = World::load(std::path::Path::new(&path)).unwrap();
         let summary = run(&world, RunOptions::default(), &mut NullRecorder);
@@ -68,5 +68,50 @@ fn closed_loop(c: &mut Criterion) {
     long.finish();
 }
 
-criterion_group!(benches, closed_loop);
+/// One physics step of each estimator on the realistic robot's readings:
+/// the cost of the estimate stage.
+fn estimator_step(c: &mut Criterion) {
+    use itersteer::estimate::{Actuation, Estimator, Kalman, Raw};
+    use itersteer::path::Pose;
+    use itersteer::sim::{Sensors, TrueState};
+    let path = format!("{}/worlds/realistic_robot.toml", env!("CARGO_MANIFEST_DIR"));
+    let world = World::load(std::path::Path::new(&path)).unwrap();
+    let mut sensors = Sensors::new(&world, 1);
+    let readings: Vec<_> = (0..2000)
+        .map(|k| {
+            let t = k as f64 * 1e-3;
+            sensors.read(&TrueState {
+                pose: Pose {
+                    x: 0.1 * t * t,
+                    y: 0.0,
+                    theta: 0.0,
+                },
+                v_forward: 0.2 * t,
+                v_lateral: 0.0,
+                omega: 0.0,
+                a_forward: 0.2,
+            })
+        })
+        .collect();
+    let mut group = c.benchmark_group("estimator");
+    let run_all = |e: &mut dyn Estimator| {
+        for (k, r) in readings.iter().enumerate() {
+            std::hint::black_box(e.estimate(r));
+            e.actuated(Actuation {
+                v: 0.2 * k as f64 * 1e-3,
+                a: 0.2,
+                omega: 0.0,
+            });
+        }
+    };
+    group.bench_function("kalman_2000_steps", |b| {
+        b.iter(|| run_all(&mut Kalman::new(&world)))
+    });
+    group.bench_function("raw_2000_steps", |b| {
+        b.iter(|| run_all(&mut Raw::new(&world)))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, closed_loop, estimator_step);
 criterion_main!(benches);

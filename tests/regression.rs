@@ -106,3 +106,12 @@ fn world_expecting_failures_that_do_not_come_is_not_as_expected() {
     assert_eq!(results[0].verdict, "UNEXPECTED_PASS");
     assert!(!results[0].ok);
 }
+
+#[test]
+fn noisy_worlds_keep_their_criteria_over_fifty_seeds() {
+    let files = ["noisy_sensors", "realistic_robot", "harsh_sensors"]
+        .map(|w| PathBuf::from(format!("worlds/{w}.toml")));
+    let results = run_sweep(&files, &[], Some("1..50"));
+    assert_eq!(results.len(), 150);
+    assert_all_as_expected(&results);
+}

@@ -249,3 +249,55 @@ fn missing_file_is_refused() {
         "{err}"
     );
 }
+
+#[test]
+fn sensor_fields_are_validated() {
+    let sensors = |keys: &str| {
+        refused_extra(&format!(
+            "\n[[disturbances]]\nkind = \"sensor_noise\"\n{keys}\n"
+        ))
+    };
+    // The keys' line: after the base, a blank line, the table and `kind`.
+    let line = BASE.lines().count() + 4;
+    assert_eq!(
+        sensors("pose_rate = 3.0"),
+        format!("bad.toml:{line}: disturbances[0].pose_rate = 3: its period 0.333333 s is not a whole number of sim.dt = 0.001 s")
+    );
+    assert_eq!(
+        sensors("pose_rate = 2000.0"),
+        format!("bad.toml:{line}: disturbances[0].pose_rate = 2000: is above the physics rate 1/sim.dt = 1000 Hz")
+    );
+    assert_eq!(
+        sensors("gyro_std = -0.1"),
+        format!("bad.toml:{line}: disturbances[0].gyro_std = -0.1: must not be negative")
+    );
+    assert_eq!(
+        sensors("acceleration_bias_walk = nan"),
+        format!("bad.toml:{line}: disturbances[0].acceleration_bias_walk = NaN: must be a finite number")
+    );
+    assert_eq!(
+        sensors("dropouts = [{ sensor = \"imu\", start = 1.0, duration = 0.0 }]"),
+        format!("bad.toml:{line}: disturbances[0].dropouts[0].duration = 0: must be positive")
+    );
+    assert_eq!(
+        sensors("dropouts = [{ sensor = \"lidar\", start = 1.0, duration = 1.0 }]"),
+        format!("bad.toml:{line}: disturbances[0].dropouts[0].sensor = \"lidar\": must be \"pose\", \"odometry\" or \"imu\"")
+    );
+    assert_eq!(
+        sensors("encoder_ticks = -5"),
+        format!("bad.toml:{line}: disturbances[0].encoder_ticks = -5: must not be negative")
+    );
+}
+
+#[test]
+fn estimator_fields_are_validated() {
+    let line = BASE.lines().count() + 3;
+    assert_eq!(
+        refused_extra("\n[estimator]\nkind = \"particle\"\n"),
+        format!("bad.toml:{line}:8: in [estimator]: unknown variant `particle`, expected `kalman` or `raw`")
+    );
+    assert_eq!(
+        refused_extra("\n[estimator]\nacceleration_walk = 0.0\n"),
+        format!("bad.toml:{line}: estimator.acceleration_walk = 0: must be positive")
+    );
+}

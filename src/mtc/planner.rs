@@ -748,7 +748,8 @@ fn least_violation(request: &PlanRequest, settings: &PlannerSettings) -> Result<
     let (guess, guess_source) = first_guess(request, continuous_time, lb);
     // Long enough at least to change the velocity and acceleration into
     // the goal's, wherever that leaves the position.
-    let transition = velocity_change_steps(prepared.start, request.goal, &prepared.limits, request.ts);
+    let transition =
+        velocity_change_steps(prepared.start, request.goal, &prepared.limits, request.ts);
     let guess = guess.max(transition).clamp(lb, settings.max_steps.max(lb));
     let mut probes = Vec::new();
     let mut best: Option<(f64, usize, Vec<f64>)> = None;

@@ -29,7 +29,7 @@ use rand_distr::{Distribution, StandardNormal};
 
 use super::TrueState;
 use crate::path::Pose;
-use crate::world::{DisturbanceSpec, DropoutSpec, SensorKind, World, ODOMETRY_WINDOW};
+use crate::world::{DisturbanceSpec, SensorKind, World, ODOMETRY_WINDOW};
 
 /// What the sensors gave for one instant.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -77,8 +77,8 @@ pub struct SensorModel {
     pub delay_steps: usize,
     /// Steps of the odometry window.
     pub odometry_window: usize,
-    /// Dropouts.
-    pub dropouts: Vec<DropoutSpec>,
+    /// Dropouts: the sensor and its interval `[start, end)`, s.
+    pub dropouts: Vec<(SensorKind, f64, f64)>,
     /// Wheel radius, m.
     pub wheel_radius: f64,
     /// Physics step, s.
@@ -122,12 +122,17 @@ impl SensorModel {
                 m.acceleration_bias_walk = *acceleration_bias_walk;
                 m.gyro_std = *gyro_std;
                 m.gyro_bias = *gyro_bias;
-                m.encoder_ticks = *encoder_ticks;
+                m.encoder_ticks = u32::try_from(*encoder_ticks).unwrap_or(0);
                 m.delay_steps = (delay / dt).round() as usize;
                 if *pose_rate > 0.0 {
                     m.pose_every = ((1.0 / (pose_rate * dt)).round() as u64).max(1);
                 }
-                m.dropouts = dropouts.clone();
+                m.dropouts = dropouts
+                    .iter()
+                    .filter_map(|d| {
+                        SensorKind::named(&d.sensor).map(|k| (k, d.start, d.start + d.duration))
+                    })
+                    .collect();
             }
         }
         m
@@ -150,7 +155,7 @@ impl SensorModel {
         let t = step as f64 * self.dt;
         self.dropouts
             .iter()
-            .any(|d| d.sensor == sensor && t >= d.start && t < d.start + d.duration)
+            .any(|&(k, start, end)| k == sensor && t >= start && t < end)
     }
 }
 

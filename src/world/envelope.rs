@@ -62,7 +62,7 @@ pub const REPLAN_PERIOD_RANGE: (f64, f64) = (0.05, 1.0);
 /// Slowest pose-fix rate supported, Hz.
 pub const MIN_POSE_RATE: f64 = 5.0;
 /// Coarsest encoder supported, ticks per revolution.
-pub const MIN_ENCODER_TICKS: u32 = 256;
+pub const MIN_ENCODER_TICKS: i64 = 256;
 /// Longest dropout supported, s.
 pub const MAX_DROPOUT: f64 = 2.0;
 

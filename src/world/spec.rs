@@ -395,7 +395,7 @@ pub enum DisturbanceSpec {
         /// encoders. The odometry velocity is the tick count over
         /// [`ODOMETRY_WINDOW`] s. Default 0.
         #[serde(default)]
-        encoder_ticks: u32,
+        encoder_ticks: i64,
         /// Random walk of the accelerometer bias, m/s² per √s (the bias
         /// starts at `acceleration_bias`). Default 0.
         #[serde(default)]
@@ -421,6 +421,9 @@ pub enum DisturbanceSpec {
     },
 }
 
+/// Largest encoder resolution accepted, ticks per revolution.
+pub const MAX_ENCODER_TICKS: i64 = 1 << 24;
+
 /// Window of the odometry's tick count, s.
 pub const ODOMETRY_WINDOW: f64 = 0.01;
 
@@ -436,12 +439,27 @@ pub enum SensorKind {
     Imu,
 }
 
+impl SensorKind {
+    /// Every sensor, by its name in world files.
+    pub const ALL: [(&'static str, SensorKind); 3] = [
+        ("pose", SensorKind::Pose),
+        ("odometry", SensorKind::Odometry),
+        ("imu", SensorKind::Imu),
+    ];
+
+    /// The sensor called `name` in a world file.
+    pub fn named(name: &str) -> Option<SensorKind> {
+        Self::ALL.iter().find(|(n, _)| *n == name).map(|(_, k)| *k)
+    }
+}
+
 /// An interval in which one sensor gives nothing.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DropoutSpec {
-    /// The sensor.
-    pub sensor: SensorKind,
+    /// The sensor: `pose`, `odometry` or `imu` ([`SensorKind::named`];
+    /// a name, so that a wrong one is reported with its field).
+    pub sensor: String,
     /// Start, s of simulated time.
     pub start: f64,
     /// Length, s.

@@ -5,8 +5,8 @@ use parry2d::math::{Pose as ParryPose, Vector as ParryVector};
 use parry2d::shape::{Ball, Cuboid, Polyline, Shape};
 
 use super::{
-    line_column, DisturbanceSpec, Footprint, ObstacleSpec, World, WorldError, WorldSpec,
-    CHECK_NAMES,
+    line_column, DisturbanceSpec, Footprint, ObstacleSpec, SensorKind, World, WorldError,
+    WorldSpec, CHECK_NAMES, MAX_ENCODER_TICKS,
 };
 use crate::path::{Path, PathError, Pose};
 
@@ -607,7 +607,7 @@ fn sensor_noise(
         velocity_bias,
         acceleration_bias,
         delay,
-        encoder_ticks: _,
+        encoder_ticks,
         acceleration_bias_walk,
         gyro_std,
         gyro_bias,
@@ -640,6 +640,16 @@ fn sensor_noise(
     if *delay > 0.0 {
         c.multiple(&f("delay"), *delay, dt, "sim.dt")?;
     }
+    if *encoder_ticks < 0 {
+        return Err(c.error(&f("encoder_ticks"), encoder_ticks, "must not be negative"));
+    }
+    if *encoder_ticks > MAX_ENCODER_TICKS {
+        return Err(c.error(
+            &f("encoder_ticks"),
+            encoder_ticks,
+            format!("is implausibly large (above {MAX_ENCODER_TICKS} per revolution)"),
+        ));
+    }
     if *pose_rate > 1.0 / dt {
         return Err(c.error(
             &f("pose_rate"),
@@ -660,6 +670,13 @@ fn sensor_noise(
     }
     for (i, dropout) in dropouts.iter().enumerate() {
         let g = |name: &str| format!("disturbances[{k}].dropouts[{i}].{name}");
+        if SensorKind::named(&dropout.sensor).is_none() {
+            return Err(c.error(
+                &g("sensor"),
+                format!("{:?}", dropout.sensor),
+                "must be \"pose\", \"odometry\" or \"imu\"",
+            ));
+        }
         c.non_negative(&g("start"), dropout.start)?;
         c.positive(&g("duration"), dropout.duration)?;
         if dropout.start > timeout {
