@@ -13,7 +13,7 @@
 //! World files choose one with `[estimator] kind = "kalman" | "raw"`.
 
 pub mod kalman;
-mod raw;
+pub mod raw;
 
 pub use kalman::Kalman;
 pub use raw::Raw;

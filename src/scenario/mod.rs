@@ -6,7 +6,7 @@
 //! interface ([`run_until`] reads like this list):
 //! 1. **sense** — [`Sensors::read`]: the true state becomes a [`Reading`]
 //!    (encoders, IMU, pose fixes, with noise, dropouts and delay);
-//! 2. **estimate** — an [`Estimator`]: the state along the path and the pose
+//! 2. **estimate** — an [`Estimator`](crate::estimate::Estimator): the state along the path and the pose
 //!    from the readings and the commands (Kalman filter or raw);
 //! 3. **supervise** — [`Supervisor`]: replans from the estimated `(s, v, a)`
 //!    when due, and gives the reference now;

@@ -1,5 +1,5 @@
 //! The iterative-steering supervisor: every replan period it takes the
-//! measured state along the path and replans the rest of the velocity
+//! estimated state along the path and replans the rest of the velocity
 //! profile to the goal with the MTC planner.
 //!
 //! # What closed loop adds to the planner
@@ -26,17 +26,24 @@
 //! - **States outside the limits** (a push, noise, a curve cap that just
 //!   dropped below the current speed): the planner's recovery brakes back
 //!   inside as fast as the jerk limit allows; the supervisor logs it.
-//! - **Measurement noise at the limits**: a measured state outside the
+//! - **Estimation noise at the limits**: an estimated state outside the
 //!   limits (or failing Proposition 1) by less than [`CLAMP_MARGIN`] of the
-//!   limit is moved onto the limit before planning — tracking error and
-//!   sensor noise put a robot that cruises at `v_max` a hair above it at
-//!   every other replan, and braking "as fast as the jerk allows" for that
-//!   would be worse than the excess. Larger excursions go to the recovery.
-//! - **Planner failure**: when no horizon is feasible within the planning
-//!   margin (a measured state a little ahead of its plan that cannot quite
-//!   stop at the goal with 90 % of the limits), the supervisor retries once
-//!   with the full limits; if that fails too the previous plan stays active
-//!   and the failure is logged and counted.
+//!   limit or [`NOISE_SIGMAS`] standard deviations of the estimate is moved
+//!   onto the limit before planning — the true state cannot be there, since
+//!   the command shaper keeps the command within the limits; braking "as
+//!   fast as the jerk allows" for noise would be worse than the excess.
+//!   Larger excursions go to the recovery, and only a state outside the
+//!   world's own limits counts as one: braking to a curve's lateral cap
+//!   that just came into the look-ahead window is a *slowdown*.
+//! - **No horizon within the limits**: when no horizon is feasible within
+//!   the planning margin (a state a little ahead of its plan that cannot
+//!   quite stop at the goal with 90 % of the limits), the supervisor retries
+//!   with the full limits; if that finds no horizon either, it takes the
+//!   planner's least-violation plan ([`plan_least_violation`]), which gives
+//!   up the goal position before a limit and says by how much
+//!   ([`ReplanOutcome::Degraded`]). A real planner error keeps the previous
+//!   plan ([`ReplanOutcome::Failed`]). After either, deviation-triggered
+//!   replans wait for the next periodic one, so one episode counts once.
 //! - **Final approach**: no replan closer to the goal than
 //!   `min_replan_distance`, nor once the active plan has less time left than
 //!   it takes to change the velocity from `v_max` to the goal's
