@@ -409,28 +409,25 @@ impl Supervisor {
                 .max_steps((self.timeout / ts).ceil() as usize + 100),
         };
         let mut relaxed = false;
-        let full = self.full_limits_capped(v_max);
-        let result = plan(&request, &settings).or_else(|first| {
-            // The margin is a preference: a state that needs the full
-            // limits to reach the goal gets them.
-            relaxed = true;
-            let (start, _) = self.clamp(measured, &full);
-            let retry = PlanRequest {
-                start,
-                limits: full,
-                ..request
-            };
-            plan(&retry, &settings).map_err(|e| (first, e, retry))
-        });
-        let outcome = match result {
+        let outcome = match plan(&request, &settings) {
             Ok(p) => self.adopt(step, measured, p),
-            Err((_, PlanError::NoFeasibleHorizon { .. }, retry)) => {
+            Err(_) => {
+                // The margin is a preference: a state that needs the full
+                // limits to reach the goal gets them, and where no horizon
+                // meets even those, the least-violation plan.
+                relaxed = true;
+                let full = self.full_limits_capped(v_max);
+                let (start, _) = self.clamp(measured, &full);
+                let retry = PlanRequest {
+                    start,
+                    limits: full,
+                    ..request
+                };
                 match plan_least_violation(&retry, &settings) {
                     Ok(p) => self.adopt(step, measured, p),
                     Err(e) => self.failed(e),
                 }
             }
-            Err((first, _, _)) => self.failed(first),
         };
         Replan {
             step,
