@@ -118,3 +118,25 @@ fn binary_garbage_exits_1_without_panicking() {
         String::from_utf8_lossy(&o.stderr)
     );
 }
+
+#[test]
+fn check_warns_when_a_world_is_outside_the_supported_envelope() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/worlds/realistic_robot.toml"
+    ))
+    .unwrap()
+    .replace("delay = 0.01 ", "delay = 0.08 ");
+    let path = scratch("outside_envelope.toml", &text);
+    let o = itersteer(&["check", path.to_str().unwrap()]);
+    assert!(o.status.success());
+    let out = String::from_utf8(o.stdout).unwrap();
+    let warnings: Vec<&str> = out.lines().filter(|l| l.contains("warning")).collect();
+    assert_eq!(
+        warnings,
+        ["  warning            disturbances[0].delay = 0.08: outside the supported envelope (at most 0.05 s); limit compliance is not shown there"]
+    );
+    // Shipped worlds are inside it.
+    let o = itersteer(&["check", concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/realistic_robot.toml")]);
+    assert!(!String::from_utf8(o.stdout).unwrap().contains("warning"));
+}
