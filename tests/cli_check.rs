@@ -137,6 +137,9 @@ fn check_warns_when_a_world_is_outside_the_supported_envelope() {
         ["  warning            disturbances[0].delay = 0.08: outside the supported envelope (at most 0.05 s); limit compliance is not shown there"]
     );
     // Shipped worlds are inside it.
-    let o = itersteer(&["check", concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/realistic_robot.toml")]);
+    let o = itersteer(&[
+        "check",
+        concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/realistic_robot.toml"),
+    ]);
     assert!(!String::from_utf8(o.stdout).unwrap().contains("warning"));
 }

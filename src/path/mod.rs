@@ -298,6 +298,24 @@ impl Path {
         (piece, piece.u_at(s - piece.s0), 0.0)
     }
 
+    /// Position, unit tangent and curvature at `s` from one evaluation of
+    /// the spline: what [`Path::point`], [`Path::tangent`] and
+    /// [`Path::curvature`] give, for a third of the cost (finding the
+    /// spline parameter of an arc length is the expensive part).
+    fn frame(&self, s: f64) -> (Point2<f64>, Vector2<f64>, f64) {
+        let (piece, u, beyond) = self.locate(s);
+        let d1 = piece.dr(u);
+        let t = d1.normalize();
+        let p = piece.r(u) + beyond * t;
+        let kappa = if beyond != 0.0 {
+            0.0
+        } else {
+            let d2 = piece.ddr(u);
+            (d1.x * d2.y - d1.y * d2.x) / d1.norm().powi(3)
+        };
+        (Point2::new(p.x, p.y), t, kappa)
+    }
+
     /// Position at `s`, world frame, m.
     pub fn point(&self, s: f64) -> Point2<f64> {
         let (piece, u, beyond) = self.locate(s);
@@ -363,27 +381,38 @@ impl Path {
     /// polyline index finds the nearest sample globally. Either way Newton
     /// steps on the spline refine the coarse answer.
     pub fn project(&self, point: Point2<f64>, hint: Option<f64>) -> Projection {
+        self.project_with_tangent(point, hint).0
+    }
+
+    /// [`Path::project`] and the unit tangent there, from one evaluation
+    /// of the spline.
+    fn project_with_tangent(
+        &self,
+        point: Point2<f64>,
+        hint: Option<f64>,
+    ) -> (Projection, Vector2<f64>) {
         let coarse = match hint {
             Some(h) if h.is_finite() => self.nearest_in_window(point, h),
             _ => self.nearest_global(point),
         };
         let s = self.refine(point, coarse);
-        let lateral = (point - self.point(s)).dot(&self.normal(s));
+        let (at, t, _) = self.frame(s);
+        let lateral = (point - at).dot(&Vector2::new(-t.y, t.x));
         let s = if self.closed {
             s.rem_euclid(self.length)
         } else {
             s
         };
-        Projection { s, lateral }
+        (Projection { s, lateral }, t)
     }
 
     /// Projects a pose: arc length, lateral offset and heading error.
     pub fn project_pose(&self, pose: Pose, hint: Option<f64>) -> PoseProjection {
-        let p = self.project(Point2::new(pose.x, pose.y), hint);
+        let (p, t) = self.project_with_tangent(Point2::new(pose.x, pose.y), hint);
         PoseProjection {
             s: p.s,
             lateral: p.lateral,
-            heading_error: wrap_angle(pose.theta - self.heading(p.s)),
+            heading_error: wrap_angle(pose.theta - t.y.atan2(t.x)),
         }
     }
 
@@ -483,11 +512,11 @@ impl Path {
         let mut s = coarse;
         let reach = 2.0 * INDEX_SPACING;
         for _ in 0..12 {
-            let e = point - self.point(s);
-            let t = self.tangent(s);
+            let (at, t, kappa) = self.frame(s);
+            let e = point - at;
             let n = Vector2::new(-t.y, t.x);
             let along = e.dot(&t);
-            let denom = (1.0 - self.curvature(s) * e.dot(&n)).max(0.2);
+            let denom = (1.0 - kappa * e.dot(&n)).max(0.2);
             let next = (s + along / denom).clamp(coarse - reach, coarse + reach);
             let done = (next - s).abs() < 1e-13 * (1.0 + self.length);
             s = next;
