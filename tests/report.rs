@@ -108,6 +108,11 @@ fn report_draws_every_panel_and_one_marker_per_replan_for_every_shipped_world() 
             "cross-track error",
             "heading error",
             "along-track error",
+            "estimation error of s, ±3σ; dots: pose-fix innovations",
+            "estimation error of v, ±3σ",
+            "estimation error of a, ±3σ",
+            "estimate − truth",
+            "±3σ",
             "planner solve times: not recorded (record with itersteer run --solve-times)",
         ] {
             assert!(has(label), "{name}: no {label:?}");
@@ -167,7 +172,7 @@ fn html_report_is_one_self_contained_page_with_summary_checks_and_figures() {
     for forbidden in ["<script", "<link", "src=", "href=", "@import", "url("] {
         assert!(!page.contains(forbidden), "{forbidden} in the page");
     }
-    assert_eq!(page.matches("<svg").count(), 4);
+    assert_eq!(page.matches("<svg").count(), 5);
     assert!(page.contains("<td id=\"verdict\" class=\"fail\">FAIL</td>"));
     assert!(page.contains("<th>stopped</th><td>collision at "));
     // One row per check of the summary metadata.
