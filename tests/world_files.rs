@@ -267,6 +267,10 @@ fn sensor_fields_are_validated() {
         sensors("pose_rate = 2000.0"),
         format!("bad.toml:{line}: disturbances[0].pose_rate = 2000: is above the physics rate 1/sim.dt = 1000 Hz")
     );
+    assert!(sensors("foo = 1").starts_with(&format!(
+        "bad.toml:{}:1: in [[disturbances]]: unknown field `foo`, expected one of `position_std`",
+        line - 2
+    )));
     assert_eq!(
         sensors("gyro_std = -0.1"),
         format!("bad.toml:{line}: disturbances[0].gyro_std = -0.1: must not be negative")

@@ -195,18 +195,28 @@ impl TopView<'_> {
                 .label("goal")
                 .legend(|(x, y)| Cross::new((x + 10, y), 5, LIMIT.stroke_width(2)));
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font((FONT, 12))
-            .draw()
-            .map_err(err)?;
-        Ok(())
+        legend(&mut chart, SeriesLabelPosition::MiddleRight, 12)
     }
 }
 
 type TimeChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The series legend of `chart` at `position`, in a `size`-pixel font on a
+/// light box.
+fn legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut TimeChart<'a, DB>,
+    position: SeriesLabelPosition,
+    size: u32,
+) -> Result<(), FigureError> {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font((FONT, size))
+        .draw()
+        .map_err(err)
+}
 
 /// A panel over time `t` (s) with its caption, mesh and axis labels.
 fn time_panel<'a, DB: DrawingBackend>(
@@ -324,14 +334,7 @@ impl Profiles<'_> {
                     )
                 })
             }));
-            chart
-                .configure_series_labels()
-                .position(corner)
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font((FONT, 11))
-                .draw()
-                .map_err(err)?;
+            legend(&mut chart, corner, 11)?;
         }
         Ok(())
     }
@@ -372,6 +375,12 @@ impl Tracking<'_> {
     }
 }
 
+/// A figure that has nothing to draw says why, in one line.
+fn notice<DB: DrawingBackend>(root: &Area<DB>, text: &str) -> Result<(), FigureError> {
+    root.draw(&Text::new(text, (20, 20), (FONT, 16)))
+        .map_err(err)
+}
+
 /// The estimator's error against the truth with its ±3σ band, per state.
 pub struct Estimation<'a>(pub &'a RunLog);
 
@@ -379,13 +388,7 @@ impl Estimation<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &Area<DB>) -> Result<(), FigureError> {
         let log = self.0;
         if log.estimates.is_empty() {
-            root.draw(&Text::new(
-                "estimation: no /estimate channel in this recording",
-                (20, 20),
-                (FONT, 16),
-            ))
-            .map_err(err)?;
-            return Ok(());
+            return notice(root, "estimation: no /estimate channel in this recording");
         }
         let t = t_range(log);
         let panels = root.split_evenly((3, 1));
@@ -446,15 +449,7 @@ impl Estimation<'_> {
                 }))
                 .map_err(err)?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font((FONT, 12))
-            .draw()
-            .map_err(err)?;
-        Ok(())
+        legend(&mut chart, SeriesLabelPosition::UpperRight, 12)
     }
 }
 
@@ -468,13 +463,10 @@ impl SolveTimes<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &Area<DB>) -> Result<(), FigureError> {
         let times = &self.0.solve_times_ms;
         if times.is_empty() {
-            root.draw(&Text::new(
+            return notice(
+                root,
                 "planner solve times: not recorded (record with itersteer run --solve-times)",
-                (20, 20),
-                (FONT, 16),
-            ))
-            .map_err(err)?;
-            return Ok(());
+            );
         }
         let max = times.iter().copied().fold(0.0f64, f64::max).max(1e-3);
         let width = max / SOLVE_TIME_BINS as f64 * 1.0001;

@@ -195,7 +195,7 @@ impl Sim {
                 DisturbanceSpec::ActuatorDelay { delay } => {
                     delay_steps = (delay / dt).round() as usize
                 }
-                DisturbanceSpec::SensorNoise { .. } => {}
+                DisturbanceSpec::SensorNoise(_) => {}
             }
         }
         pushes.sort_by_key(|p| p.step);

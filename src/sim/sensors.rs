@@ -29,7 +29,7 @@ use rand_distr::{Distribution, StandardNormal};
 
 use super::TrueState;
 use crate::path::Pose;
-use crate::world::{DisturbanceSpec, SensorKind, World, ODOMETRY_WINDOW};
+use crate::world::{SensorKind, World, ODOMETRY_WINDOW};
 
 /// What the sensors gave for one instant.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -96,44 +96,28 @@ impl SensorModel {
             dt,
             ..Default::default()
         };
-        for d in &world.spec.disturbances {
-            if let DisturbanceSpec::SensorNoise {
-                position_std,
-                heading_std,
-                velocity_std,
-                acceleration_std,
-                velocity_bias,
-                acceleration_bias,
-                delay,
-                encoder_ticks,
-                acceleration_bias_walk,
-                gyro_std,
-                gyro_bias,
-                pose_rate,
-                dropouts,
-            } = d
-            {
-                m.position_std = *position_std;
-                m.heading_std = *heading_std;
-                m.velocity_std = *velocity_std;
-                m.velocity_bias = *velocity_bias;
-                m.acceleration_std = *acceleration_std;
-                m.acceleration_bias = *acceleration_bias;
-                m.acceleration_bias_walk = *acceleration_bias_walk;
-                m.gyro_std = *gyro_std;
-                m.gyro_bias = *gyro_bias;
-                m.encoder_ticks = u32::try_from(*encoder_ticks).unwrap_or(0);
-                m.delay_steps = (delay / dt).round() as usize;
-                if *pose_rate > 0.0 {
-                    m.pose_every = ((1.0 / (pose_rate * dt)).round() as u64).max(1);
-                }
-                m.dropouts = dropouts
-                    .iter()
-                    .filter_map(|d| {
-                        SensorKind::named(&d.sensor).map(|k| (k, d.start, d.start + d.duration))
-                    })
-                    .collect();
+        if let Some(spec) = world.spec.sensors() {
+            m.position_std = spec.position_std;
+            m.heading_std = spec.heading_std;
+            m.velocity_std = spec.velocity_std;
+            m.velocity_bias = spec.velocity_bias;
+            m.acceleration_std = spec.acceleration_std;
+            m.acceleration_bias = spec.acceleration_bias;
+            m.acceleration_bias_walk = spec.acceleration_bias_walk;
+            m.gyro_std = spec.gyro_std;
+            m.gyro_bias = spec.gyro_bias;
+            m.encoder_ticks = u32::try_from(spec.encoder_ticks).unwrap_or(0);
+            m.delay_steps = (spec.delay / dt).round() as usize;
+            if spec.pose_rate > 0.0 {
+                m.pose_every = ((1.0 / (spec.pose_rate * dt)).round() as u64).max(1);
             }
+            m.dropouts = spec
+                .dropouts
+                .iter()
+                .filter_map(|d| {
+                    SensorKind::named(&d.sensor).map(|k| (k, d.start, d.start + d.duration))
+                })
+                .collect();
         }
         m
     }

@@ -21,7 +21,7 @@
 
 use std::fmt;
 
-use super::{DisturbanceSpec, EstimatorKind, WorldSpec};
+use super::{DisturbanceSpec, EstimatorKind, SensorSpec, WorldSpec};
 
 /// One quantity of a world outside the supported envelope.
 #[derive(Clone, Debug, PartialEq)]
@@ -87,9 +87,11 @@ pub fn outside_envelope(spec: &WorldSpec) -> Vec<EnvelopeWarning> {
         ));
     }
     for (k, d) in spec.disturbances.iter().enumerate() {
-        out.extend(sensor_warnings(k, d));
-        let noisy = matches!(d, DisturbanceSpec::SensorNoise { .. });
-        if noisy && spec.estimator.kind == EstimatorKind::Raw {
+        let DisturbanceSpec::SensorNoise(sensors) = d else {
+            continue;
+        };
+        out.extend(sensor_warnings(k, sensors));
+        if spec.estimator.kind == EstimatorKind::Raw {
             out.push(warning(
                 "estimator.kind".into(),
                 "\"raw\"",
@@ -100,37 +102,19 @@ pub fn outside_envelope(spec: &WorldSpec) -> Vec<EnvelopeWarning> {
     out
 }
 
-fn sensor_warnings(k: usize, d: &DisturbanceSpec) -> Vec<EnvelopeWarning> {
-    let DisturbanceSpec::SensorNoise {
-        position_std,
-        heading_std,
-        velocity_std,
-        acceleration_std,
-        velocity_bias,
-        acceleration_bias,
-        delay,
-        encoder_ticks,
-        acceleration_bias_walk,
-        gyro_std,
-        gyro_bias,
-        pose_rate,
-        dropouts,
-    } = d
-    else {
-        return Vec::new();
-    };
+fn sensor_warnings(k: usize, spec: &SensorSpec) -> Vec<EnvelopeWarning> {
     let f = |name: &str| format!("disturbances[{k}].{name}");
     let values = [
-        position_std,
-        heading_std,
-        velocity_std,
-        velocity_bias,
-        acceleration_std,
-        acceleration_bias,
-        acceleration_bias_walk,
-        gyro_std,
-        gyro_bias,
-        delay,
+        spec.position_std,
+        spec.heading_std,
+        spec.velocity_std,
+        spec.velocity_bias,
+        spec.acceleration_std,
+        spec.acceleration_bias,
+        spec.acceleration_bias_walk,
+        spec.gyro_std,
+        spec.gyro_bias,
+        spec.delay,
     ];
     let mut out: Vec<EnvelopeWarning> = SENSOR_BOUNDS
         .iter()
@@ -140,21 +124,21 @@ fn sensor_warnings(k: usize, d: &DisturbanceSpec) -> Vec<EnvelopeWarning> {
             warning(f(name), value, format!("at most {bound} {unit}"))
         })
         .collect();
-    if *pose_rate > 0.0 && *pose_rate < MIN_POSE_RATE {
+    if spec.pose_rate > 0.0 && spec.pose_rate < MIN_POSE_RATE {
         out.push(warning(
             f("pose_rate"),
-            pose_rate,
+            spec.pose_rate,
             format!("every step (0) or at least {MIN_POSE_RATE} Hz"),
         ));
     }
-    if *encoder_ticks > 0 && *encoder_ticks < MIN_ENCODER_TICKS {
+    if spec.encoder_ticks > 0 && spec.encoder_ticks < MIN_ENCODER_TICKS {
         out.push(warning(
             f("encoder_ticks"),
-            encoder_ticks,
+            spec.encoder_ticks,
             format!("exact (0) or at least {MIN_ENCODER_TICKS} per revolution"),
         ));
     }
-    for (i, dropout) in dropouts.iter().enumerate() {
+    for (i, dropout) in spec.dropouts.iter().enumerate() {
         if dropout.duration > MAX_DROPOUT {
             out.push(warning(
                 f(&format!("dropouts[{i}].duration")),

@@ -45,6 +45,16 @@ pub struct WorldSpec {
     pub criteria: CriteriaSpec,
 }
 
+impl WorldSpec {
+    /// The sensor description: the last `sensor_noise` disturbance, if any.
+    pub fn sensors(&self) -> Option<&SensorSpec> {
+        self.disturbances.iter().rev().find_map(|d| match d {
+            DisturbanceSpec::SensorNoise(spec) => Some(spec),
+            _ => None,
+        })
+    }
+}
+
 /// The robot's body and drive.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -367,58 +377,64 @@ pub enum DisturbanceSpec {
         /// Friction coefficient there.
         friction: f64,
     },
-    /// Noise and bias on what the supervisor measures.
-    SensorNoise {
-        /// Standard deviation of measured position, m. Default 0.
-        #[serde(default)]
-        position_std: f64,
-        /// Standard deviation of measured heading, rad. Default 0.
-        #[serde(default)]
-        heading_std: f64,
-        /// Standard deviation of measured velocity, m/s. Default 0.
-        #[serde(default)]
-        velocity_std: f64,
-        /// Standard deviation of measured acceleration, m/s². Default 0.
-        #[serde(default)]
-        acceleration_std: f64,
-        /// Constant velocity bias, m/s. Default 0.
-        #[serde(default)]
-        velocity_bias: f64,
-        /// Constant acceleration bias, m/s². Default 0.
-        #[serde(default)]
-        acceleration_bias: f64,
-        /// Measurement delay, s: every reading reaches the estimator this
-        /// late. Default 0.
-        #[serde(default)]
-        delay: f64,
-        /// Encoder resolution, ticks per wheel revolution; 0 for ideal
-        /// encoders. The odometry velocity is the tick count over
-        /// [`ODOMETRY_WINDOW`] s. Default 0.
-        #[serde(default)]
-        encoder_ticks: i64,
-        /// Random walk of the accelerometer bias, m/s² per √s (the bias
-        /// starts at `acceleration_bias`). Default 0.
-        #[serde(default)]
-        acceleration_bias_walk: f64,
-        /// Standard deviation of the gyro's yaw rate, rad/s. Default 0.
-        #[serde(default)]
-        gyro_std: f64,
-        /// Constant gyro bias, rad/s. Default 0.
-        #[serde(default)]
-        gyro_bias: f64,
-        /// Rate of the pose fixes (localization), Hz; 0 for a fix every
-        /// physics step. Default 0.
-        #[serde(default)]
-        pose_rate: f64,
-        /// Intervals in which one sensor gives nothing. Default: none.
-        #[serde(default)]
-        dropouts: Vec<DropoutSpec>,
-    },
+    /// The robot's sensors: noise, bias, resolution, rate, dropouts and
+    /// delay of what the estimator reads.
+    SensorNoise(SensorSpec),
     /// A delay between a wheel command and its effect, s.
     ActuatorDelay {
         /// Delay, s.
         delay: f64,
     },
+}
+
+/// The robot's sensors (the `sensor_noise` disturbance).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct SensorSpec {
+    /// Standard deviation of measured position, m. Default 0.
+    #[serde(default)]
+    pub position_std: f64,
+    /// Standard deviation of measured heading, rad. Default 0.
+    #[serde(default)]
+    pub heading_std: f64,
+    /// Standard deviation of measured velocity, m/s. Default 0.
+    #[serde(default)]
+    pub velocity_std: f64,
+    /// Standard deviation of measured acceleration, m/s². Default 0.
+    #[serde(default)]
+    pub acceleration_std: f64,
+    /// Constant velocity bias, m/s. Default 0.
+    #[serde(default)]
+    pub velocity_bias: f64,
+    /// Constant acceleration bias, m/s². Default 0.
+    #[serde(default)]
+    pub acceleration_bias: f64,
+    /// Measurement delay, s: every reading reaches the estimator this
+    /// late. Default 0.
+    #[serde(default)]
+    pub delay: f64,
+    /// Encoder resolution, ticks per wheel revolution; 0 for ideal
+    /// encoders. The odometry velocity is the tick count over
+    /// [`ODOMETRY_WINDOW`] s. Default 0.
+    #[serde(default)]
+    pub encoder_ticks: i64,
+    /// Random walk of the accelerometer bias, m/s² per √s (the bias
+    /// starts at `acceleration_bias`). Default 0.
+    #[serde(default)]
+    pub acceleration_bias_walk: f64,
+    /// Standard deviation of the gyro's yaw rate, rad/s. Default 0.
+    #[serde(default)]
+    pub gyro_std: f64,
+    /// Constant gyro bias, rad/s. Default 0.
+    #[serde(default)]
+    pub gyro_bias: f64,
+    /// Rate of the pose fixes (localization), Hz; 0 for a fix every
+    /// physics step. Default 0.
+    #[serde(default)]
+    pub pose_rate: f64,
+    /// Intervals in which one sensor gives nothing. Default: none.
+    #[serde(default)]
+    pub dropouts: Vec<DropoutSpec>,
 }
 
 /// Largest encoder resolution accepted, ticks per revolution.

@@ -5,8 +5,8 @@ use parry2d::math::{Pose as ParryPose, Vector as ParryVector};
 use parry2d::shape::{Ball, Cuboid, Polyline, Shape};
 
 use super::{
-    line_column, DisturbanceSpec, Footprint, ObstacleSpec, SensorKind, World, WorldError,
-    WorldSpec, CHECK_NAMES, MAX_ENCODER_TICKS,
+    line_column, DisturbanceSpec, Footprint, ObstacleSpec, SensorKind, SensorSpec, World,
+    WorldError, WorldSpec, CHECK_NAMES, MAX_ENCODER_TICKS,
 };
 use crate::path::{Path, PathError, Pose};
 
@@ -441,7 +441,9 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
                     return Err(c.error(&f("friction"), friction, "is above 3, beyond any tyre"));
                 }
             }
-            DisturbanceSpec::SensorNoise { .. } => sensor_noise(&c, k, d, dt, spec.goal.timeout)?,
+            DisturbanceSpec::SensorNoise(sensors) => {
+                sensor_noise(&c, k, sensors, dt, spec.goal.timeout)?
+            }
             DisturbanceSpec::ActuatorDelay { delay } => {
                 c.non_negative(&f("delay"), *delay)?;
                 if *delay > 0.0 {
@@ -595,11 +597,11 @@ pub(super) fn min_clearance(path: &Path, obstacles: &[ObstacleSpec]) -> Option<(
 fn sensor_noise(
     c: &Checker,
     k: usize,
-    d: &DisturbanceSpec,
+    spec: &SensorSpec,
     dt: f64,
     timeout: f64,
 ) -> Result<(), WorldError> {
-    let DisturbanceSpec::SensorNoise {
+    let SensorSpec {
         position_std,
         heading_std,
         velocity_std,
@@ -613,10 +615,7 @@ fn sensor_noise(
         gyro_bias,
         pose_rate,
         dropouts,
-    } = d
-    else {
-        return Ok(());
-    };
+    } = spec;
     let f = |name: &str| format!("disturbances[{k}].{name}");
     for (name, value) in [
         ("position_std", position_std),
