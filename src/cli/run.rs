@@ -88,7 +88,7 @@ pub fn summary_text(file: &str, s: &RunSummary) -> String {
     );
     let _ = writeln!(
         out,
-        "                     limit       measured max  true max    time above"
+        "                     limit       estimated max true max    time above"
     );
     for (name, unit, l) in [
         ("|v|", "m/s", &s.velocity),

@@ -6,18 +6,21 @@
 
 use foxglove::Encode;
 
-/// `/state`: measured and true state next to the active plan's reference.
+/// `/state`: the estimated state (the `*_measured` fields: what the
+/// supervisor and the controller act on) and the true state next to the
+/// active plan's reference. The field names are kept from before the
+/// estimator existed, so that consumers do not break.
 #[derive(Encode)]
 pub struct RobotState {
     /// Simulated time, s.
     pub t: f64,
-    /// Measured arc length along the path, m.
+    /// Estimated arc length along the path, m.
     pub s_measured: f64,
-    /// Measured forward velocity, m/s.
+    /// Estimated forward velocity, m/s.
     pub v_measured: f64,
-    /// Measured forward acceleration, m/s².
+    /// Estimated forward acceleration, m/s².
     pub a_measured: f64,
-    /// Measured jerk (10 ms difference), m/s³.
+    /// Estimated jerk (10 ms difference of the estimated acceleration), m/s³.
     pub j_measured: f64,
     /// True arc length, m.
     pub s_true: f64,

@@ -245,7 +245,7 @@ fn time_panel<'a, DB: DrawingBackend>(
     Ok(chart)
 }
 
-/// Measured, true and reference `v`, `a`, `j` with limits and replan lines.
+/// Estimated, true and reference `v`, `a`, `j` with limits and replan lines.
 pub struct Profiles<'a>(pub &'a RunLog);
 
 fn t_range(log: &RunLog) -> std::ops::Range<f64> {
@@ -279,7 +279,7 @@ impl Profiles<'_> {
             );
             let mut chart = time_panel(
                 area,
-                &format!("{name}: measured, true, reference"),
+                &format!("{name}: estimated, true, reference"),
                 &format!("{name} [{unit}]"),
                 &t,
                 &y,
@@ -297,7 +297,7 @@ impl Profiles<'_> {
             // The measured values, clipped to the panel (noise can spike).
             let clip = |v: f64| v.clamp(y.start, y.end);
             for (k, colour, label, width) in [
-                (0, MEASURED, format!("measured {name}"), 1),
+                (0, MEASURED, format!("estimated {name}"), 1),
                 (1, TRUE, format!("true {name}"), 2),
                 (2, REFERENCE, format!("reference {name}"), 1),
             ] {
@@ -685,7 +685,7 @@ pub fn html(log: &RunLog, source: &str) -> Result<String, FigureError> {
     }
     let figures: [(&str, &str, &dyn Figure); 5] = [
         ("top-view", "Top view: obstacles, friction zones, the fixed path, the driven trajectory coloured by speed, replan points.", &TopView(log)),
-        ("profiles", "Measured and true v, a, j against the active plan's reference and the limits; replans as vertical lines.", &Profiles(log)),
+        ("profiles", "Estimated and true v, a, j against the active plan's reference and the limits; replans as vertical lines.", &Profiles(log)),
         ("tracking", "Tracking errors of the true pose.", &Tracking(log)),
         ("estimation", "The estimator's error against the truth with its ±3σ band; pose-fix innovations as dots.", &Estimation(log)),
         ("solve-times", "Planner solve times (wall clock).", &SolveTimes(log)),
