@@ -1,3 +1,45 @@
+#![warn(missing_docs)]
+//! # itersteer
+//!
+//! A simulation-in-the-loop harness for iterative-steering navigation: a
+//! differential-drive robot in a rapier2d world follows a fixed path while
+//! a supervisor replans the rest of its velocity profile with the MTC
+//! minimum-time planner ([`mtc`]) from the estimated state along the path.
+//! Every run is judged against the world's criteria and can be recorded to
+//! MCAP.
+//!
+//! ## The loop
+//! One physics step is these stages in order (see [`scenario`]):
+//! sense ([`sim::Sensors`]) → estimate ([`estimate::Estimator`]) →
+//! supervise ([`steer::Supervisor`]) → control ([`steer::track`] and the
+//! [`steer::CommandShaper`]) → actuate → physics step ([`sim::Sim`]) →
+//! judge ([`scenario::Judge`]) → record ([`scenario::Recorder`]).
+//!
+//! ## A regression test on replanning behaviour
+//! ```
+//! use itersteer::scenario::{run, MemoryRecorder, RunOptions};
+//! use itersteer::steer::ReplanOutcome;
+//! use itersteer::world::World;
+//!
+//! // The embedded S-curve; `World::load` reads a file instead.
+//! let world = World::default_world();
+//! let mut recorder = MemoryRecorder::default();
+//! let summary = run(&world, RunOptions::default(), &mut recorder);
+//!
+//! // Every criterion of the world holds, within 2 % of every limit.
+//! assert!(summary.passed, "{:?}", summary.failed_checks);
+//! assert!(summary.jerk.true_max <= summary.jerk.limit * 1.02);
+//! // It replanned about every 0.2 s, and never needed a least-violation plan.
+//! assert!(summary.replans > 50);
+//! assert_eq!(summary.degraded_plans, 0);
+//! let planned = recorder
+//!     .replans
+//!     .iter()
+//!     .filter(|(r, _)| matches!(r.outcome, ReplanOutcome::Planned { .. }))
+//!     .count();
+//! assert_eq!(planned as u32, summary.replans);
+//! ```
+
 pub mod estimate;
 pub mod mtc;
 pub mod path;

@@ -135,13 +135,8 @@ pub struct WorldSummary {
 
 impl World {
     /// Reads and validates a world file.
-    pub fn load(file: &FsPath) -> Result<World, WorldError> {
-        let name = file.display().to_string();
-        let text = std::fs::read_to_string(file).map_err(|e| WorldError::Io {
-            file: name.clone(),
-            reason: e.to_string(),
-        })?;
-        World::parse(&text, &name)
+    pub fn load(file: impl AsRef<FsPath>) -> Result<World, WorldError> {
+        World::load_with(file, &[])
     }
 
     /// The embedded default world.
@@ -153,13 +148,21 @@ impl World {
     /// Reads a world file, applies `overrides` (see [`Override`]) and
     /// validates the result like a file; errors name the file with its
     /// overrides, e.g. `worlds/x.toml (with --set supervisor.ts=0.02):25: …`.
-    pub fn load_with(file: &FsPath, overrides: &[Override]) -> Result<World, WorldError> {
+    pub fn load_with(
+        file: impl AsRef<FsPath>,
+        overrides: &[Override],
+    ) -> Result<World, WorldError> {
+        let file = file.as_ref();
         let name = file.display().to_string();
         let text = std::fs::read_to_string(file).map_err(|e| WorldError::Io {
             file: name.clone(),
             reason: e.to_string(),
         })?;
-        World::parse_with(&text, &name, overrides)
+        if overrides.is_empty() {
+            World::parse(&text, &name)
+        } else {
+            World::parse_with(&text, &name, overrides)
+        }
     }
 
     /// [`World::parse`] after applying `overrides`.
