@@ -7,7 +7,7 @@ use std::path::Path;
 
 use proptest::prelude::*;
 
-use itersteer::scenario::{run, NullRecorder, RunOptions};
+use itersteer::scenario::{run, NullRecorder, Outcome, RunOptions};
 use itersteer::world::envelope::outside_envelope;
 use itersteer::world::{Override, World};
 
@@ -59,7 +59,11 @@ fn a_world_outside_the_envelope_runs_and_is_warned_about() {
         "disturbances[0].pose_rate=2".into(),
     ]);
     let s = run(&w, RunOptions::default(), &mut NullRecorder);
-    assert!(s.outcome.is_some());
+    assert!(
+        matches!(s.outcome, Some(Outcome::GoalReached { .. })),
+        "{:?}",
+        s.outcome
+    );
     assert_eq!(
         s.envelope_warnings,
         [

@@ -25,7 +25,7 @@ fn run_recorded(world: &World, seed: u64) -> (RunSummary, MemoryRecorder) {
 /// The realistic robot at the corner of the supported envelope with 50 ms
 /// replans: noise puts some measured states where no horizon meets every
 /// limit.
-const ENVELOPE_CORNER: [&str; 11] = [
+const ENVELOPE_CORNER: [&str; 10] = [
     "disturbances[0].position_std=0.05",
     "disturbances[0].heading_std=0.05",
     "disturbances[0].velocity_std=0.05",
@@ -36,7 +36,6 @@ const ENVELOPE_CORNER: [&str; 11] = [
     "disturbances[0].encoder_ticks=256",
     "disturbances[0].velocity_bias=0.02",
     "disturbances[0].acceleration_bias=0.1",
-    "criteria.max_rms_cross_track_error=0.05",
 ];
 
 #[test]

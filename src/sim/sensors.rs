@@ -171,11 +171,6 @@ impl Sensors {
         }
     }
 
-    /// The sensor model.
-    pub fn model(&self) -> &SensorModel {
-        &self.model
-    }
-
     /// The step's seven unit Gaussian draws, always all of them.
     fn draw(&mut self) -> [f64; 7] {
         std::array::from_fn(|_| StandardNormal.sample(&mut self.rng))
