@@ -11,14 +11,20 @@ use clap::{Args, ValueEnum};
 use serde::Serialize;
 
 use itersteer::mtc::{
-    self, paper_example, Extremes, Formulation, Limits, Plan, PlanRequest, PlannerSettings,
-    RecoveryPolicy, State,
+    self, paper_example, Extremes, Formulation, Limits, Method, Plan, PlanRequest, PlannerSettings,
+    Proof, RecoveryPolicy, State,
 };
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
 enum FormulationArg {
     Sparse,
     Dense,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum MethodArg {
+    Certified,
+    Lp,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum, PartialEq)]
@@ -66,6 +72,10 @@ pub struct PlanArgs {
     /// LP formulation: banded sparse (fast) or the paper's dense condensed form.
     #[arg(long, value_enum, default_value = "sparse")]
     formulation: FormulationArg,
+    /// How each horizon is decided: a verified certificate first and the LP
+    /// only where none is found, or the LP for every horizon (the paper's search).
+    #[arg(long, value_enum, default_value = "certified")]
+    method: MethodArg,
     /// Output format; json and csv include the sampled profile.
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
@@ -157,6 +167,10 @@ fn build_settings(args: &PlanArgs) -> PlannerSettings {
             FormulationArg::Sparse => Formulation::Sparse,
             FormulationArg::Dense => Formulation::Dense,
         })
+        .method(match args.method {
+            MethodArg::Certified => Method::Certified,
+            MethodArg::Lp => Method::Lp,
+        })
         .continuous_velocity_limit(args.continuous_limit)
         .recovery(if args.no_recovery {
             RecoveryPolicy::Reject
@@ -183,6 +197,10 @@ struct Report<'a> {
     steps: usize,
     tf: f64,
     lp_solves: usize,
+    certificates: usize,
+    /// What proved `kf*` feasible and `kf* − 1` infeasible.
+    kf_star_by: Option<Proof>,
+    kf_star_minus_one_by: Option<Proof>,
     solver_iterations: u32,
     /// Wall-clock time of the whole plan call: the one field that differs
     /// between two runs of the same request.
@@ -242,7 +260,11 @@ fn table(request: &PlanRequest, settings: &PlannerSettings, plan: &Plan, seconds
     };
     let _ = writeln!(
         out,
-        "MTC minimum-time plan ({formulation} LP, Ts = {} s)",
+        "MTC minimum-time plan ({}, {formulation} LP, Ts = {} s)",
+        match settings.method {
+            Method::Certified => "certified",
+            Method::Lp => "LP only",
+        },
         request.ts
     );
     let _ = writeln!(out, "  kf*                {} steps", plan.kf_star);
@@ -251,14 +273,21 @@ fn table(request: &PlanRequest, settings: &PlannerSettings, plan: &Plan, seconds
         .map(|t| format!("  (continuous-time estimate {t:.6} s)"))
         .unwrap_or_default();
     let _ = writeln!(out, "  tf                 {:.6} s{estimate}", plan.tf());
+    let by = |p: Option<Proof>| p.map_or("-".to_string(), |p| snake(&p));
     let _ = writeln!(
         out,
-        "  LP solves          {} ({} interior-point iterations; first guess {} from {}; kf*-1 infeasible: {})",
+        "  decided by         kf* feasible: {}; kf*-1 infeasible: {}",
+        by(stats.feasible_by(plan.kf_star)),
+        by(stats.infeasible_by())
+    );
+    let _ = writeln!(
+        out,
+        "  LP solves          {} ({} interior-point iterations; {} certificates; first guess {} from {})",
         plan.lp_solves(),
         stats.iterations(),
+        stats.certificates(),
         stats.first_guess,
         snake(&stats.guess_source),
-        snake(&stats.minimality)
     );
     let _ = writeln!(out, "  solve time         {:.3} ms", seconds * 1e3);
     if plan.proposition1.holds {
@@ -394,6 +423,9 @@ pub fn run(args: PlanArgs) -> Result<()> {
                 steps: plan.steps(),
                 tf: plan.tf(),
                 lp_solves: plan.lp_solves(),
+                certificates: plan.stats.certificates(),
+                kf_star_by: plan.stats.feasible_by(plan.kf_star),
+                kf_star_minus_one_by: plan.stats.infeasible_by(),
                 solver_iterations: plan.stats.iterations(),
                 solve_time_s: seconds,
                 proposition1: &plan.proposition1,

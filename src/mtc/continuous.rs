@@ -1,6 +1,8 @@
-//! The continuous-time problem (1)–(7): its minimum time, used to start the
-//! bisection next to the discrete optimum, and the closed form of the
-//! rest-to-rest case, used as a test oracle.
+//! The continuous-time problem (1)–(7): its exact minimum time, which
+//! gives the search a rigorous lower bound on `kf*` (see
+//! [`planner`](super::planner)), the profiles of a prescribed duration that
+//! the [`certificate`](super::certificate) samples, and the closed form of
+//! the rest-to-rest case, used as a test oracle.
 //!
 //! # The time-optimal velocity change
 //! Changing `(v0, a0)` into `(v1, a1)` in minimum time under
@@ -12,20 +14,32 @@
 //! needs the "up" shape with `ap² = J Δv + (a0² + a1²)/2`, a smaller one the
 //! "down" shape with `ap² = (a0² + a1²)/2 − J Δv`.
 //!
-//! # The position problem
-//! A minimum-time profile that reaches `sf` typically changes the velocity
-//! to a peak (or valley) `vp` where the acceleration is zero, cruises
-//! there, then changes it to `(vf, af)`. For a given `vp` both changes are
-//! the time-optimal ones above and the cruise is `(Δs − D(vp)) / vp`, where
-//! `D(vp)` is the distance the two changes cover. [`min_time`] scans `vp`
-//! over `[v_min, v_max]`, refines the roots of `D(vp) = Δs` (the profiles
-//! without cruise) and keeps the fastest. That covers every rest-to-rest
-//! motion and most others; a profile whose acceleration never returns to
-//! zero in the middle (a monotone velocity with large boundary
-//! accelerations) is outside it, and then the estimate is too large or
-//! absent. The planner uses it only as the first guess of its search,
-//! which then verifies `kf*` and `kf* − 1` with the LP, so a wrong guess
-//! costs LP solves, never a wrong answer.
+//! # The position problem: every profile is two changes and a cruise
+//! A time-optimal profile of the triple integrator under velocity,
+//! acceleration and jerk limits has at most seven phases (Berscheid and
+//! Kröger 2021, the profiles Ruckig enumerates): jerk `±J` or zero, zero
+//! only on a plateau of the acceleration at a bound or on a cruise at a
+//! velocity bound. Cut it where the jerk changes sign between its second
+//! and third bang (or anywhere on a cruise, or anywhere on a middle bang
+//! that its neighbours share the sign of): each side is then one bang, a
+//! plateau and one bang, which is the unique time-optimal velocity change
+//! between its own ends. So the profile is fixed by its *junction*
+//! `(vm, am)`: the change from the start to `(vm, am)`, a cruise at `vm`
+//! when `am = 0`, and the change from `(vm, am)` to the goal. The minimum
+//! time is the minimum over junctions whose profile stays within the
+//! velocity limits and covers exactly `Δs`:
+//! - `am = 0` (the "UDDU" shapes, the velocity peaks or dips in the
+//!   middle): for each `vm` the cruise is `(Δs − D(vm)) / vm`, where `D`
+//!   is the distance of the two changes; and where no cruise fits, the
+//!   roots of `D(vm) = Δs`;
+//! - `am ≠ 0` (the "UDUD" shapes, a monotone velocity with large boundary
+//!   accelerations): the roots of `D(vm, am) = Δs` over `vm`, minimized
+//!   over `am`.
+//!
+//! [`min_time`] searches both on grids, refines every root by bisection
+//! and every minimum over `am` by golden sections, and keeps the fastest;
+//! the tests check it against Ruckig (the official C++ library) on random
+//! cases, and the planner's search against the LP on thousands more.
 
 use super::dynamics::{integrate, velocity_range};
 use super::{Limits, State};
@@ -98,96 +112,416 @@ pub fn run_phases(state: State, phases: &[Phase]) -> (State, f64, (f64, f64)) {
     (x, duration, range)
 }
 
-/// The minimum time (s) of the continuous-time problem from `start` to
-/// `goal`, over the profiles described in the module docs; `None` when none
-/// of them fits.
-pub fn min_time(start: State, goal: State, limits: &Limits) -> Option<f64> {
-    let delta_s = goal.s - start.s;
-    let slack = 1e-9 * (1.0 + limits.v_max.abs().max(limits.v_min.abs()));
-    // Two velocity changes through (vp, 0): their time and the distance left.
-    let eval = |vp: f64| -> Option<(f64, f64)> {
+/// A continuous-time motion: constant-jerk phases from a start state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Profile {
+    /// Where it starts.
+    pub start: State,
+    /// Its phases, in order.
+    pub phases: Vec<Phase>,
+}
+
+impl Profile {
+    /// Duration, s.
+    pub fn duration(&self) -> f64 {
+        self.phases.iter().map(|p| p.0.max(0.0)).sum()
+    }
+    /// The state at its end.
+    pub fn end(&self) -> State {
+        run_phases(self.start, &self.phases).0
+    }
+}
+
+/// Grid sizes of the searches in [`min_time`]: velocities of the `am = 0`
+/// family, accelerations and velocities of the `am ≠ 0` family.
+const ZERO_FAMILY_GRID: usize = 128;
+const ACCELERATION_GRID: usize = 24;
+const VELOCITY_GRID: usize = 48;
+/// Golden-section steps refining a minimum over `am`.
+const GOLDEN_STEPS: usize = 40;
+/// Bisection steps finding the edge of the accelerations that have a root.
+const EDGE_STEPS: usize = 40;
+
+/// The profiles through junctions `(vm, am)` between a start and a goal.
+struct Junctions<'a> {
+    start: State,
+    goal: State,
+    limits: &'a Limits,
+    slack: f64,
+}
+
+/// One junction's two velocity changes.
+#[derive(Clone, Copy)]
+struct Through {
+    first: [Phase; 3],
+    second: [Phase; 3],
+    /// Time of the two changes, s.
+    time: f64,
+    /// Distance left for a cruise, m.
+    remaining: f64,
+}
+
+impl Junctions<'_> {
+    fn new<'a>(start: State, goal: State, limits: &'a Limits) -> Junctions<'a> {
+        let slack = 1e-9 * (1.0 + limits.v_max.abs().max(limits.v_min.abs()));
+        Junctions {
+            start,
+            goal,
+            limits,
+            slack,
+        }
+    }
+
+    /// The changes through `(vm, am)`, or `None` when they leave the
+    /// velocity limits.
+    fn through(&self, vm: f64, am: f64) -> Option<Through> {
+        let l = self.limits;
         let first = velocity_transition(
-            (start.v, start.a),
-            (vp, 0.0),
-            limits.a_min,
-            limits.a_max,
-            limits.j_max,
+            (self.start.v, self.start.a),
+            (vm, am),
+            l.a_min,
+            l.a_max,
+            l.j_max,
         );
-        let (mid, t1, r1) = run_phases(start, &first);
+        let (mid, t1, r1) = run_phases(self.start, &first);
         let second = velocity_transition(
-            (vp, 0.0),
-            (goal.v, goal.a),
-            limits.a_min,
-            limits.a_max,
-            limits.j_max,
+            (vm, am),
+            (self.goal.v, self.goal.a),
+            l.a_min,
+            l.a_max,
+            l.j_max,
         );
-        let (end, t2, r2) = run_phases(State::new(mid.s, vp, 0.0), &second);
-        let lo = r1.0.min(r2.0);
-        let hi = r1.1.max(r2.1);
-        if lo < limits.v_min - slack || hi > limits.v_max + slack {
+        let (end, t2, r2) = run_phases(State::new(mid.s, vm, am), &second);
+        if r1.0.min(r2.0) < l.v_min - self.slack || r1.1.max(r2.1) > l.v_max + self.slack {
             return None;
         }
-        Some((t1 + t2, goal.s - end.s))
-    };
-    let with_cruise = |vp: f64, (t, rem): (f64, f64)| -> Option<f64> {
-        if rem.abs() <= 1e-12 * (1.0 + delta_s.abs()) {
-            Some(t)
-        } else if vp > 1e-12 && rem > 0.0 || vp < -1e-12 && rem < 0.0 {
-            Some(t + rem / vp)
+        Some(Through {
+            first,
+            second,
+            time: t1 + t2,
+            remaining: self.goal.s - end.s,
+        })
+    }
+
+    fn remaining(&self, vm: f64, am: f64) -> Option<f64> {
+        self.through(vm, am).map(|t| t.remaining)
+    }
+
+    /// Total time through `(vm, 0)` with the cruise that covers what is
+    /// left, if a cruise at `vm` can.
+    fn with_cruise(&self, vm: f64) -> Option<(f64, Through)> {
+        let t = self.through(vm, 0.0)?;
+        let scale = 1.0 + (self.goal.s - self.start.s).abs();
+        if t.remaining.abs() <= 1e-12 * scale {
+            Some((t.time, t))
+        } else if (vm > 1e-12 && t.remaining > 0.0) || (vm < -1e-12 && t.remaining < 0.0) {
+            Some((t.time + t.remaining / vm, t))
         } else {
             None
         }
-    };
+    }
 
-    const GRID: usize = 256;
-    let span = limits.v_max - limits.v_min;
-    let mut grid: Vec<f64> = (0..=GRID)
-        .map(|i| limits.v_min + span * i as f64 / GRID as f64)
-        .collect();
-    grid.extend([start.v, goal.v, 0.0]);
-    grid.retain(|v| *v >= limits.v_min && *v <= limits.v_max);
-    grid.sort_by(f64::total_cmp);
-    grid.dedup();
+    /// `n + 1` velocities across the limits, the boundary velocities, and
+    /// the junction velocities where a change through `(vm, am)` switches
+    /// shape (up or down, plateau or not): between those the distance is
+    /// smooth in `vm`, so a root is not missed between two close ones.
+    fn velocity_grid(&self, n: usize, am: f64) -> Vec<f64> {
+        let l = self.limits;
+        let span = l.v_max - l.v_min;
+        let mut grid: Vec<f64> = (0..=n)
+            .map(|i| l.v_min + span * i as f64 / n as f64)
+            .collect();
+        grid.extend([self.start.v, self.goal.v, 0.0]);
+        let j = l.j_max;
+        let (a0, af) = (self.start.a, self.goal.a);
+        let direct = |from: f64, to: f64| (from + to) * (to - from).abs() / (2.0 * j);
+        let up_plateau = |x: f64, y: f64| (l.a_max * l.a_max - (x * x + y * y) / 2.0) / j;
+        let down_plateau = |x: f64, y: f64| ((x * x + y * y) / 2.0 - l.a_min * l.a_min) / j;
+        for (v_from, sign, x, y) in [(self.start.v, 1.0, a0, am), (self.goal.v, -1.0, am, af)] {
+            for dv in [direct(x, y), up_plateau(x, y), down_plateau(x, y)] {
+                let vm = v_from + sign * dv;
+                grid.extend([
+                    vm,
+                    vm - 1e-9 * (1.0 + vm.abs()),
+                    vm + 1e-9 * (1.0 + vm.abs()),
+                ]);
+            }
+        }
+        grid.retain(|v| *v >= l.v_min && *v <= l.v_max);
+        grid.sort_by(f64::total_cmp);
+        grid.dedup();
+        grid
+    }
 
-    let values: Vec<Option<(f64, f64)>> = grid.iter().map(|&vp| eval(vp)).collect();
-    let mut best: Option<f64> = None;
-    let mut keep = |t: f64| {
-        if t.is_finite() && best.is_none_or(|b| t < b) {
-            best = Some(t);
+    /// The fastest profile without cruise through a junction of
+    /// acceleration `am`: `(time, vm)` over the roots of `D(vm, am) = Δs`.
+    fn fastest_root(&self, am: f64, grid: &[f64]) -> Option<(f64, f64)> {
+        let values: Vec<Option<f64>> = grid.iter().map(|&vm| self.remaining(vm, am)).collect();
+        let mut best: Option<(f64, f64)> = None;
+        for w in 0..grid.len().saturating_sub(1) {
+            let (Some(r_lo), Some(r_hi)) = (values[w], values[w + 1]) else {
+                continue;
+            };
+            let root = if r_lo == 0.0 {
+                Some(grid[w])
+            } else if r_lo.signum() == r_hi.signum() {
+                None
+            } else {
+                self.refine_root(am, (grid[w], r_lo), (grid[w + 1], r_hi))
+            };
+            let Some(vm) = root else { continue };
+            if let Some(t) = self.through(vm, am) {
+                if best.is_none_or(|b| t.time < b.0) {
+                    best = Some((t.time, vm));
+                }
+            }
+        }
+        best
+    }
+
+    /// A root of `D(vm, am) = Δs` between two velocities of opposite
+    /// remainders: Illinois steps, bisection where the profile is invalid.
+    fn refine_root(&self, am: f64, lo: (f64, f64), hi: (f64, f64)) -> Option<f64> {
+        let root = illinois(&|vm| self.remaining(vm, am), lo, hi)?;
+        let scale = 1.0 + (self.goal.s - self.start.s).abs();
+        let residual = self.remaining(root, am)?;
+        (residual.abs() <= 1e-9 * scale).then_some(root)
+    }
+}
+
+/// The fastest profile through `am = 0` (cruise included).
+fn zero_family(j: &Junctions) -> Option<(f64, Profile)> {
+    let grid = j.velocity_grid(ZERO_FAMILY_GRID, 0.0);
+    let mut best: Option<(f64, f64, f64)> = None; // (time, vm, cruise)
+    let mut keep = |t: f64, vm: f64, cruise: f64| {
+        if t.is_finite() && best.is_none_or(|b| t < b.0) {
+            best = Some((t, vm, cruise));
         }
     };
-    for (&vp, value) in grid.iter().zip(&values) {
-        if let Some(value) = *value {
-            if let Some(t) = with_cruise(vp, value) {
-                keep(t);
-            }
+    for &vm in &grid {
+        if let Some((t, through)) = j.with_cruise(vm) {
+            keep(t, vm, t - through.time);
         }
     }
-    // Profiles without cruise: D(vp) = Δs between two grid points.
-    for w in 0..grid.len().saturating_sub(1) {
-        let (Some((_, r_lo)), Some((_, r_hi))) = (values[w], values[w + 1]) else {
-            continue;
-        };
-        if r_lo.signum() == r_hi.signum() {
-            continue;
+    if let Some((t, vm)) = j.fastest_root(0.0, &grid) {
+        keep(t, vm, 0.0);
+    }
+    let (t, vm, cruise) = best?;
+    let through = j.through(vm, 0.0)?;
+    Some((t, profile_of(j.start, &through, cruise.max(0.0))))
+}
+
+/// The fastest profile through a junction with `am ≠ 0`. The time over
+/// `am` has interior minima (refined by golden sections) and minima at the
+/// edge of the accelerations where a root exists at all (where the cut is
+/// a switch of the jerk and the root folds away; refined by bisection).
+fn accelerating_family(j: &Junctions) -> Option<(f64, Profile)> {
+    let l = j.limits;
+    let at = |am: f64| {
+        j.fastest_root(am, &j.velocity_grid(VELOCITY_GRID, am))
+            .map(|(t, _)| t)
+    };
+    let mut ams: Vec<f64> = (0..=ACCELERATION_GRID)
+        .map(|i| l.a_min + (l.a_max - l.a_min) * i as f64 / ACCELERATION_GRID as f64)
+        .collect();
+    ams.extend([j.start.a, j.goal.a]);
+    ams.extend([0.0]);
+    ams.retain(|am| *am >= l.a_min && *am <= l.a_max);
+    ams.sort_by(f64::total_cmp);
+    ams.dedup();
+    let times: Vec<Option<f64>> = ams.iter().map(|&am| at(am)).collect();
+    let mut best: Option<(f64, f64)> = None; // (time, am)
+    let mut keep = |(am, t): (f64, f64)| {
+        if t.is_finite() && best.is_none_or(|b| t < b.0) {
+            best = Some((t, am));
         }
-        let (mut lo, mut hi, mut r_at_lo) = (grid[w], grid[w + 1], r_lo);
-        for _ in 0..100 {
-            let mid = 0.5 * (lo + hi);
-            match eval(mid) {
-                Some((_, r)) if r.signum() == r_at_lo.signum() => {
-                    lo = mid;
-                    r_at_lo = r;
-                }
-                Some(_) => hi = mid,
-                None => break,
+    };
+    for (i, t) in times.iter().enumerate() {
+        let Some(t) = *t else { continue };
+        keep((ams[i], t));
+        for k in [i.checked_sub(1), Some(i + 1).filter(|k| *k < ams.len())]
+            .into_iter()
+            .flatten()
+        {
+            if times[k].is_none() {
+                keep(edge(&at, (ams[i], t), ams[k]));
             }
         }
-        if let Some((t, _)) = eval(0.5 * (lo + hi)) {
-            keep(t);
+        let lower = |k: Option<usize>| k.and_then(|k| times[k]).is_none_or(|tk| tk >= t);
+        if lower(i.checked_sub(1)) && lower(Some(i + 1).filter(|k| *k < ams.len())) {
+            let lo = if i > 0 { ams[i - 1] } else { ams[i] };
+            let hi = if i + 1 < ams.len() {
+                ams[i + 1]
+            } else {
+                ams[i]
+            };
+            keep(golden_min(&at, lo, hi, (ams[i], t)));
         }
+    }
+    let (_, am) = best?;
+    let (t, vm) = j.fastest_root(am, &j.velocity_grid(VELOCITY_GRID, am))?;
+    let through = j.through(vm, am)?;
+    Some((t, profile_of(j.start, &through, 0.0)))
+}
+
+/// The last point towards `undefined` where `f` is still defined, starting
+/// from `defined`, by bisection; with its value.
+fn edge(f: &impl Fn(f64) -> Option<f64>, defined: (f64, f64), undefined: f64) -> (f64, f64) {
+    let (mut good, mut bad) = (defined, undefined);
+    for _ in 0..EDGE_STEPS {
+        let mid = 0.5 * (good.0 + bad);
+        match f(mid) {
+            Some(t) => good = (mid, t),
+            None => bad = mid,
+        }
+    }
+    good
+}
+
+/// Minimum of `f` on `[lo, hi]` by golden sections, `known` a point
+/// already evaluated; points where `f` is undefined count as infinite.
+fn golden_min(f: &impl Fn(f64) -> Option<f64>, lo: f64, hi: f64, known: (f64, f64)) -> (f64, f64) {
+    const R: f64 = 0.618_033_988_749_894_9;
+    let g = |x: f64| f(x).unwrap_or(f64::INFINITY);
+    let (mut a, mut b) = (lo, hi);
+    let mut best = known;
+    let (mut c, mut d) = (b - R * (b - a), a + R * (b - a));
+    let (mut fc, mut fd) = (g(c), g(d));
+    for _ in 0..GOLDEN_STEPS {
+        if fc.min(fd) < best.1 {
+            best = if fc < fd { (c, fc) } else { (d, fd) };
+        }
+        if fc <= fd {
+            (b, d, fd) = (d, c, fc);
+            c = b - R * (b - a);
+            fc = g(c);
+        } else {
+            (a, c, fc) = (c, d, fd);
+            d = a + R * (b - a);
+            fd = g(d);
+        }
+    }
+    if fc.min(fd) < best.1 {
+        best = if fc < fd { (c, fc) } else { (d, fd) };
     }
     best
+}
+
+fn profile_of(start: State, through: &Through, cruise: f64) -> Profile {
+    let mut phases: Vec<Phase> = through.first.to_vec();
+    if cruise > 0.0 {
+        phases.push((cruise, 0.0));
+    }
+    phases.extend(through.second);
+    phases.retain(|p| p.0 > 0.0);
+    Profile { start, phases }
+}
+
+/// The time-optimal profile of the continuous-time problem from `start` to
+/// `goal` (see the module docs); `None` when no profile fits, e.g. when the
+/// start cannot keep its velocity limit.
+pub fn min_time_profile(start: State, goal: State, limits: &Limits) -> Option<Profile> {
+    let j = Junctions::new(start, goal, limits);
+    let zero = zero_family(&j);
+    // The `am ≠ 0` search costs 0.1–2 ms against 15 µs; a goal at zero
+    // acceleration (every closed-loop replan) rarely needs it, and the
+    // planner treats this time as a first guess only.
+    let accelerating = if goal.a != 0.0 || zero.is_none() {
+        accelerating_family(&j)
+    } else {
+        None
+    };
+    match (zero, accelerating) {
+        (Some(z), Some(a)) => Some(if a.0 < z.0 { a.1 } else { z.1 }),
+        (z, a) => z.or(a).map(|p| p.1),
+    }
+}
+
+/// The minimum time (s) of the continuous-time problem from `start` to
+/// `goal`; `None` when no profile fits.
+pub fn min_time(start: State, goal: State, limits: &Limits) -> Option<f64> {
+    min_time_profile(start, goal, limits).map(|p| p.duration())
+}
+
+/// Velocities of the cruise a profile of prescribed duration tries.
+const STRETCH_GRID: usize = 64;
+
+/// A profile from `start` to `goal` that lasts exactly `duration` s: two
+/// velocity changes through `(vm, 0)` and a cruise at `vm`, with
+/// `|vm| ≤ cruise_cap` (m/s), `vm` found by Illinois steps on the total
+/// time. Of the cruise velocities that fit, the fastest is taken: it is the
+/// one nearest the time-optimal profile. `None` when no such profile lasts
+/// `duration` (e.g. one of the `am ≠ 0` shapes is needed).
+pub fn profile_of_duration(
+    start: State,
+    goal: State,
+    limits: &Limits,
+    cruise_cap: f64,
+    duration: f64,
+) -> Option<Profile> {
+    let j = Junctions::new(start, goal, limits);
+    let total = |vm: f64| j.with_cruise(vm).map(|(t, _)| t - duration);
+    let forward = goal.s >= start.s;
+    let (lo, hi) = if forward {
+        (0.0, limits.v_max.min(cruise_cap))
+    } else {
+        (limits.v_min.max(-cruise_cap), 0.0)
+    };
+    let mut grid: Vec<f64> = j
+        .velocity_grid(STRETCH_GRID, 0.0)
+        .into_iter()
+        .filter(|v| *v >= lo && *v <= hi && *v != 0.0)
+        .collect();
+    grid.push(hi.max(lo.abs()) * if forward { 1.0 } else { -1.0 });
+    grid.sort_by(|a, b| b.abs().total_cmp(&a.abs()));
+    grid.dedup();
+    let values: Vec<Option<f64>> = grid.iter().map(|&vm| total(vm)).collect();
+    let vm = (0..grid.len()).find_map(|i| {
+        let fi = values[i]?;
+        if fi.abs() <= 1e-13 * (1.0 + duration) {
+            return Some(grid[i]);
+        }
+        let fk = values.get(i + 1).copied().flatten()?;
+        (fi < 0.0 && fk >= 0.0).then(|| illinois(&total, (grid[i], fi), (grid[i + 1], fk)))?
+    })?;
+    let (t, through) = j.with_cruise(vm)?;
+    Some(profile_of(start, &through, (t - through.time).max(0.0)))
+}
+
+/// A root of `f` between two points of opposite sign, by Illinois steps;
+/// `None` if `f` is undefined on the way.
+fn illinois(f: &impl Fn(f64) -> Option<f64>, lo: (f64, f64), hi: (f64, f64)) -> Option<f64> {
+    let ((mut a, mut fa), (mut b, mut fb)) = (lo, hi);
+    let mut side = 0;
+    for _ in 0..200 {
+        if (b - a).abs() <= 1e-15 * (1.0 + a.abs()) {
+            break;
+        }
+        let secant = b - fb * (b - a) / (fb - fa);
+        let mid = if secant.is_finite() && secant > a.min(b) && secant < a.max(b) {
+            secant
+        } else {
+            0.5 * (a + b)
+        };
+        let fm = f(mid)?;
+        if fm == 0.0 {
+            return Some(mid);
+        }
+        if fm.signum() == fa.signum() {
+            (a, fa) = (mid, fm);
+            if side == -1 {
+                fb *= 0.5;
+            }
+            side = -1;
+        } else {
+            (b, fb) = (mid, fm);
+            if side == 1 {
+                fa *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    Some(if fa.abs() < fb.abs() { a } else { b })
 }
 
 /// Which limit shapes a rest-to-rest profile.

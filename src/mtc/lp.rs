@@ -94,11 +94,26 @@ impl Feasibility {
     }
 }
 
-/// What one LP solve did, for statistics.
+/// What proved a horizon's verdict.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Proof {
+    /// A constructed jerk sequence, verified by exact simulation
+    /// ([`certificate`](super::certificate)): feasible, no LP.
+    Certificate,
+    /// The horizon lies below the rigorous lower bound: infeasible, no LP.
+    LowerBound,
+    /// The elastic LP.
+    Lp,
+}
+
+/// What one feasibility test did, for statistics.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct LpProbe {
     /// Horizon tested, steps.
     pub kf: usize,
+    /// What decided it: [`Proof::Certificate`] or [`Proof::Lp`].
+    pub by: Proof,
     /// The verdict.
     pub feasible: bool,
     /// Worst violation (achieved, or the elastic optimum), SI units.
@@ -135,6 +150,7 @@ pub fn test_horizon(
         };
         let probe = LpProbe {
             kf,
+            by: Proof::Lp,
             feasible: verdict.is_feasible(),
             violation,
             iterations: 0,
@@ -185,6 +201,7 @@ pub fn test_horizon(
         if let Some(verdict) = verdict {
             let probe = LpProbe {
                 kf,
+                by: Proof::Lp,
                 feasible: verdict.is_feasible(),
                 violation: verdict.violation(),
                 iterations,

@@ -3,9 +3,10 @@
 //! Along a fixed path, find the jerk sequence, held constant over periods of
 //! `Ts`, that brings `(s, v, a)` from a start to a goal state in the fewest
 //! steps `kf*` while the velocity, acceleration and jerk stay within their
-//! limits at every sample. Each candidate `kf` is a linear-programming
-//! feasibility test ([`lp`]); a search over `kf` ([`planner`]) finds the
-//! smallest feasible one.
+//! limits at every sample. A search over `kf` ([`planner`]) finds the
+//! smallest feasible one; each candidate is shown feasible by a
+//! constructed, verified jerk sequence ([`certificate`]) where one is found,
+//! else decided by a linear-programming feasibility test ([`lp`]).
 //!
 //! The module is pure: no physics, no I/O, no clock. Callers time it.
 //!
@@ -21,13 +22,16 @@
 //! - [`input`] — what is asked ([`PlanRequest`], [`State`], [`Limits`]);
 //! - [`settings`] — how ([`PlannerSettings`]);
 //! - [`dynamics`] — the exact discretization;
+//! - [`certificate`] — a horizon proved feasible without an LP;
 //! - [`lp`] — one horizon's feasibility test and its outcome ([`Feasibility`]);
-//! - [`continuous`] — the continuous-time minimum time (first guess, oracle);
+//! - [`continuous`] — the continuous-time minimum time (first guess, oracle)
+//!   and profiles of a prescribed duration (certificates);
 //! - [`outside_limits`] — Proposition 1 and the recovery of states outside the limits;
 //! - [`planner`] — the search and the result ([`Plan`]);
 //! - [`trajectory`] — the output motion and its exact evaluation;
 //! - [`error`] — the error type, [`PlanError`].
 
+pub mod certificate;
 pub mod continuous;
 pub mod dynamics;
 pub mod error;
@@ -40,11 +44,11 @@ pub mod trajectory;
 
 pub use error::PlanError;
 pub use input::{paper_example, Limits, PlanRequest, State};
-pub use lp::{Feasibility, LpProbe, SampledProblem};
+pub use lp::{Feasibility, LpProbe, Proof, SampledProblem};
 pub use outside_limits::{ConditionViolation, LimitExcess, Proposition1, Recovery};
 pub use planner::{
     feasibility, plan, plan_least_violation, validate, Degradation, GivenUp, GuessSource,
     Minimality, Plan, SearchStats,
 };
-pub use settings::{Formulation, PlannerSettings, RecoveryPolicy};
+pub use settings::{Formulation, Method, PlannerSettings, RecoveryPolicy};
 pub use trajectory::{Extremes, Trajectory};

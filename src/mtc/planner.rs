@@ -23,13 +23,16 @@
 
 use serde::Serialize;
 
+use super::certificate::certify;
 use super::continuous::min_time;
-use super::lp::{test_horizon, Feasibility, LpProbe, SampledProblem, GOAL_WEIGHT};
+use super::lp::{
+    test_horizon, violation, Feasibility, LpProbe, Proof, SampledProblem, GOAL_WEIGHT,
+};
 use super::outside_limits::{
     proposition1, recover, start_violations, Proposition1, Recovery, RecoveryBounds,
 };
 use super::trajectory::{Extremes, Trajectory};
-use super::{Limits, PlanError, PlanRequest, PlannerSettings, RecoveryPolicy, State};
+use super::{Limits, Method, PlanError, PlanRequest, PlannerSettings, RecoveryPolicy, State};
 
 /// Where the search's first guess came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -75,7 +78,32 @@ pub struct SearchStats {
 impl SearchStats {
     /// Number of LP solves.
     pub fn lp_solves(&self) -> usize {
-        self.probes.iter().filter(|p| p.status != "none").count()
+        self.probes
+            .iter()
+            .filter(|p| p.by == Proof::Lp && p.status != "none")
+            .count()
+    }
+    /// Number of horizons proved feasible by a certificate.
+    pub fn certificates(&self) -> usize {
+        self.probes
+            .iter()
+            .filter(|p| p.by == Proof::Certificate)
+            .count()
+    }
+    /// What proved `kf*` feasible (`None` when `kf* = 0`).
+    pub fn feasible_by(&self, kf_star: usize) -> Option<Proof> {
+        self.probes
+            .iter()
+            .find(|p| p.kf == kf_star && p.feasible)
+            .map(|p| p.by)
+    }
+    /// What proved `kf* − 1` infeasible (`None` when `kf* = 0`).
+    pub fn infeasible_by(&self) -> Option<Proof> {
+        match self.minimality {
+            Minimality::Tested => Some(Proof::Lp),
+            Minimality::BelowLowerBound => Some(Proof::LowerBound),
+            Minimality::ZeroSteps => None,
+        }
     }
     /// Interior-point iterations over all solves.
     pub fn iterations(&self) -> u32 {
@@ -367,6 +395,21 @@ enum SearchError {
 
 impl Prober<'_> {
     fn run(&self, kf: usize) -> Result<(Feasibility, LpProbe), PlanError> {
+        if self.settings.method == Method::Certified {
+            if let Some(jerk) = certify(self.problem, kf, self.settings.tolerance) {
+                let violation = violation(self.problem, &jerk);
+                let probe = LpProbe {
+                    kf,
+                    by: Proof::Certificate,
+                    feasible: true,
+                    violation,
+                    iterations: 0,
+                    status: "none".into(),
+                    retried: false,
+                };
+                return Ok((Feasibility::Feasible { jerk, violation }, probe));
+            }
+        }
         test_horizon(
             self.problem,
             kf,

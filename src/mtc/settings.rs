@@ -17,6 +17,20 @@ pub enum Formulation {
     Dense,
 }
 
+/// How the search decides each horizon it tests.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// A feasibility certificate first
+    /// ([`certificate`](crate::mtc::certificate)), the LP only where the
+    /// certificate finds nothing. Same `kf*` as [`Method::Lp`]; a plan that
+    /// a certificate decides has a clean bang–zero–bang jerk.
+    #[default]
+    Certified,
+    /// The LP for every horizon, as in the paper; kept to compare.
+    Lp,
+}
+
 /// What the planner does with a start state from which a limit violation can
 /// no longer be avoided (outside the limits, or failing Proposition 1).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -46,6 +60,8 @@ pub struct PlannerSettings {
     pub tolerance: f64,
     /// LP formulation. Default [`Formulation::Sparse`].
     pub formulation: Formulation,
+    /// How each horizon is decided. Default [`Method::Certified`].
+    pub method: Method,
     /// Keep `v_min ≤ v(t) ≤ v_max` between samples too, by tightening the
     /// sampled velocity bounds by `j_max·Ts²/8`, the largest amount a
     /// zero-order-hold jerk can overshoot between two samples. Costs about
@@ -72,6 +88,7 @@ impl Default for PlannerSettings {
             max_steps: 100_000,
             tolerance: 1e-6,
             formulation: Formulation::Sparse,
+            method: Method::Certified,
             continuous_velocity_limit: false,
             recovery: RecoveryPolicy::BrakeToLimits,
             continuous_time_hint: true,
@@ -95,6 +112,11 @@ impl PlannerSettings {
     /// Sets [`formulation`](Self::formulation).
     pub fn formulation(mut self, formulation: Formulation) -> Self {
         self.formulation = formulation;
+        self
+    }
+    /// Sets [`method`](Self::method).
+    pub fn method(mut self, method: Method) -> Self {
+        self.method = method;
         self
     }
     /// Sets [`continuous_velocity_limit`](Self::continuous_velocity_limit).

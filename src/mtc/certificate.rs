@@ -1,0 +1,156 @@
+//! Feasibility certificates: a jerk sequence of exactly `kf` steps built
+//! without an LP and verified by exact simulation, which proves horizon
+//! `kf` feasible.
+//!
+//! # Construction
+//! 1. Take a continuous-time profile that lasts exactly `kf·Ts` and keeps
+//!    the limits ([`profile_of_duration`]): two velocity changes and a
+//!    cruise, its cruise velocity held a margin below the velocity bound.
+//! 2. Project it onto the samples: the jerk of step `k` is the mean of the
+//!    profile's jerk over `[k Ts, (k + 1) Ts]`. The acceleration at every
+//!    sample is then the profile's own, so the acceleration and jerk
+//!    bounds hold exactly; only a step that contains a switch of the
+//!    profile gets an intermediate value. So the sequence has the
+//!    structure of the continuous optimum: constant-jerk segments and one
+//!    transition sample per switch.
+//! 3. Correct it onto the goal: the projection moves the velocity and the
+//!    position by `O(J Ts²)` per switch, so the profile is aimed at a
+//!    shifted goal, `goal + (goal − reached)`, until the projected sequence
+//!    lands on the goal itself (a fixed-point iteration; the map is the
+//!    identity plus a small smooth term, so a few rounds suffice).
+//! 4. Verify: simulate the sequence exactly ([`violation`]) against the
+//!    sampled limits and the goal. Only a verified sequence is returned.
+//!
+//! A certificate can fail (the margin costs time, or the optimum needs a
+//! shape the construction does not build); then the caller falls back to
+//! the LP. It can never be wrong: step 4 is the same check that accepts an
+//! LP's answer.
+
+use super::continuous::{profile_of_duration, Phase, Profile};
+use super::dynamics::integrate;
+use super::lp::{violation, SampledProblem};
+use super::{Limits, State};
+
+/// Rounds of the correction onto the goal.
+const CORRECTION_ROUNDS: usize = 8;
+/// Cruise margins tried, as shares of the velocity bound's magnitude.
+const CRUISE_MARGINS: [f64; 3] = [0.0, 1e-5, 1e-3];
+
+/// A jerk sequence of `kf` steps that meets the sampled limits and lands on
+/// the goal within `tolerance`, or `None` when the construction finds none.
+pub fn certify(problem: &SampledProblem, kf: usize, tolerance: f64) -> Option<Vec<f64>> {
+    if kf == 0 {
+        return None;
+    }
+    let limits = Limits {
+        v_max: problem.v_hi,
+        v_min: problem.v_lo,
+        a_max: problem.a_hi,
+        a_min: problem.a_lo,
+        j_max: problem.j_max,
+    };
+    let bound = if problem.goal.s >= problem.start.s {
+        problem.v_hi
+    } else {
+        -problem.v_lo
+    };
+    CRUISE_MARGINS.iter().find_map(|margin| {
+        let cap = bound - margin * bound.abs().max(1e-9);
+        let jerk = aimed(problem, &limits, cap, kf)?;
+        (violation(problem, &jerk) <= tolerance).then_some(jerk)
+    })
+}
+
+/// Steps 1–3: the projected sequence, aimed so that it lands on the goal.
+fn aimed(problem: &SampledProblem, limits: &Limits, cap: f64, kf: usize) -> Option<Vec<f64>> {
+    let duration = kf as f64 * problem.ts;
+    let mut aim = problem.goal;
+    let mut jerk = Vec::new();
+    for _ in 0..CORRECTION_ROUNDS {
+        let profile = profile_of_duration(problem.start, aim, limits, cap, duration)?;
+        jerk = project(&profile, kf, problem.ts);
+        let end = jerk
+            .iter()
+            .fold(problem.start, |x, &j| integrate(x, j, problem.ts));
+        let miss = State::new(
+            problem.goal.s - end.s,
+            problem.goal.v - end.v,
+            problem.goal.a - end.a,
+        );
+        if miss.s.abs().max(miss.v.abs()).max(miss.a.abs()) <= 1e-12 * (1.0 + aim.s.abs()) {
+            break;
+        }
+        aim = State::new(aim.s + miss.s, aim.v + miss.v, problem.goal.a);
+        if aim.v > limits.v_max || aim.v < limits.v_min {
+            return None;
+        }
+    }
+    Some(jerk)
+}
+
+/// The mean jerk of `profile` over each of `kf` periods of `ts`: the
+/// acceleration change of the period over its length.
+pub fn project(profile: &Profile, kf: usize, ts: f64) -> Vec<f64> {
+    let mut phases = profile.phases.iter().copied().peekable();
+    let mut current: Option<Phase> = phases.next();
+    let mut left = current.map_or(0.0, |p| p.0);
+    let mut jerk = Vec::with_capacity(kf);
+    for _ in 0..kf {
+        let mut need = ts;
+        let mut delta_a = 0.0;
+        while need > 0.0 {
+            let Some((_, j)) = current else { break };
+            let dt = left.min(need);
+            delta_a += j * dt;
+            need -= dt;
+            left -= dt;
+            if left <= 0.0 {
+                current = phases.next();
+                left = current.map_or(0.0, |p| p.0);
+            }
+        }
+        jerk.push(delta_a / ts);
+    }
+    jerk
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mtc::paper_example;
+
+    fn problem_of(example: u8, ts: f64) -> SampledProblem {
+        let r = paper_example(example, ts).unwrap();
+        SampledProblem {
+            start: r.start,
+            goal: r.goal,
+            v_lo: r.limits.v_min,
+            v_hi: r.limits.v_max,
+            a_lo: r.limits.a_min,
+            a_hi: r.limits.a_max,
+            j_max: r.limits.j_max,
+            ts,
+            goal_weight: 1.0,
+        }
+    }
+
+    #[test]
+    fn example_one_is_certified_at_its_minimum_horizon() {
+        let p = problem_of(1, 0.01);
+        let jerk = certify(&p, 538, 1e-6).expect("certificate at kf* = 538");
+        assert_eq!(jerk.len(), 538);
+        assert!(violation(&p, &jerk) <= 1e-6);
+    }
+
+    #[test]
+    fn certified_jerk_is_constant_between_switches() {
+        let p = problem_of(1, 0.01);
+        let jerk = certify(&p, 540, 1e-6).unwrap();
+        let transitions = jerk
+            .iter()
+            .filter(|j| j.abs() > 1e-12 && (j.abs() - p.j_max).abs() > 1e-12)
+            .count();
+        // Rest to rest with cruise: six switches, one transition sample each.
+        assert!(transitions <= 6, "{transitions} transition samples");
+    }
+}
