@@ -58,7 +58,11 @@ fn min_time_matches_ruckig_on_random_cases() {
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     let mut compared = 0;
     let mut mismatches = Vec::new();
-    for case in 0..20000 {
+    let n: usize = std::env::var("ORACLE_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(20000);
+    for case in 0..n {
         let (start, goal, l) = random_case(&mut rng);
         let Some(oracle) = ruckig_time(start, goal, &l) else {
             continue;
@@ -72,7 +76,68 @@ fn min_time_matches_ruckig_on_random_cases() {
             ));
         }
     }
-    assert!(compared > 18000, "only {compared} cases compared");
+    assert!(compared > n * 9 / 10, "only {compared} cases compared");
+    assert!(
+        mismatches.is_empty(),
+        "{} of {compared} disagree:\n{}",
+        mismatches.len(),
+        mismatches[..mismatches.len().min(10)].join("\n")
+    );
+}
+
+/// A state at an edge: acceleration at a bound or zero, velocity at the
+/// largest that the acceleration still lets stop within the limit.
+fn state_at_an_edge(rng: &mut ChaCha8Rng, s: f64, l: &Limits) -> State {
+    let a = match rng.random_range(0..4) {
+        0 => l.a_max,
+        1 => -l.a_max,
+        2 => 0.0,
+        _ => rng.random_range(-l.a_max..l.a_max),
+    };
+    let reach = a * a.abs() / (2.0 * l.j_max);
+    let v = match rng.random_range(0..3) {
+        0 => l.v_max - reach.max(0.0) - 1e-9,
+        1 => -l.v_max - reach.min(0.0) + 1e-9,
+        _ => rng.random_range(-l.v_max..l.v_max),
+    };
+    State::new(s, v.clamp(-l.v_max, l.v_max), a)
+}
+
+#[test]
+fn min_time_matches_ruckig_at_the_limits() {
+    let mut rng = ChaCha8Rng::seed_from_u64(13);
+    let mut mismatches = Vec::new();
+    let mut compared = 0;
+    for case in 0..20_000 {
+        let l = Limits::symmetric(
+            rng.random_range(0.2..3.0),
+            rng.random_range(0.1..2.0),
+            rng.random_range(0.1..5.0),
+        );
+        let start = state_at_an_edge(&mut rng, 0.0, &l);
+        let distance = match rng.random_range(0..3) {
+            0 => rng.random_range(-0.01..0.01),
+            1 => rng.random_range(10.0..50.0),
+            _ => rng.random_range(-3.0..6.0),
+        };
+        let goal = state_at_an_edge(&mut rng, distance, &l);
+        if (start.v + start.a * start.a.abs() / (2.0 * l.j_max)).abs() > l.v_max
+            || (goal.v - goal.a * goal.a.abs() / (2.0 * l.j_max)).abs() > l.v_max
+        {
+            continue;
+        }
+        let Some(oracle) = ruckig_time(start, goal, &l) else {
+            continue;
+        };
+        compared += 1;
+        let ours = min_time(start, goal, &l);
+        if !ours.is_some_and(|t| (t - oracle).abs() <= 1e-6 * (1.0 + oracle)) {
+            mismatches.push(format!(
+                "case {case}: {start:?} -> {goal:?} {l:?}: ours {ours:?}, ruckig {oracle}"
+            ));
+        }
+    }
+    assert!(compared > 5_000, "only {compared} cases compared");
     assert!(
         mismatches.is_empty(),
         "{} of {compared} disagree:\n{}",

@@ -14,32 +14,38 @@
 //! needs the "up" shape with `ap² = J Δv + (a0² + a1²)/2`, a smaller one the
 //! "down" shape with `ap² = (a0² + a1²)/2 − J Δv`.
 //!
-//! # The position problem: every profile is two changes and a cruise
+//! # The position problem: two changes and a cruise
 //! A time-optimal profile of the triple integrator under velocity,
 //! acceleration and jerk limits has at most seven phases (Berscheid and
-//! Kröger 2021, the profiles Ruckig enumerates): jerk `±J` or zero, zero
-//! only on a plateau of the acceleration at a bound or on a cruise at a
-//! velocity bound. Cut it where the jerk changes sign between its second
-//! and third bang (or anywhere on a cruise, or anywhere on a middle bang
-//! that its neighbours share the sign of): each side is then one bang, a
-//! plateau and one bang, which is the unique time-optimal velocity change
-//! between its own ends. So the profile is fixed by its *junction*
-//! `(vm, am)`: the change from the start to `(vm, am)`, a cruise at `vm`
-//! when `am = 0`, and the change from `(vm, am)` to the goal. The minimum
-//! time is the minimum over junctions whose profile stays within the
-//! velocity limits and covers exactly `Δs`:
-//! - `am = 0` (the "UDDU" shapes, the velocity peaks or dips in the
-//!   middle): for each `vm` the cruise is `(Δs − D(vm)) / vm`, where `D`
-//!   is the distance of the two changes; and where no cruise fits, the
-//!   roots of `D(vm) = Δs`;
-//! - `am ≠ 0` (the "UDUD" shapes, a monotone velocity with large boundary
-//!   accelerations): the roots of `D(vm, am) = Δs` over `vm`, minimized
-//!   over `am`.
+//! Kröger 2021, the profiles Ruckig enumerates): jerk `±J`, or zero on a
+//! plateau of the acceleration at a bound or on a cruise at a velocity
+//! bound. Cut such a profile at a *junction* `(vm, am)` between its second
+//! and third bang; each side is then a bang, perhaps a plateau, and a bang,
+//! and so it is a velocity change of the kind above. [`min_time`] searches
+//! two families of junctions:
+//! - **`am = 0`** (the velocity peaks or dips in the middle, the "UDDU"
+//!   shapes): for each `vm` the cruise is `(Δs − D(vm)) / vm`, where `D` is
+//!   the distance of the two changes, and where no cruise fits, the roots
+//!   of `D(vm) = Δs`. `vm` is scanned on a grid that holds every velocity
+//!   where a change switches shape (up/down, plateau or not), because the
+//!   time of a velocity change jumps there (a change that starts with
+//!   `a0 > 0` and asks for a little less velocity than going straight
+//!   must first dip below `−a0`), and the roots are refined by Illinois
+//!   steps.
+//! - **one side a single bang** (the monotone velocity with large boundary
+//!   accelerations, the "UDUD" shapes, and three-bang profiles whose middle
+//!   bang does not cross zero): a single bang from `a0` to `am` fixes
+//!   `vm = v0 + (a0 + am)|am − a0|/(2J)` (or into the goal, likewise), so
+//!   the distance is a function of `am` alone, whose roots are found the
+//!   same way.
 //!
-//! [`min_time`] searches both on grids, refines every root by bisection
-//! and every minimum over `am` by golden sections, and keeps the fastest;
-//! the tests check it against Ruckig (the official C++ library) on random
-//! cases, and the planner's search against the LP on thousands more.
+//! The fastest valid profile of both is the minimum. That these two
+//! families hold the optimum is checked, not proved: against Ruckig (the
+//! official C++ library, `tests/continuous_oracle.rs`) on 20 000 random
+//! cases and 20 000 at the limits in CI, and on 300 000 more by hand, with
+//! no disagreement above `1e-6 (1 + T)`. A general search over `(vm, am)`
+//! found nothing faster on any of them and cost 0.1–2 ms, so it was
+//! dropped.
 
 use super::dynamics::{integrate, velocity_range};
 use super::{Limits, State};
@@ -132,15 +138,10 @@ impl Profile {
     }
 }
 
-/// Grid sizes of the searches in [`min_time`]: velocities of the `am = 0`
-/// family, accelerations and velocities of the `am ≠ 0` family.
+/// Velocities of the `am = 0` search in [`min_time`].
 const ZERO_FAMILY_GRID: usize = 128;
-const ACCELERATION_GRID: usize = 24;
-const VELOCITY_GRID: usize = 48;
-/// Golden-section steps refining a minimum over `am`.
-const GOLDEN_STEPS: usize = 40;
-/// Bisection steps finding the edge of the accelerations that have a root.
-const EDGE_STEPS: usize = 40;
+/// Accelerations of the single-bang curves' root search.
+const CURVE_GRID: usize = 48;
 
 /// The profiles through junctions `(vm, am)` between a start and a goal.
 struct Junctions<'a> {
@@ -183,7 +184,6 @@ impl Junctions<'_> {
             l.a_max,
             l.j_max,
         );
-        let (mid, t1, r1) = run_phases(self.start, &first);
         let second = velocity_transition(
             (vm, am),
             (self.goal.v, self.goal.a),
@@ -191,6 +191,42 @@ impl Junctions<'_> {
             l.a_max,
             l.j_max,
         );
+        self.compose(vm, am, first, second)
+    }
+
+    /// The junction on a single-bang curve: the change into `(vm, am)`
+    /// (`first`) or out of it is one bang, which fixes `vm` by `am`.
+    /// Evaluated directly, because at such a junction the shape of the
+    /// velocity change is on its switch, where the time jumps.
+    fn on_curve(&self, am: f64, first: bool) -> Option<Through> {
+        let l = self.limits;
+        let jm = l.j_max;
+        let bang = |from: f64, to: f64| -> [Phase; 3] {
+            [
+                ((to - from).abs() / jm, (to - from).signum() * jm),
+                (0.0, 0.0),
+                (0.0, 0.0),
+            ]
+        };
+        let direct = |from: f64, to: f64| (from + to) * (to - from).abs() / (2.0 * jm);
+        let (a0, af) = (self.start.a, self.goal.a);
+        if first {
+            let vm = self.start.v + direct(a0, am);
+            let second = velocity_transition((vm, am), (self.goal.v, af), l.a_min, l.a_max, jm);
+            self.compose(vm, am, bang(a0, am), second)
+        } else {
+            let vm = self.goal.v - direct(am, af);
+            let first = velocity_transition((self.start.v, a0), (vm, am), l.a_min, l.a_max, jm);
+            self.compose(vm, am, first, bang(am, af))
+        }
+    }
+
+    fn compose(&self, vm: f64, am: f64, first: [Phase; 3], second: [Phase; 3]) -> Option<Through> {
+        let l = self.limits;
+        if !(l.v_min..=l.v_max).contains(&vm) {
+            return None;
+        }
+        let (mid, t1, r1) = run_phases(self.start, &first);
         let (end, t2, r2) = run_phases(State::new(mid.s, vm, am), &second);
         if r1.0.min(r2.0) < l.v_min - self.slack || r1.1.max(r2.1) > l.v_max + self.slack {
             return None;
@@ -231,7 +267,8 @@ impl Junctions<'_> {
         let mut grid: Vec<f64> = (0..=n)
             .map(|i| l.v_min + span * i as f64 / n as f64)
             .collect();
-        grid.extend([self.start.v, self.goal.v, 0.0]);
+        // The bounds themselves: the grid's ends may round past them.
+        grid.extend([l.v_min, l.v_max, self.start.v, self.goal.v, 0.0]);
         let j = l.j_max;
         let (a0, af) = (self.start.a, self.goal.a);
         let direct = |from: f64, to: f64| (from + to) * (to - from).abs() / (2.0 * j);
@@ -311,100 +348,43 @@ fn zero_family(j: &Junctions) -> Option<(f64, Profile)> {
     Some((t, profile_of(j.start, &through, cruise.max(0.0))))
 }
 
-/// The fastest profile through a junction with `am ≠ 0`. The time over
-/// `am` has interior minima (refined by golden sections) and minima at the
-/// edge of the accelerations where a root exists at all (where the cut is
-/// a switch of the jerk and the root folds away; refined by bisection).
-fn accelerating_family(j: &Junctions) -> Option<(f64, Profile)> {
+/// The fastest profile whose junction is on a single-bang curve
+/// ([`Junctions::on_curve`]): the roots of the distance over `am`.
+fn single_bang_family(j: &Junctions) -> Option<(f64, Profile)> {
     let l = j.limits;
-    let at = |am: f64| {
-        j.fastest_root(am, &j.velocity_grid(VELOCITY_GRID, am))
-            .map(|(t, _)| t)
-    };
-    let mut ams: Vec<f64> = (0..=ACCELERATION_GRID)
-        .map(|i| l.a_min + (l.a_max - l.a_min) * i as f64 / ACCELERATION_GRID as f64)
+    let mut ams: Vec<f64> = (0..=CURVE_GRID)
+        .map(|i| l.a_min + (l.a_max - l.a_min) * i as f64 / CURVE_GRID as f64)
         .collect();
-    ams.extend([j.start.a, j.goal.a]);
-    ams.extend([0.0]);
+    ams.extend([l.a_min, l.a_max, j.start.a, j.goal.a, 0.0]);
     ams.retain(|am| *am >= l.a_min && *am <= l.a_max);
     ams.sort_by(f64::total_cmp);
     ams.dedup();
-    let times: Vec<Option<f64>> = ams.iter().map(|&am| at(am)).collect();
-    let mut best: Option<(f64, f64)> = None; // (time, am)
-    let mut keep = |(am, t): (f64, f64)| {
-        if t.is_finite() && best.is_none_or(|b| t < b.0) {
-            best = Some((t, am));
-        }
-    };
-    for (i, t) in times.iter().enumerate() {
-        let Some(t) = *t else { continue };
-        keep((ams[i], t));
-        for k in [i.checked_sub(1), Some(i + 1).filter(|k| *k < ams.len())]
-            .into_iter()
-            .flatten()
-        {
-            if times[k].is_none() {
-                keep(edge(&at, (ams[i], t), ams[k]));
+    let scale = 1.0 + (j.goal.s - j.start.s).abs();
+    let mut best: Option<(f64, Through)> = None;
+    for first in [true, false] {
+        let f = |am: f64| j.on_curve(am, first).map(|t| t.remaining);
+        let values: Vec<Option<f64>> = ams.iter().map(|&am| f(am)).collect();
+        for w in 0..ams.len() {
+            let Some(r) = values[w] else { continue };
+            let root = if r.abs() <= 1e-12 * scale {
+                Some(ams[w])
+            } else {
+                match values.get(w + 1).copied().flatten() {
+                    Some(r1) if r1.signum() != r.signum() => {
+                        illinois(&f, (ams[w], r), (ams[w + 1], r1))
+                    }
+                    _ => None,
+                }
+            };
+            let Some(through) = root.and_then(|am| j.on_curve(am, first)) else {
+                continue;
+            };
+            if through.remaining.abs() <= 1e-9 * scale && best.is_none_or(|b| through.time < b.0) {
+                best = Some((through.time, through));
             }
         }
-        let lower = |k: Option<usize>| k.and_then(|k| times[k]).is_none_or(|tk| tk >= t);
-        if lower(i.checked_sub(1)) && lower(Some(i + 1).filter(|k| *k < ams.len())) {
-            let lo = if i > 0 { ams[i - 1] } else { ams[i] };
-            let hi = if i + 1 < ams.len() {
-                ams[i + 1]
-            } else {
-                ams[i]
-            };
-            keep(golden_min(&at, lo, hi, (ams[i], t)));
-        }
     }
-    let (_, am) = best?;
-    let (t, vm) = j.fastest_root(am, &j.velocity_grid(VELOCITY_GRID, am))?;
-    let through = j.through(vm, am)?;
-    Some((t, profile_of(j.start, &through, 0.0)))
-}
-
-/// The last point towards `undefined` where `f` is still defined, starting
-/// from `defined`, by bisection; with its value.
-fn edge(f: &impl Fn(f64) -> Option<f64>, defined: (f64, f64), undefined: f64) -> (f64, f64) {
-    let (mut good, mut bad) = (defined, undefined);
-    for _ in 0..EDGE_STEPS {
-        let mid = 0.5 * (good.0 + bad);
-        match f(mid) {
-            Some(t) => good = (mid, t),
-            None => bad = mid,
-        }
-    }
-    good
-}
-
-/// Minimum of `f` on `[lo, hi]` by golden sections, `known` a point
-/// already evaluated; points where `f` is undefined count as infinite.
-fn golden_min(f: &impl Fn(f64) -> Option<f64>, lo: f64, hi: f64, known: (f64, f64)) -> (f64, f64) {
-    const R: f64 = 0.618_033_988_749_894_9;
-    let g = |x: f64| f(x).unwrap_or(f64::INFINITY);
-    let (mut a, mut b) = (lo, hi);
-    let mut best = known;
-    let (mut c, mut d) = (b - R * (b - a), a + R * (b - a));
-    let (mut fc, mut fd) = (g(c), g(d));
-    for _ in 0..GOLDEN_STEPS {
-        if fc.min(fd) < best.1 {
-            best = if fc < fd { (c, fc) } else { (d, fd) };
-        }
-        if fc <= fd {
-            (b, d, fd) = (d, c, fc);
-            c = b - R * (b - a);
-            fc = g(c);
-        } else {
-            (a, c, fc) = (c, d, fd);
-            d = a + R * (b - a);
-            fd = g(d);
-        }
-    }
-    if fc.min(fd) < best.1 {
-        best = if fc < fd { (c, fc) } else { (d, fd) };
-    }
-    best
+    best.map(|(t, through)| (t, profile_of(j.start, &through, 0.0)))
 }
 
 fn profile_of(start: State, through: &Through, cruise: f64) -> Profile {
@@ -422,19 +402,11 @@ fn profile_of(start: State, through: &Through, cruise: f64) -> Profile {
 /// start cannot keep its velocity limit.
 pub fn min_time_profile(start: State, goal: State, limits: &Limits) -> Option<Profile> {
     let j = Junctions::new(start, goal, limits);
-    let zero = zero_family(&j);
-    // The `am ≠ 0` search costs 0.1–2 ms against 15 µs; a goal at zero
-    // acceleration (every closed-loop replan) rarely needs it, and the
-    // planner treats this time as a first guess only.
-    let accelerating = if goal.a != 0.0 || zero.is_none() {
-        accelerating_family(&j)
-    } else {
-        None
-    };
-    match (zero, accelerating) {
-        (Some(z), Some(a)) => Some(if a.0 < z.0 { a.1 } else { z.1 }),
-        (z, a) => z.or(a).map(|p| p.1),
-    }
+    [zero_family(&j), single_bang_family(&j)]
+        .into_iter()
+        .flatten()
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|p| p.1)
 }
 
 /// The minimum time (s) of the continuous-time problem from `start` to

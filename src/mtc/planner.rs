@@ -369,6 +369,30 @@ fn lower_bound(p: &SampledProblem, tolerance: f64) -> usize {
     lb
 }
 
+/// The continuous-time lower bound on `kf*` (see the module docs) and the
+/// minimum time it comes from, s; `None` when the continuous problem has
+/// no profile (the bound of [`lower_bound`] then stands alone).
+fn continuous_lower_bound(p: &SampledProblem, tolerance: f64) -> Option<(usize, f64)> {
+    let bump = p.j_max * p.ts * p.ts / 8.0;
+    let widened = Limits {
+        v_max: p.v_hi + bump + tolerance,
+        v_min: p.v_lo - bump - tolerance,
+        a_max: p.a_hi + tolerance,
+        a_min: p.a_lo - tolerance,
+        j_max: p.j_max + tolerance,
+    };
+    let t = min_time(p.start, p.goal, &widened)?;
+    let steps = t / p.ts;
+    Some((
+        (steps - BOUND_SLACK * (1.0 + steps)).ceil().max(1.0) as usize,
+        t,
+    ))
+}
+
+/// Relative slack of the continuous-time bound against rounding in the
+/// minimum time (computed to about 1e-12).
+const BOUND_SLACK: f64 = 1e-9;
+
 fn no_feasible_horizon(settings: &PlannerSettings, ts: f64, violation: f64) -> PlanError {
     PlanError::NoFeasibleHorizon {
         max_steps: settings.max_steps,
@@ -642,13 +666,25 @@ pub fn plan(request: &PlanRequest, settings: &PlannerSettings) -> Result<Plan, P
     let problem = sampled_problem(start, request, &limits);
     let max_steps = settings.max_steps.saturating_sub(prefix_steps).max(1);
 
-    let lb = lower_bound(&problem, settings.tolerance);
-    let continuous_time = if settings.continuous_time_hint && request.kf_hint.is_none() {
-        min_time(start, request.goal, &limits)
-    } else {
-        None
+    let trivial = lower_bound(&problem, settings.tolerance);
+    let (lb, continuous_time, (guess, guess_source)) = match settings.method {
+        // The continuous-time bound is rigorous, so the search starts there.
+        Method::Certified => match continuous_lower_bound(&problem, settings.tolerance) {
+            Some((bound, t)) if trivial > 0 => {
+                let lb = bound.max(trivial);
+                (lb, Some(t), (lb, GuessSource::LowerBound))
+            }
+            _ => (trivial, None, first_guess(request, None, trivial)),
+        },
+        Method::Lp => {
+            let t = if settings.continuous_time_hint && request.kf_hint.is_none() {
+                min_time(start, request.goal, &limits)
+            } else {
+                None
+            };
+            (trivial, t, first_guess(request, t, trivial))
+        }
     };
-    let (guess, guess_source) = first_guess(request, continuous_time, lb);
 
     let mut prober = Prober {
         problem: &problem,

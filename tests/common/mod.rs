@@ -71,3 +71,4 @@ pub fn svg_texts(svg: &str) -> Vec<String> {
     }
     out
 }
+pub mod random_plans;

@@ -1,0 +1,76 @@
+//! The certified search (certificates and the continuous-time lower bound
+//! first, the LP where they leave a gap) finds the same `kf*` as the paper's
+//! LP-only search, on seeded random cases. Any disagreement fails.
+
+mod common;
+
+use common::random_plans::case;
+use itersteer::mtc::{plan, Method, PlanError, PlannerSettings, Proof};
+
+/// Cases in CI; `benches/planner.rs` runs 10 000.
+const CASES: u64 = 2000;
+/// Largest horizon, steps: twice the largest `kf*` estimate of a case.
+const MAX_STEPS: usize = 3000;
+
+fn refuses(e: &PlanError) -> bool {
+    matches!(
+        e,
+        PlanError::NoFeasibleHorizon { .. } | PlanError::HorizonTooShort { .. }
+    )
+}
+
+#[test]
+fn certified_search_finds_the_lp_kf_star() {
+    let certified = PlannerSettings::default().max_steps(MAX_STEPS);
+    let lp = certified.method(Method::Lp);
+    let mut disagreements = Vec::new();
+    let (mut planned, mut without_lp) = (0, 0);
+    for index in 0..CASES {
+        let request = case(1, index);
+        let ours = plan(&request, &certified);
+        let reference = plan(&request, &lp);
+        match (&ours, &reference) {
+            (Ok(a), Ok(b)) => {
+                planned += 1;
+                if a.lp_solves() == 0 {
+                    without_lp += 1;
+                }
+                if a.kf_star != b.kf_star {
+                    disagreements.push(format!(
+                        "case {index}: kf* {} ({:?} / {:?}) against the LP's {}: {request:?}",
+                        a.kf_star,
+                        a.stats.feasible_by(a.kf_star),
+                        a.stats.infeasible_by(),
+                        b.kf_star
+                    ));
+                }
+            }
+            // Both refuse: no horizon up to the largest is feasible, or
+            // the certified search proves earlier that none can be.
+            (Err(a), Err(b)) if refuses(a) && refuses(b) => {}
+            _ => disagreements.push(format!(
+                "case {index}: {:?} against the LP's {:?}: {request:?}",
+                ours.as_ref().map(|p| p.kf_star),
+                reference.as_ref().map(|p| p.kf_star)
+            )),
+        }
+    }
+    assert!(
+        disagreements.is_empty(),
+        "{} of {CASES} disagree:\n{}",
+        disagreements.len(),
+        disagreements[..disagreements.len().min(10)].join("\n")
+    );
+    assert!(planned as u64 > CASES * 9 / 10, "only {planned} planned");
+    eprintln!("{without_lp} of {planned} decided without an LP");
+}
+
+#[test]
+fn certified_plan_of_example_one_needs_no_lp() {
+    let request = itersteer::mtc::paper_example(1, 0.01).unwrap();
+    let p = plan(&request, &PlannerSettings::default()).unwrap();
+    assert_eq!(p.kf_star, 538);
+    assert_eq!(p.lp_solves(), 0);
+    assert_eq!(p.stats.feasible_by(538), Some(Proof::Certificate));
+    assert_eq!(p.stats.infeasible_by(), Some(Proof::LowerBound));
+}
