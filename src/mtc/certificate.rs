@@ -32,7 +32,7 @@ use super::lp::{violation, SampledProblem};
 use super::{Limits, State};
 
 /// Rounds of the correction onto the goal.
-const CORRECTION_ROUNDS: usize = 8;
+const CORRECTION_ROUNDS: usize = 12;
 /// Cruise margins tried, as shares of the velocity bound's magnitude.
 const CRUISE_MARGINS: [f64; 3] = [0.0, 1e-5, 1e-3];
 
@@ -62,28 +62,59 @@ pub fn certify(problem: &SampledProblem, kf: usize, tolerance: f64) -> Option<Ve
 }
 
 /// Steps 1–3: the projected sequence, aimed so that it lands on the goal.
+/// The aim's position and velocity are found by Broyden's method on the
+/// miss (the acceleration lands exactly by construction), starting from
+/// the identity: the projection moves the end by a small smooth amount.
 fn aimed(problem: &SampledProblem, limits: &Limits, cap: f64, kf: usize) -> Option<Vec<f64>> {
     let duration = kf as f64 * problem.ts;
-    let mut aim = problem.goal;
-    let mut jerk = Vec::new();
-    for _ in 0..CORRECTION_ROUNDS {
-        let profile = profile_of_duration(problem.start, aim, limits, cap, duration)?;
-        jerk = project(&profile, kf, problem.ts);
-        let end = jerk
-            .iter()
-            .fold(problem.start, |x, &j| integrate(x, j, problem.ts));
-        let miss = State::new(
-            problem.goal.s - end.s,
-            problem.goal.v - end.v,
-            problem.goal.a - end.a,
-        );
-        if miss.s.abs().max(miss.v.abs()).max(miss.a.abs()) <= 1e-12 * (1.0 + aim.s.abs()) {
-            break;
-        }
-        aim = State::new(aim.s + miss.s, aim.v + miss.v, problem.goal.a);
+    let goal = problem.goal;
+    let miss_of = |aim: [f64; 2]| -> Option<([f64; 2], Vec<f64>)> {
+        let aim = State::new(aim[0], aim[1], goal.a);
         if aim.v > limits.v_max || aim.v < limits.v_min {
             return None;
         }
+        let profile = profile_of_duration(problem.start, aim, limits, cap, duration)?;
+        let jerk = project(&profile, kf, problem.ts);
+        let end = jerk
+            .iter()
+            .fold(problem.start, |x, &j| integrate(x, j, problem.ts));
+        Some(([end.s - goal.s, end.v - goal.v], jerk))
+    };
+    let mut x = [goal.s, goal.v];
+    let (mut f, mut jerk) = miss_of(x)?;
+    // Inverse Jacobian estimate of the miss in the aim.
+    let mut h = [[1.0, 0.0], [0.0, 1.0]];
+    let small = 1e-13 * (1.0 + goal.s.abs() + goal.v.abs());
+    for _ in 0..CORRECTION_ROUNDS {
+        if f[0].abs().max(f[1].abs()) <= small {
+            break;
+        }
+        let dx = [
+            -(h[0][0] * f[0] + h[0][1] * f[1]),
+            -(h[1][0] * f[0] + h[1][1] * f[1]),
+        ];
+        let next = [x[0] + dx[0], x[1] + dx[1]];
+        let (f_next, jerk_next) = miss_of(next)?;
+        let df = [f_next[0] - f[0], f_next[1] - f[1]];
+        // Good Broyden update of the inverse: h += (dx − h df) dxᵀ h / (dxᵀ h df).
+        let h_df = [
+            h[0][0] * df[0] + h[0][1] * df[1],
+            h[1][0] * df[0] + h[1][1] * df[1],
+        ];
+        let dxt_h = [
+            dx[0] * h[0][0] + dx[1] * h[1][0],
+            dx[0] * h[0][1] + dx[1] * h[1][1],
+        ];
+        let denom = dx[0] * h_df[0] + dx[1] * h_df[1];
+        if denom.abs() > f64::MIN_POSITIVE {
+            let u = [dx[0] - h_df[0], dx[1] - h_df[1]];
+            for r in 0..2 {
+                for c in 0..2 {
+                    h[r][c] += u[r] * dxt_h[c] / denom;
+                }
+            }
+        }
+        (x, f, jerk) = (next, f_next, jerk_next);
     }
     Some(jerk)
 }

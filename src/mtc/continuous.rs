@@ -328,24 +328,28 @@ impl Junctions<'_> {
 
 /// The fastest profile through `am = 0` (cruise included).
 fn zero_family(j: &Junctions) -> Option<(f64, Profile)> {
-    let grid = j.velocity_grid(ZERO_FAMILY_GRID, 0.0);
-    let mut best: Option<(f64, f64, f64)> = None; // (time, vm, cruise)
+    let (t, vm, cruise) = zero_optimum(j, &j.velocity_grid(ZERO_FAMILY_GRID, 0.0))?;
+    let through = j.through(vm, 0.0)?;
+    Some((t, profile_of(j.start, &through, cruise.max(0.0))))
+}
+
+/// The `am = 0` optimum over `grid` and its roots: `(time, vm, cruise)`.
+fn zero_optimum(j: &Junctions, grid: &[f64]) -> Option<(f64, f64, f64)> {
+    let mut best: Option<(f64, f64, f64)> = None;
     let mut keep = |t: f64, vm: f64, cruise: f64| {
         if t.is_finite() && best.is_none_or(|b| t < b.0) {
             best = Some((t, vm, cruise));
         }
     };
-    for &vm in &grid {
+    for &vm in grid {
         if let Some((t, through)) = j.with_cruise(vm) {
             keep(t, vm, t - through.time);
         }
     }
-    if let Some((t, vm)) = j.fastest_root(0.0, &grid) {
+    if let Some((t, vm)) = j.fastest_root(0.0, grid) {
         keep(t, vm, 0.0);
     }
-    let (t, vm, cruise) = best?;
-    let through = j.through(vm, 0.0)?;
-    Some((t, profile_of(j.start, &through, cruise.max(0.0))))
+    best
 }
 
 /// The fastest profile whose junction is on a single-bang curve
@@ -433,31 +437,38 @@ pub fn profile_of_duration(
 ) -> Option<Profile> {
     let j = Junctions::new(start, goal, limits);
     let total = |vm: f64| j.with_cruise(vm).map(|(t, _)| t - duration);
-    let forward = goal.s >= start.s;
-    let (lo, hi) = if forward {
-        (0.0, limits.v_max.min(cruise_cap))
-    } else {
-        (limits.v_min.max(-cruise_cap), 0.0)
-    };
-    let mut grid: Vec<f64> = j
-        .velocity_grid(STRETCH_GRID, 0.0)
-        .into_iter()
-        .filter(|v| *v >= lo && *v <= hi && *v != 0.0)
-        .collect();
-    grid.push(hi.max(lo.abs()) * if forward { 1.0 } else { -1.0 });
-    grid.sort_by(|a, b| b.abs().total_cmp(&a.abs()));
+    let mut grid = j.velocity_grid(STRETCH_GRID, 0.0);
+    let (_, best, _) = zero_optimum(&j, &grid)?;
+    grid.push(best);
+    grid.retain(|v| v.abs() <= cruise_cap && *v != 0.0);
+    grid.sort_by(f64::total_cmp);
     grid.dedup();
     let values: Vec<Option<f64>> = grid.iter().map(|&vm| total(vm)).collect();
-    let vm = (0..grid.len()).find_map(|i| {
-        let fi = values[i]?;
-        if fi.abs() <= 1e-13 * (1.0 + duration) {
-            return Some(grid[i]);
+    // Of the brackets of the root, the one nearest the optimum.
+    let mut found: Option<(f64, f64)> = None; // (distance to the optimum, vm)
+    for i in 0..grid.len() {
+        let Some(fi) = values[i] else { continue };
+        let root = if fi.abs() <= 1e-13 * (1.0 + duration) {
+            Some(grid[i])
+        } else {
+            match values.get(i + 1).copied().flatten() {
+                Some(fk) if fk.signum() != fi.signum() => {
+                    illinois(&total, (grid[i], fi), (grid[i + 1], fk))
+                }
+                _ => None,
+            }
+        };
+        if let Some(vm) = root {
+            let near = (vm - best).abs();
+            if found.is_none_or(|f| near < f.0) {
+                found = Some((near, vm));
+            }
         }
-        let fk = values.get(i + 1).copied().flatten()?;
-        (fi < 0.0 && fk >= 0.0).then(|| illinois(&total, (grid[i], fi), (grid[i + 1], fk)))?
-    })?;
+    }
+    let (_, vm) = found?;
     let (t, through) = j.with_cruise(vm)?;
-    Some(profile_of(start, &through, (t - through.time).max(0.0)))
+    ((t - duration).abs() <= 1e-9 * (1.0 + duration))
+        .then(|| profile_of(start, &through, (t - through.time).max(0.0)))
 }
 
 /// A root of `f` between two points of opposite sign, by Illinois steps;
