@@ -33,8 +33,12 @@ use super::{Limits, State};
 
 /// Rounds of the correction onto the goal.
 const CORRECTION_ROUNDS: usize = 12;
-/// Cruise margins tried, as shares of the velocity bound's magnitude.
-const CRUISE_MARGINS: [f64; 3] = [0.0, 1e-5, 1e-3];
+/// Largest correction step, as a multiple of the miss.
+const MAX_STEP_GROWTH: f64 = 4.0;
+/// Halvings of a correction step that finds no profile.
+const HALVINGS: usize = 6;
+/// Cruise caps tried.
+const CAP_TRIES: usize = 3;
 
 /// A jerk sequence of `kf` steps that meets the sampled limits and lands on
 /// the goal within `tolerance`, or `None` when the construction finds none.
@@ -42,11 +46,18 @@ pub fn certify(problem: &SampledProblem, kf: usize, tolerance: f64) -> Option<Ve
     if kf == 0 {
         return None;
     }
+    // The bounds hold at samples 1 .. kf − 1 only, so the profile may
+    // start and end outside them (a start at rest under a velocity bound
+    // tightened above zero); the verification checks the samples.
+    let (x0, xf) = (problem.start, problem.goal);
+    // The aim may sit past a velocity bound by the projection's error,
+    // `O(J Ts²)`, when the goal is on it.
+    let aim_room = problem.j_max * problem.ts * problem.ts;
     let limits = Limits {
-        v_max: problem.v_hi,
-        v_min: problem.v_lo,
-        a_max: problem.a_hi,
-        a_min: problem.a_lo,
+        v_max: problem.v_hi.max(x0.v).max(xf.v) + aim_room,
+        v_min: problem.v_lo.min(x0.v).min(xf.v) - aim_room,
+        a_max: problem.a_hi.max(x0.a).max(xf.a),
+        a_min: problem.a_lo.min(x0.a).min(xf.a),
         j_max: problem.j_max,
     };
     let bound = if problem.goal.s >= problem.start.s {
@@ -54,11 +65,34 @@ pub fn certify(problem: &SampledProblem, kf: usize, tolerance: f64) -> Option<Ve
     } else {
         -problem.v_lo
     };
-    CRUISE_MARGINS.iter().find_map(|margin| {
-        let cap = bound - margin * bound.abs().max(1e-9);
+    // The cruise runs at the bound first, as far past it as the LP's
+    // verdict would accept (half the tolerance); where the projection
+    // pushes a sample past a velocity bound, again that much (twice) lower.
+    let mut cap = bound + 0.5 * tolerance;
+    for _ in 0..CAP_TRIES {
         let jerk = aimed(problem, &limits, cap, kf)?;
-        (violation(problem, &jerk) <= tolerance).then_some(jerk)
-    })
+        if violation(problem, &jerk) <= tolerance {
+            return Some(jerk);
+        }
+        let excess = velocity_excess(problem, &jerk);
+        if excess <= tolerance {
+            return None;
+        }
+        cap -= 2.0 * excess;
+    }
+    None
+}
+
+/// The largest excess of a sampled velocity (samples `1 .. kf − 1`) over
+/// its bounds, m/s.
+fn velocity_excess(problem: &SampledProblem, jerk: &[f64]) -> f64 {
+    let mut x = problem.start;
+    let mut worst: f64 = 0.0;
+    for &j in &jerk[..jerk.len().saturating_sub(1)] {
+        x = integrate(x, j, problem.ts);
+        worst = worst.max(x.v - problem.v_hi).max(problem.v_lo - x.v);
+    }
+    worst
 }
 
 /// Steps 1–3: the projected sequence, aimed so that it lands on the goal.
@@ -70,9 +104,6 @@ fn aimed(problem: &SampledProblem, limits: &Limits, cap: f64, kf: usize) -> Opti
     let goal = problem.goal;
     let miss_of = |aim: [f64; 2]| -> Option<([f64; 2], Vec<f64>)> {
         let aim = State::new(aim[0], aim[1], goal.a);
-        if aim.v > limits.v_max || aim.v < limits.v_min {
-            return None;
-        }
         let profile = profile_of_duration(problem.start, aim, limits, cap, duration)?;
         let jerk = project(&profile, kf, problem.ts);
         let end = jerk
@@ -89,12 +120,30 @@ fn aimed(problem: &SampledProblem, limits: &Limits, cap: f64, kf: usize) -> Opti
         if f[0].abs().max(f[1].abs()) <= small {
             break;
         }
-        let dx = [
+        let mut dx = [
             -(h[0][0] * f[0] + h[0][1] * f[1]),
             -(h[1][0] * f[0] + h[1][1] * f[1]),
         ];
-        let next = [x[0] + dx[0], x[1] + dx[1]];
-        let (f_next, jerk_next) = miss_of(next)?;
+        // The miss is not smooth everywhere (a switch of the profile can
+        // cross a sample): a step far larger than the miss means the
+        // estimate went wrong, and the plain correction restarts.
+        let size = f[0].abs().max(f[1].abs());
+        if dx[0].abs().max(dx[1].abs()) > MAX_STEP_GROWTH * size {
+            h = [[1.0, 0.0], [0.0, 1.0]];
+            dx = [-f[0], -f[1]];
+        }
+        // Halve a step that leaves the profiles of this duration (near a
+        // change of shape).
+        let mut step = None;
+        for _ in 0..HALVINGS {
+            let next = [x[0] + dx[0], x[1] + dx[1]];
+            if let Some(found) = miss_of(next) {
+                step = Some((next, found));
+                break;
+            }
+            dx = [0.5 * dx[0], 0.5 * dx[1]];
+        }
+        let (next, (f_next, jerk_next)) = step?;
         let df = [f_next[0] - f[0], f_next[1] - f[1]];
         // Good Broyden update of the inverse: h += (dx − h df) dxᵀ h / (dxᵀ h df).
         let h_df = [

@@ -439,7 +439,12 @@ pub fn profile_of_duration(
     let total = |vm: f64| j.with_cruise(vm).map(|(t, _)| t - duration);
     let mut grid = j.velocity_grid(STRETCH_GRID, 0.0);
     let (_, best, _) = zero_optimum(&j, &grid)?;
-    grid.push(best);
+    // The optimum and the fastest cruises allowed.
+    grid.extend([
+        best,
+        cruise_cap.min(limits.v_max),
+        (-cruise_cap).max(limits.v_min),
+    ]);
     grid.retain(|v| v.abs() <= cruise_cap && *v != 0.0);
     grid.sort_by(f64::total_cmp);
     grid.dedup();

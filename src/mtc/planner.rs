@@ -672,7 +672,14 @@ pub fn plan(request: &PlanRequest, settings: &PlannerSettings) -> Result<Plan, P
         Method::Certified => match continuous_lower_bound(&problem, settings.tolerance) {
             Some((bound, t)) if trivial > 0 => {
                 let lb = bound.max(trivial);
-                (lb, Some(t), (lb, GuessSource::LowerBound))
+                // A hint (the previous plan's steps left) knows the gap
+                // between the bound and the sampled optimum, which grows
+                // with Ts.
+                let guess = match request.kf_hint {
+                    Some(h) if h > lb => (h, GuessSource::Hint),
+                    _ => (lb, GuessSource::LowerBound),
+                };
+                (lb, Some(t), guess)
             }
             _ => (trivial, None, first_guess(request, None, trivial)),
         },
