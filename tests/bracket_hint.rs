@@ -1,10 +1,16 @@
 //! Replanning with the previous plan's `kf*` minus the elapsed steps.
 
-use itersteer::mtc::{paper_example, plan, GuessSource, Minimality, PlanRequest, PlannerSettings};
+//! The LP-only search ([`Method::Lp`]) uses the hint as its first guess;
+//! the certified search starts at its rigorous bound, or at the hint when
+//! the hint lies above it.
+
+use itersteer::mtc::{
+    paper_example, plan, GuessSource, Method, Minimality, PlanRequest, PlannerSettings, Proof,
+};
 
 #[test]
 fn replan_from_own_trajectory_keeps_the_remaining_steps_with_two_lp_solves() {
-    let settings = PlannerSettings::default();
+    let settings = PlannerSettings::default().method(Method::Lp);
     for n in 1..=3 {
         let first_request = paper_example(n, 0.01).unwrap();
         let first = plan(&first_request, &settings).unwrap();
@@ -43,13 +49,58 @@ fn replan_from_own_trajectory_keeps_the_remaining_steps_with_two_lp_solves() {
 
 #[test]
 fn wrong_hints_cost_solves_but_not_the_answer() {
-    let settings = PlannerSettings::default();
+    let settings = PlannerSettings::default().method(Method::Lp);
     let r = paper_example(1, 0.01).unwrap();
     let exact = plan(&r, &settings).unwrap().kf_star;
     for hint in [0, 1, exact - 40, exact + 40, 10 * exact] {
         let p = plan(&r.with_kf_hint(hint), &settings).unwrap();
         assert_eq!(p.kf_star, exact, "hint {hint}");
         assert_eq!(p.stats.minimality, Minimality::Tested, "hint {hint}");
+    }
+}
+
+#[test]
+fn certified_replan_from_own_trajectory_keeps_the_remaining_steps() {
+    // Example 1's replans are all certified; example 3 after 150 steps
+    // starts next to a change of the optimum's shape (its first bang lasts
+    // 16 µs) that the stretched profile cannot cross, and takes one LP.
+    let settings = PlannerSettings::default();
+    for (n, lp_solves) in [(1, [0, 0, 0]), (3, [0, 1, 0])] {
+        let first_request = paper_example(n, 0.01).unwrap();
+        let first = plan(&first_request, &settings).unwrap();
+        for (elapsed, lp_solves) in [50, 150, 300].into_iter().zip(lp_solves) {
+            let request = PlanRequest {
+                start: first.trajectory.states()[elapsed],
+                ..first_request
+            }
+            .with_kf_hint(first.kf_star - elapsed);
+            let replan = plan(&request, &settings).unwrap();
+            let at = format!("example {n} after {elapsed} steps");
+            assert_eq!(replan.kf_star, first.kf_star - elapsed, "{at}");
+            assert_eq!(replan.lp_solves(), lp_solves, "{at}");
+            let by = if lp_solves == 0 {
+                Proof::Certificate
+            } else {
+                Proof::Lp
+            };
+            assert_eq!(replan.stats.feasible_by(replan.kf_star), Some(by), "{at}");
+            assert_eq!(
+                replan.stats.infeasible_by(),
+                Some(Proof::LowerBound),
+                "{at}"
+            );
+        }
+    }
+}
+
+#[test]
+fn certified_search_ignores_wrong_hints() {
+    let settings = PlannerSettings::default();
+    let r = paper_example(1, 0.01).unwrap();
+    let exact = plan(&r, &settings).unwrap().kf_star;
+    for hint in [0, 1, exact - 40, exact + 40, 10 * exact] {
+        let p = plan(&r.with_kf_hint(hint), &settings).unwrap();
+        assert_eq!(p.kf_star, exact, "hint {hint}");
     }
 }
 

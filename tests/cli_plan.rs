@@ -33,11 +33,15 @@ fn json_output_has_the_documented_fields_and_profile() {
     assert_eq!(doc["kf_star"], 538);
     assert_eq!(doc["steps"], 538);
     assert!((doc["tf"].as_f64().unwrap() - 5.38).abs() < 1e-9);
-    assert_eq!(doc["lp_solves"], 2);
+    assert_eq!(doc["lp_solves"], 0);
+    assert_eq!(doc["certificates"], 1);
+    assert_eq!(doc["kf_star_by"], "certificate");
+    assert_eq!(doc["kf_star_minus_one_by"], "lower_bound");
+    assert_eq!(doc["settings"]["method"], "certified");
     assert_eq!(doc["proposition1"]["holds"], true);
     assert!(doc["recovery"].is_null());
-    assert_eq!(doc["search"]["minimality"], "tested");
-    assert_eq!(doc["search"]["guess_source"], "continuous_time");
+    assert_eq!(doc["search"]["minimality"], "below_lower_bound");
+    assert_eq!(doc["search"]["guess_source"], "lower_bound");
     assert!(doc["solve_time_s"].as_f64().unwrap() > 0.0);
     let cont = doc["extremes"]["continuous"]["v_max"].as_f64().unwrap();
     let sampled = doc["extremes"]["sampled"]["v_max"].as_f64().unwrap();
@@ -51,6 +55,40 @@ fn json_output_has_the_documented_fields_and_profile() {
     }
     let s = doc["profile"]["s"].as_array().unwrap();
     assert!((s[538].as_f64().unwrap() - 2.0).abs() < 1e-6);
+}
+
+#[test]
+fn lp_method_decides_both_horizons_with_the_lp() {
+    let o = itersteer(&[
+        "plan",
+        "--example",
+        "1",
+        "--method",
+        "lp",
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let doc: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(doc["kf_star"], 538);
+    assert_eq!(doc["lp_solves"], 2);
+    assert_eq!(doc["certificates"], 0);
+    assert_eq!(doc["kf_star_by"], "lp");
+    assert_eq!(doc["kf_star_minus_one_by"], "lp");
+    assert_eq!(doc["search"]["guess_source"], "continuous_time");
+}
+
+#[test]
+fn table_says_what_decided_kf_star_and_the_step_below() {
+    let o = itersteer(&["plan", "--example", "1"]);
+    let text = stdout(&o);
+    assert!(
+        text.contains(
+            "decided by         kf* feasible: certificate; kf*-1 infeasible: lower_bound"
+        ),
+        "{text}"
+    );
+    assert!(text.contains("LP solves          0 ("), "{text}");
 }
 
 #[test]

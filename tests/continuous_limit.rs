@@ -4,7 +4,7 @@
 mod common;
 
 use common::assert_reaches_goal;
-use itersteer::mtc::{paper_example, plan, PlannerSettings};
+use itersteer::mtc::{paper_example, plan, Method, PlannerSettings};
 
 #[test]
 fn continuous_velocity_limit_holds_between_samples_for_at_most_one_step() {
@@ -39,10 +39,10 @@ fn continuous_velocity_limit_holds_between_samples_for_at_most_one_step() {
 
 #[test]
 fn sampled_plan_of_example_one_overshoots_between_samples() {
-    // Why the setting exists: the cruise at v_max is entered with the
+    // Why the setting exists: the LP's cruise at v_max is entered with the
     // acceleration crossing zero inside a period.
     let r = paper_example(1, 0.05).unwrap();
-    let p = plan(&r, &PlannerSettings::default()).unwrap();
+    let p = plan(&r, &PlannerSettings::default().method(Method::Lp)).unwrap();
     let sampled = p.sampled_extremes().v_max;
     let continuous = p.continuous_extremes().v_max;
     assert!(sampled <= r.limits.v_max + 1e-6);

@@ -3,24 +3,31 @@
 mod common;
 
 use common::{assert_minimal, assert_reaches_goal, assert_sampled_limits};
-use itersteer::mtc::{paper_example, plan, Formulation, PlannerSettings};
+use itersteer::mtc::{paper_example, plan, Formulation, Method, PlannerSettings, Proof};
 
 const TS: f64 = 0.01;
 
 fn check_example(number: u8) -> usize {
     let request = paper_example(number, TS).unwrap();
-    let sparse = PlannerSettings::default();
-    let dense = PlannerSettings::default().formulation(Formulation::Dense);
+    let certified = PlannerSettings::default();
+    let sparse = certified.method(Method::Lp);
+    let dense = sparse.formulation(Formulation::Dense);
     let a = plan(&request, &sparse).unwrap();
     let b = plan(&request, &dense).unwrap();
-    for p in [&a, &b] {
+    let c = plan(&request, &certified).unwrap();
+    for p in [&a, &b, &c] {
         assert_reaches_goal(&request, p, 1e-6);
         assert_sampled_limits(&request, p, 1e-6);
         assert!(p.proposition1.holds);
         assert!(p.recovery.is_none());
     }
     assert_eq!(a.kf_star, b.kf_star, "sparse and dense disagree on kf*");
+    assert_eq!(
+        a.kf_star, c.kf_star,
+        "the certified search disagrees on kf*"
+    );
     assert_minimal(&request, &a, &sparse);
+    assert_minimal(&request, &c, &certified);
     assert_minimal(&request, &b, &dense);
     a.kf_star
 }
@@ -51,8 +58,24 @@ fn example_3_nonzero_initial_and_final_state() {
 fn examples_plan_with_two_lp_solves_from_the_continuous_time_guess() {
     for n in 1..=3 {
         let request = paper_example(n, TS).unwrap();
-        let p = plan(&request, &PlannerSettings::default()).unwrap();
+        let p = plan(&request, &PlannerSettings::default().method(Method::Lp)).unwrap();
         assert_eq!(p.lp_solves(), 2, "example {n}: {:?}", p.stats.probes);
+    }
+}
+
+#[test]
+fn certified_examples_are_decided_without_lp() {
+    for n in 1..=3 {
+        let request = paper_example(n, TS).unwrap();
+        let certified = plan(&request, &PlannerSettings::default()).unwrap();
+        let lp = plan(&request, &PlannerSettings::default().method(Method::Lp)).unwrap();
+        assert_eq!(certified.kf_star, lp.kf_star, "example {n}");
+        assert_eq!(certified.lp_solves(), 0, "example {n}");
+        assert_eq!(
+            certified.stats.feasible_by(certified.kf_star),
+            Some(Proof::Certificate)
+        );
+        assert_eq!(certified.stats.infeasible_by(), Some(Proof::LowerBound));
     }
 }
 
@@ -60,12 +83,9 @@ fn examples_plan_with_two_lp_solves_from_the_continuous_time_guess() {
 fn trivial_bound_search_agrees_with_guided_search() {
     for n in 1..=3 {
         let request = paper_example(n, 0.05).unwrap();
-        let guided = plan(&request, &PlannerSettings::default()).unwrap();
-        let blind = plan(
-            &request,
-            &PlannerSettings::default().continuous_time_hint(false),
-        )
-        .unwrap();
+        let lp = PlannerSettings::default().method(Method::Lp);
+        let guided = plan(&request, &lp).unwrap();
+        let blind = plan(&request, &lp.continuous_time_hint(false)).unwrap();
         assert_eq!(guided.kf_star, blind.kf_star);
         assert!(blind.lp_solves() > guided.lp_solves());
     }

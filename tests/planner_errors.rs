@@ -1,7 +1,8 @@
 //! Every refused request, with its exact message.
 
 use itersteer::mtc::{
-    paper_example, plan, Limits, PlanError, PlanRequest, PlannerSettings, RecoveryPolicy, State,
+    paper_example, plan, Limits, Method, PlanError, PlanRequest, PlannerSettings, RecoveryPolicy,
+    State,
 };
 
 fn base() -> PlanRequest {
@@ -149,27 +150,51 @@ fn horizon_below_the_trivial_bound_is_refused_without_lp() {
     let r = paper_example(1, 0.01).unwrap();
     // 2 m at 0.65 m/s need at least 308 steps of 0.01 s.
     assert_eq!(
-        message(r, PlannerSettings::default().max_steps(100)),
+        message(
+            r,
+            PlannerSettings::default().method(Method::Lp).max_steps(100)
+        ),
         "no feasible horizon: settings.max_steps = 100 steps (1 s at Ts = 0.01 s) \
          is below the 308 steps that the limits need at least"
     );
 }
 
 #[test]
-fn horizon_cap_below_optimum_fails_with_the_smallest_violation() {
+fn horizon_below_the_continuous_time_bound_is_refused_without_lp() {
     let r = paper_example(1, 0.01).unwrap();
-    let err = plan(&r, &PlannerSettings::default().max_steps(400)).unwrap_err();
-    let PlanError::NoFeasibleHorizon { violation, .. } = err else {
-        panic!("unexpected {err:?}");
-    };
-    assert!(violation > 1e-3, "{violation}");
+    // The continuous-time optimum, 5.377 s, needs 538 steps of 0.01 s.
+    let err = plan(&r, &PlannerSettings::default().max_steps(300)).unwrap_err();
     assert_eq!(
         err.to_string(),
-        format!(
-            "no feasible horizon up to settings.max_steps = 400 steps (4 s at Ts = 0.01 s): \
-             the smallest violation there is {violation:.3e}, above the tolerance 1e-6"
-        )
+        "no feasible horizon: settings.max_steps = 300 steps (3 s at Ts = 0.01 s) \
+         is below the 538 steps that the limits need at least"
     );
+}
+
+#[test]
+fn horizon_cap_below_optimum_fails_with_the_smallest_violation() {
+    // Between the trivial bound (308) and the continuous-time one (538) the
+    // certified search solves the LP at the cap for the figure, as the LP
+    // search does at the end of its walk.
+    for method in [Method::Lp, Method::Certified] {
+        let r = paper_example(1, 0.01).unwrap();
+        let err = plan(
+            &r,
+            &PlannerSettings::default().method(method).max_steps(400),
+        )
+        .unwrap_err();
+        let PlanError::NoFeasibleHorizon { violation, .. } = err else {
+            panic!("unexpected {err:?}");
+        };
+        assert!(violation > 1e-3, "{violation}");
+        assert_eq!(
+            err.to_string(),
+            format!(
+                "no feasible horizon up to settings.max_steps = 400 steps (4 s at Ts = 0.01 s): \
+                 the smallest violation there is {violation:.3e}, above the tolerance 1e-6"
+            )
+        );
+    }
 }
 
 #[test]

@@ -456,12 +456,23 @@ pub fn profile_of_duration(
         let root = if fi.abs() <= 1e-13 * (1.0 + duration) {
             Some(grid[i])
         } else {
-            match values.get(i + 1).copied().flatten() {
-                Some(fk) if fk.signum() != fi.signum() => {
-                    illinois(&total, (grid[i], fi), (grid[i + 1], fk))
-                }
+            // The next velocity, or the last one with a profile on the way
+            // to it: the valid cruise velocities end where the two changes
+            // overshoot the distance, which is often where the root is.
+            let next = match values.get(i + 1).copied() {
+                Some(Some(fk)) => Some((grid[i + 1], fk)),
+                Some(None) => last_defined(&total, (grid[i], fi), grid[i + 1]),
+                None => None,
+            };
+            let before = match i.checked_sub(1).map(|k| values[k]) {
+                Some(None) => last_defined(&total, (grid[i], fi), grid[i - 1]),
                 _ => None,
-            }
+            };
+            [next, before].into_iter().flatten().find_map(|(v, fk)| {
+                (fk.signum() != fi.signum())
+                    .then(|| illinois(&total, (grid[i], fi), (v, fk)))
+                    .flatten()
+            })
         };
         if let Some(vm) = root {
             let near = (vm - best).abs();
@@ -475,6 +486,27 @@ pub fn profile_of_duration(
     ((t - duration).abs() <= 1e-9 * (1.0 + duration))
         .then(|| profile_of(start, &through, (t - through.time).max(0.0)))
 }
+
+/// The last point from `defined` towards `undefined` where `f` is
+/// defined, by bisection, with its value.
+fn last_defined(
+    f: &impl Fn(f64) -> Option<f64>,
+    defined: (f64, f64),
+    undefined: f64,
+) -> Option<(f64, f64)> {
+    let (mut good, mut bad) = (defined, undefined);
+    for _ in 0..EDGE_STEPS {
+        let mid = 0.5 * (good.0 + bad);
+        match f(mid) {
+            Some(v) => good = (mid, v),
+            None => bad = mid,
+        }
+    }
+    (good.0 != defined.0).then_some(good)
+}
+
+/// Bisection steps to the edge of the valid cruise velocities.
+const EDGE_STEPS: usize = 48;
 
 /// A root of `f` between two points of opposite sign, by Illinois steps;
 /// `None` if `f` is undefined on the way.

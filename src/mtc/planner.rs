@@ -701,6 +701,21 @@ pub fn plan(request: &PlanRequest, settings: &PlannerSettings) -> Result<Plan, P
     let (kf_star, jerk, minimality, first_guess) = if lb == 0 {
         (0, Vec::new(), Minimality::ZeroSteps, 0)
     } else {
+        if lb > max_steps && trivial <= max_steps {
+            // Only the continuous-time bound rules the horizons out: say so
+            // as the LP search would, with the least violation at the cap.
+            return Err(match prober.one(max_steps) {
+                Ok(Feasibility::Infeasible { violation, .. }) => {
+                    no_feasible_horizon(settings, request.ts, violation)
+                }
+                Ok(Feasibility::Feasible { .. }) => PlanError::Solver {
+                    kf: max_steps,
+                    status: "feasible below the continuous-time lower bound".into(),
+                },
+                Err(SearchError::Plan(e)) => e,
+                Err(SearchError::Exhausted(v)) => no_feasible_horizon(settings, request.ts, v),
+            });
+        }
         if lb > max_steps {
             return Err(PlanError::HorizonTooShort {
                 max_steps: settings.max_steps,
