@@ -1,5 +1,6 @@
 //! Planner benchmarks: the paper's examples (cold, hinted, replanning;
-//! sparse vs dense) and plan time against the horizon `kf`.
+//! certified vs LP-only; sparse vs dense LP) and plan time against the
+//! horizon `kf`.
 //!
 //! `cargo bench --bench planner`; `python3 benches/fit_growth.py` then fits
 //! the growth exponent from criterion's estimates.
@@ -9,7 +10,8 @@ use std::time::Duration;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use itersteer::mtc::continuous::rest_to_rest_min_time;
 use itersteer::mtc::{
-    feasibility, paper_example, plan, Formulation, Limits, PlanRequest, PlannerSettings, State,
+    feasibility, paper_example, plan, Formulation, Limits, Method, PlanRequest, PlannerSettings,
+    State,
 };
 
 fn examples(c: &mut Criterion) {
@@ -17,19 +19,13 @@ fn examples(c: &mut Criterion) {
     group
         .sample_size(20)
         .measurement_time(Duration::from_secs(4));
-    let sparse = PlannerSettings::default();
+    let certified = PlannerSettings::default();
+    let sparse = certified.method(Method::Lp);
     for ts in [0.01, 0.001] {
         for n in 1..=3u8 {
             let request = paper_example(n, ts).unwrap();
             let reference = plan(&request, &sparse).unwrap();
             let label = format!("ex{n}/ts={ts}");
-            group.bench_function(BenchmarkId::new("cold_sparse", &label), |b| {
-                b.iter(|| plan(&request, &sparse).unwrap())
-            });
-            let hinted = request.with_kf_hint(reference.kf_star);
-            group.bench_function(BenchmarkId::new("hinted_sparse", &label), |b| {
-                b.iter(|| plan(&hinted, &sparse).unwrap())
-            });
             // A replan halfway along the plan, as the supervisor makes it.
             let half = reference.kf_star / 2;
             let replan = PlanRequest {
@@ -37,9 +33,15 @@ fn examples(c: &mut Criterion) {
                 ..request
             }
             .with_kf_hint(reference.kf_star - half);
-            group.bench_function(BenchmarkId::new("replan_half_sparse", &label), |b| {
-                b.iter(|| plan(&replan, &sparse).unwrap())
-            });
+            for (method, settings) in [("certified", &certified), ("sparse", &sparse)] {
+                group.bench_function(BenchmarkId::new(format!("cold_{method}"), &label), |b| {
+                    b.iter(|| plan(&request, settings).unwrap())
+                });
+                group.bench_function(
+                    BenchmarkId::new(format!("replan_half_{method}"), &label),
+                    |b| b.iter(|| plan(&replan, settings).unwrap()),
+                );
+            }
         }
     }
     group.finish();
@@ -50,7 +52,7 @@ fn examples(c: &mut Criterion) {
     dense_group
         .sample_size(10)
         .measurement_time(Duration::from_secs(20));
-    let dense = PlannerSettings::default().formulation(Formulation::Dense);
+    let dense = sparse.formulation(Formulation::Dense);
     for n in 1..=3u8 {
         let request = paper_example(n, 0.01).unwrap();
         let kf = plan(&request, &sparse).unwrap().kf_star;
@@ -89,16 +91,21 @@ fn growth(c: &mut Criterion) {
         .measurement_time(Duration::from_secs(6));
     let ts = 0.01;
     let limits = Limits::symmetric(0.65, 0.5, 0.5);
-    let settings = PlannerSettings::default();
+    let certified = PlannerSettings::default();
+    let lp = certified.method(Method::Lp);
     for steps in [100usize, 300, 1000, 3000, 10000] {
         let d = distance_for_steps(steps, &limits, ts);
         let request = PlanRequest::new(State::at_rest(0.0), State::at_rest(d), limits, ts);
-        let kf = plan(&request, &settings).unwrap().kf_star;
+        let kf = plan(&request, &lp).unwrap().kf_star;
+        assert_eq!(plan(&request, &certified).unwrap().lp_solves(), 0);
+        group.bench_with_input(BenchmarkId::new("cold_certified", kf), &request, |b, r| {
+            b.iter(|| plan(r, &certified).unwrap())
+        });
         group.bench_with_input(BenchmarkId::new("cold_plan", kf), &request, |b, r| {
-            b.iter(|| plan(r, &settings).unwrap())
+            b.iter(|| plan(r, &lp).unwrap())
         });
         group.bench_with_input(BenchmarkId::new("one_lp", kf), &request, |b, r| {
-            b.iter(|| feasibility(r, kf, &settings).unwrap())
+            b.iter(|| feasibility(r, kf, &lp).unwrap())
         });
     }
     group.finish();

@@ -209,6 +209,13 @@ pub struct PlannerStats {
     pub given_up: String,
     /// How much it is given up by, in its unit (m, m/s or m/s²).
     pub given_up_amount: f64,
+    /// What proved `kf*` feasible: `certificate` or `lp`; empty without a plan.
+    pub kf_star_by: String,
+    /// What proved `kf* − 1` infeasible: `lower_bound` or `lp`; empty
+    /// without a plan or at `kf* = 0`.
+    pub kf_star_minus_one_by: String,
+    /// Horizons shown feasible by a certificate, without an LP.
+    pub certificates: u32,
 }
 
 /// `/planner/timing`: the wall-clock solve time of one replan; recorded only

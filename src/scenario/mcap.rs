@@ -164,6 +164,9 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
             slowdown: false,
             given_up: String::new(),
             given_up_amount: 0.0,
+            kf_star_by: String::new(),
+            kf_star_minus_one_by: String::new(),
+            certificates: 0,
         };
         match (&rp.outcome, r.plan) {
             (
@@ -193,6 +196,7 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
                     stats.guess_source = variant_name(&plan.stats.guess_source);
                     stats.lower_bound = plan.stats.lower_bound as u32;
                     stats.minimality = variant_name(&plan.stats.minimality);
+                    decided(&mut stats, plan);
                 }
                 self.writer.log(
                     r.t,
@@ -335,4 +339,12 @@ fn estimator_state(r: &StepRecord) -> EstimatorState {
         odometry: r.reading.odometry.is_some(),
         imu: r.reading.accelerometer.is_some(),
     }
+}
+
+/// What decided the plan's `kf*` and `kf* − 1`, into its statistics.
+fn decided(stats: &mut PlannerStats, plan: &crate::mtc::Plan) {
+    let name = |p: Option<crate::mtc::Proof>| p.map(|p| variant_name(&p)).unwrap_or_default();
+    stats.kf_star_by = name(plan.stats.feasible_by(plan.kf_star));
+    stats.kf_star_minus_one_by = name(plan.stats.infeasible_by());
+    stats.certificates = plan.stats.certificates() as u32;
 }
