@@ -222,3 +222,29 @@ fn former_runaway_case_stays_within_its_limits() {
         assert_eq!(summary.planner_failures, 0, "seed {seed}");
     }
 }
+
+#[test]
+fn full_horizon_sampling_replans_at_the_worlds_ts() {
+    let planned_ts = |overrides: &[&str]| -> (Vec<f64>, RunSummary) {
+        let w = world("worlds/s_curve.toml", overrides);
+        let (summary, rec) = run_recorded(&w, 1);
+        let ts = rec
+            .replans
+            .iter()
+            .filter(|(r, _)| matches!(r.outcome, ReplanOutcome::Planned { .. }))
+            .map(|(r, _)| r.ts)
+            .collect();
+        (ts, summary)
+    };
+    let world_ts = world("worlds/s_curve.toml", &[]).spec.supervisor.ts;
+    let (adaptive, _) = planned_ts(&[]);
+    assert!(adaptive.iter().any(|ts| *ts > world_ts), "{adaptive:?}");
+    let (full, summary) = planned_ts(&["supervisor.horizon_sampling=\"full\""]);
+    assert!(!full.is_empty());
+    assert!(full.iter().all(|ts| *ts == world_ts), "{full:?}");
+    assert!(
+        summary.checks.iter().all(|c| c.passed || c.optional),
+        "{:?}",
+        summary.checks
+    );
+}

@@ -305,3 +305,29 @@ fn estimator_fields_are_validated() {
         format!("bad.toml:{line}: estimator.acceleration_walk = 0: must be positive")
     );
 }
+
+#[test]
+fn horizon_sampling_is_adaptive_or_full() {
+    let line = BASE.lines().position(|l| l == "[supervisor]").unwrap() + 2;
+    assert_eq!(
+        refused_edit("[supervisor]\n", "[supervisor]\nhorizon_sampling = \"coarse\"\n"),
+        format!(
+            "bad.toml:{line}:20: in [supervisor]: unknown variant `coarse`, expected `adaptive` or `full`"
+        )
+    );
+    let full = BASE.replacen(
+        "[supervisor]\n",
+        "[supervisor]\nhorizon_sampling = \"full\"\n",
+        1,
+    );
+    let w = World::parse(&full, "full.toml").unwrap();
+    assert_eq!(
+        w.spec.supervisor.horizon_sampling,
+        itersteer::world::HorizonSampling::Full
+    );
+    let w = World::parse(BASE, "base.toml").unwrap();
+    assert_eq!(
+        w.spec.supervisor.horizon_sampling,
+        itersteer::world::HorizonSampling::Adaptive
+    );
+}

@@ -1,25 +1,62 @@
 //! The MTC search over the number of steps: validation, bounds, the first
 //! guess, galloping and bisection, and the assembled plan.
 //!
+//! The search needs two facts: `kf*` is feasible, and `kf* − 1` is not.
+//! With [`Method::Certified`] (the default) most of the time both are
+//! proved without an LP: a [certificate](super::certificate) shows `kf*`
+//! feasible, and the continuous-time lower bound below shows `kf* − 1`
+//! infeasible. The LP decides only what they leave open.
+//!
+//! # The continuous-time lower bound
+//! Take a jerk sequence feasible at `kf` (its sampled velocities within
+//! `[v_lo, v_hi]` and accelerations within `[a_lo, a_hi]` up to the
+//! tolerance `ε`, `|u| ≤ J`, the goal reached) and hold each jerk over its
+//! step. The continuous trajectory it defines then
+//! - has `|j(t)| ≤ J` everywhere (the jerk is the sequence itself);
+//! - keeps `a(t)` within `[a_lo − ε, a_hi + ε]` everywhere: `a` is linear
+//!   between samples, so its extremes are samples (or the boundary states,
+//!   which are within the limits);
+//! - keeps `v(t)` within `[v_lo − ε − J Ts²/8, v_hi + ε + J Ts²/8]`: within a
+//!   step `v` is a parabola of curvature `|u| ≤ J`, which rises above the
+//!   larger of its two end values by at most `J Ts²/8` (the largest gap
+//!   between a parabola and its chord over a length `Ts`);
+//! - reaches the goal at `t = kf Ts`.
+//!
+//! So it is a feasible motion of the continuous problem with the limits
+//! widened by those margins, and `kf Ts ≥ T*`, that problem's minimum time
+//! ([`min_time`]). Hence `kf* ≥ ⌈T*/Ts⌉` (computed with a relative slack
+//! of 1e-9 against rounding): every horizon below is infeasible without a
+//! test. The bound is only as good as `T*`, which is checked against Ruckig
+//! (see [`continuous`](super::continuous)). It leaves a gap where the
+//! widening costs more than the slack `⌈T*/Ts⌉ Ts − T*`: on a long cruise at
+//! the velocity limit, about `L (J Ts²/8) / v²` seconds for a cruise of `L`
+//! metres; there the LP must show `lb` infeasible.
+//!
 //! # Search
 //! Feasibility is taken to be monotone in `kf`, as in the paper. The
 //! search keeps the largest horizon known infeasible (`lo`) and the
 //! smallest known feasible (`hi`):
-//! 1. `lo` starts at `lb − 1`, where `lb` is a rigorous lower bound from
-//!    the jerk, acceleration and velocity limits (a horizon below it cannot
-//!    change `a`, `v` or `s` by enough).
-//! 2. The first guess `g` is the caller's bracket hint, else the
-//!    continuous-time minimum time over `Ts`, else `lb`.
+//! 1. `lo` starts at `lb − 1`, where `lb` is the larger of the
+//!    continuous-time bound ([`Method::Certified`] only) and a trivial one
+//!    (a horizon below it cannot change `a`, `v` or `s` by enough).
+//! 2. The first guess `g` is the caller's bracket hint when it lies above
+//!    `lb` (the hint knows the gap between the bound and the sampled
+//!    optimum, which grows with `Ts`), else `lb`. The LP-only method
+//!    ([`Method::Lp`]) takes the hint, else the continuous-time minimum
+//!    time over `Ts`, else the trivial bound.
 //! 3. `g − 1` and `g` are tested together (on two threads when
 //!    [`PlannerSettings::parallel_probes`] is on). If `g − 1` is feasible too
 //!    the search walks down `g − 2, g − 3, g − 5, …` until a horizon is
 //!    infeasible; if `g` is not, it walks up in pairs `(g + 1, g + 2)`,
 //!    `(g + 4, g + 8)`, … (capped at `max_steps`) until one is feasible.
+//!    Each test tries a certificate first, then the LP.
 //! 4. Bisection closes the bracket: `kf* = hi`, and `kf* − 1` was tested
-//!    infeasible or lies below `lb`.
+//!    infeasible or lies below `lb`. [`SearchStats::feasible_by`] and
+//!    [`SearchStats::infeasible_by`] say which proof decided.
 //!
-//! With an exact guess this is two LP solves, side by side; the paper's
-//! doubling-then-bisection takes about `2 log2 kf*` one after the other.
+//! With the certified method and a certificate at `lb`, a plan needs no
+//! LP at all; the LP-only search takes two LP solves with an exact guess,
+//! and the paper's doubling-then-bisection about `2 log2 kf*`.
 
 use serde::Serialize;
 

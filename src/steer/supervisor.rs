@@ -20,9 +20,17 @@
 //!   at most about one coarse period, its velocity limit kept between
 //!   samples by the planner's continuous-time setting — and every replan
 //!   refines it as the goal comes nearer, down to the world's `Ts` for the
-//!   last `MAX_PLAN_STEPS` periods.
+//!   last `MAX_PLAN_STEPS` periods. With certificates a plan rarely needs
+//!   an LP, but where one is needed its cost grows with the steps: on
+//!   figure-eight (Ts = 0.02 s) the adaptive sampling runs 41× real time
+//!   against 20× at full resolution (0.13 LP solves per replan there),
+//!   which arrives 7 % sooner (68.7 s against 74.0 s). So adaptive stays
+//!   the default and `supervisor.horizon_sampling = "full"` chooses the
+//!   world's `Ts` over the whole horizon.
 //! - **Bracket hint**: each replan passes the previous plan's steps minus
-//!   the steps elapsed since, so a nominal replan costs two LP solves.
+//!   the steps elapsed since; the certified search starts there when it
+//!   lies above its lower bound (at a coarse `Ts` the sampled optimum sits
+//!   a few steps above the continuous-time bound).
 //! - **States outside the limits** (a push, noise, a curve cap that just
 //!   dropped below the current speed): the planner's recovery brakes back
 //!   inside as fast as the jerk limit allows; the supervisor logs it.
@@ -67,7 +75,7 @@ use crate::mtc::{
     plan, plan_least_violation, Degradation, Limits, Plan, PlanError, PlanRequest, PlannerSettings,
     Recovery, State,
 };
-use crate::world::World;
+use crate::world::{HorizonSampling, World};
 
 /// Spacing of the precomputed lateral speed cap, m.
 const CAP_SPACING: f64 = 0.05;
@@ -174,6 +182,7 @@ pub struct Supervisor {
     final_approach_time: f64,
     timeout: f64,
     ts: f64,
+    sampling: HorizonSampling,
     dt: f64,
     replan_steps: u64,
     min_replan_distance: f64,
@@ -230,6 +239,7 @@ impl Supervisor {
             final_approach_time: (full.v_max - spec.goal.v).max(0.0) / full.a_max
                 + full.a_max / full.j_max,
             ts: sup.ts,
+            sampling: sup.horizon_sampling,
             dt: spec.sim.dt,
             replan_steps: (sup.replan_period / spec.sim.dt).round() as u64,
             min_replan_distance: sup.min_replan_distance,
@@ -252,6 +262,9 @@ impl Supervisor {
     /// The sampling period for a horizon of `remaining` seconds.
     pub fn sampling_period(&self, remaining: f64) -> f64 {
         let mut ts = self.ts;
+        if self.sampling == HorizonSampling::Full {
+            return ts;
+        }
         for _ in 0..5 {
             if remaining / ts <= MAX_PLAN_STEPS as f64 {
                 break;

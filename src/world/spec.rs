@@ -222,9 +222,26 @@ pub struct SupervisorSpec {
     /// No replan closer to the goal than this, m. Default 0.2.
     #[serde(default = "SupervisorSpec::default_min_replan_distance")]
     pub min_replan_distance: f64,
+    /// How a replan samples a long horizon. Default
+    /// [`HorizonSampling::Adaptive`].
+    #[serde(default)]
+    pub horizon_sampling: HorizonSampling,
     /// Tracking-controller gains.
     #[serde(default)]
     pub gains: GainsSpec,
+}
+
+/// How a replan samples the horizon to the goal.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum HorizonSampling {
+    /// `Ts` doubled (up to 32 times) while the time left exceeds 64
+    /// periods: fewer steps per plan far from the goal.
+    #[default]
+    Adaptive,
+    /// The world's `Ts` over the whole horizon: the minimum time at full
+    /// resolution, at the cost of longer plans.
+    Full,
 }
 
 impl SupervisorSpec {
@@ -245,6 +262,7 @@ impl Default for SupervisorSpec {
             replan_period: Self::default_replan_period(),
             ts: Self::default_ts(),
             min_replan_distance: Self::default_min_replan_distance(),
+            horizon_sampling: HorizonSampling::default(),
             gains: GainsSpec::default(),
         }
     }
