@@ -102,17 +102,18 @@ fn velocity_excess(problem: &SampledProblem, jerk: &[f64]) -> f64 {
 fn aimed(problem: &SampledProblem, limits: &Limits, cap: f64, kf: usize) -> Option<Vec<f64>> {
     let duration = kf as f64 * problem.ts;
     let goal = problem.goal;
-    let miss_of = |aim: [f64; 2]| -> Option<([f64; 2], Vec<f64>)> {
+    let miss_of = |aim: [f64; 2]| -> Option<([f64; 2], Vec<(f64, usize)>)> {
         let aim = State::new(aim[0], aim[1], goal.a);
         let profile = profile_of_duration(problem.start, aim, limits, cap, duration)?;
-        let jerk = project(&profile, kf, problem.ts);
-        let end = jerk
-            .iter()
-            .fold(problem.start, |x, &j| integrate(x, j, problem.ts));
-        Some(([end.s - goal.s, end.v - goal.v], jerk))
+        let runs = project_runs(&profile, kf, problem.ts);
+        // A run of constant jerk integrates in one go, exactly.
+        let end = runs.iter().fold(problem.start, |x, &(j, n)| {
+            integrate(x, j, n as f64 * problem.ts)
+        });
+        Some(([end.s - goal.s, end.v - goal.v], runs))
     };
     let mut x = [goal.s, goal.v];
-    let (mut f, mut jerk) = miss_of(x)?;
+    let (mut f, mut runs) = miss_of(x)?;
     // Inverse Jacobian estimate of the miss in the aim.
     let mut h = [[1.0, 0.0], [0.0, 1.0]];
     let small = 1e-13 * (1.0 + goal.s.abs() + goal.v.abs());
@@ -143,7 +144,7 @@ fn aimed(problem: &SampledProblem, limits: &Limits, cap: f64, kf: usize) -> Opti
             }
             dx = [0.5 * dx[0], 0.5 * dx[1]];
         }
-        let (next, (f_next, jerk_next)) = step?;
+        let (next, (f_next, runs_next)) = step?;
         let df = [f_next[0] - f[0], f_next[1] - f[1]];
         // Good Broyden update of the inverse: h += (dx − h df) dxᵀ h / (dxᵀ h df).
         let h_df = [
@@ -163,7 +164,11 @@ fn aimed(problem: &SampledProblem, limits: &Limits, cap: f64, kf: usize) -> Opti
                 }
             }
         }
-        (x, f, jerk) = (next, f_next, jerk_next);
+        (x, f, runs) = (next, f_next, runs_next);
+    }
+    let mut jerk = Vec::with_capacity(kf);
+    for (j, n) in runs {
+        jerk.extend(std::iter::repeat_n(j, n));
     }
     Some(jerk)
 }
@@ -171,11 +176,42 @@ fn aimed(problem: &SampledProblem, limits: &Limits, cap: f64, kf: usize) -> Opti
 /// The mean jerk of `profile` over each of `kf` periods of `ts`: the
 /// acceleration change of the period over its length.
 pub fn project(profile: &Profile, kf: usize, ts: f64) -> Vec<f64> {
-    let mut phases = profile.phases.iter().copied().peekable();
+    let mut jerk = Vec::with_capacity(kf);
+    for (j, n) in project_runs(profile, kf, ts) {
+        jerk.extend(std::iter::repeat_n(j, n));
+    }
+    jerk
+}
+
+/// [`project`] as runs `(jerk, steps)`: the periods inside one phase share
+/// its jerk, so the projection costs `O(phases)`, not `O(kf)`.
+pub fn project_runs(profile: &Profile, kf: usize, ts: f64) -> Vec<(f64, usize)> {
+    let mut phases = profile.phases.iter().copied();
     let mut current: Option<Phase> = phases.next();
     let mut left = current.map_or(0.0, |p| p.0);
-    let mut jerk = Vec::with_capacity(kf);
-    for _ in 0..kf {
+    let mut runs: Vec<(f64, usize)> = Vec::with_capacity(2 * profile.phases.len() + 2);
+    let mut push = |j: f64, n: usize| match runs.last_mut() {
+        Some(last) if last.0 == j => last.1 += n,
+        _ => runs.push((j, n)),
+    };
+    let mut k = 0;
+    while k < kf {
+        let Some((_, j)) = current else {
+            push(0.0, kf - k);
+            break;
+        };
+        let whole = ((left / ts).floor() as usize).min(kf - k);
+        if whole > 0 {
+            push(j, whole);
+            k += whole;
+            left -= whole as f64 * ts;
+            if left <= 0.0 {
+                current = phases.next();
+                left = current.map_or(0.0, |p| p.0);
+            }
+            continue;
+        }
+        // A period that holds a switch: the mean over the phases it spans.
         let mut need = ts;
         let mut delta_a = 0.0;
         while need > 0.0 {
@@ -189,9 +225,10 @@ pub fn project(profile: &Profile, kf: usize, ts: f64) -> Vec<f64> {
                 left = current.map_or(0.0, |p| p.0);
             }
         }
-        jerk.push(delta_a / ts);
+        push(delta_a / ts, 1);
+        k += 1;
     }
-    jerk
+    runs
 }
 
 #[cfg(test)]
