@@ -65,6 +65,33 @@ fn closed_loop(c: &mut Criterion) {
     long.bench_function("figure_eight_10hz", |b| {
         b.iter(|| run(&world, RunOptions::default(), &mut NullRecorder))
     });
+    // The same at the world's Ts over the whole horizon.
+    let full = World::parse(
+        &text.replace(
+            "[supervisor]\n",
+            "[supervisor]\nhorizon_sampling = \"full\"\n",
+        ),
+        "figure_eight_10hz_full.toml",
+    )
+    .unwrap();
+    assert_eq!(
+        full.spec.supervisor.horizon_sampling,
+        itersteer::world::HorizonSampling::Full
+    );
+    let summary = run(&full, RunOptions::default(), &mut NullRecorder);
+    let wall = summary.timing.wall.as_secs_f64();
+    eprintln!(
+        "figure_eight at 10 Hz, full sampling: {:.1} s simulated, {:.2} s wall, {:.1}x real time, planner {:.0} % ({} replans, {:.2} LP solves each)",
+        summary.duration,
+        wall,
+        summary.duration / wall,
+        100.0 * summary.timing.planner_total() / wall,
+        summary.replans,
+        summary.lp_solves_mean
+    );
+    long.bench_function("figure_eight_10hz_full", |b| {
+        b.iter(|| run(&full, RunOptions::default(), &mut NullRecorder))
+    });
     long.finish();
 }
 
