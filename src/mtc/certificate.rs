@@ -33,6 +33,9 @@ use super::dynamics::integrate;
 use super::lp::{violation, SampledProblem};
 use super::{Limits, State};
 
+/// Runs of constant jerk: `(jerk m/s³, steps)`.
+pub type Runs = Vec<(f64, usize)>;
+
 /// Rounds of the correction onto the goal.
 const CORRECTION_ROUNDS: usize = 12;
 /// Largest correction step, as a multiple of the miss.
@@ -104,7 +107,7 @@ fn velocity_excess(problem: &SampledProblem, jerk: &[f64]) -> f64 {
 fn aimed(problem: &SampledProblem, limits: &Limits, cap: f64, kf: usize) -> Option<Vec<f64>> {
     let duration = kf as f64 * problem.ts;
     let goal = problem.goal;
-    let miss_of = |aim: [f64; 2]| -> Option<([f64; 2], Vec<(f64, usize)>)> {
+    let miss_of = |aim: [f64; 2]| -> Option<([f64; 2], Runs)> {
         let aim = State::new(aim[0], aim[1], goal.a);
         let profile = profile_of_duration(problem.start, aim, limits, cap, duration)?;
         let runs = project_runs(&profile, kf, problem.ts);
@@ -187,7 +190,7 @@ pub fn project(profile: &Profile, kf: usize, ts: f64) -> Vec<f64> {
 
 /// [`project`] as runs `(jerk, steps)`: the periods inside one phase share
 /// its jerk, so the projection costs `O(phases)`, not `O(kf)`.
-pub fn project_runs(profile: &Profile, kf: usize, ts: f64) -> Vec<(f64, usize)> {
+pub fn project_runs(profile: &Profile, kf: usize, ts: f64) -> Runs {
     let mut phases = profile.phases.iter().copied();
     let mut current: Option<Phase> = phases.next();
     let mut left = current.map_or(0.0, |p| p.0);
