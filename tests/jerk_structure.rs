@@ -43,11 +43,11 @@ fn certified_plans_have_the_continuous_optimums_segments() {
         );
         let jerk = p.trajectory.jerk();
         let (levels, gaps) = segments(jerk);
-        // Each segment's jerk is within the bound (a stretched plan's last
-        // change may run below it).
+        // Each segment's jerk is a bound or zero.
         for level in &levels {
+            let j = request.limits.j_max;
             assert!(
-                level.abs() <= request.limits.j_max,
+                level.abs() < 1e-12 || (level.abs() - j).abs() < 1e-12,
                 "example {n}: segment at {level}"
             );
         }

@@ -5,9 +5,7 @@
 //! # Construction
 //! 1. Take a continuous-time profile that lasts exactly `kf·Ts` and keeps
 //!    the limits ([`profile_of_duration`]): two velocity changes and a
-//!    cruise at the velocity bound (lowered where the projection needs a
-//!    margin), the extra time over the optimum spent in a gentler last
-//!    change; or, when the optimum does not cruise, a slower cruise.
+//!    cruise, its cruise velocity held a margin below the velocity bound.
 //! 2. Project it onto the samples: the jerk of step `k` is the mean of the
 //!    profile's jerk over `[k Ts, (k + 1) Ts]`. The acceleration at every
 //!    sample is then the profile's own, so the acceleration and jerk

@@ -424,12 +424,10 @@ const STRETCH_GRID: usize = 64;
 
 /// A profile from `start` to `goal` that lasts exactly `duration` s: two
 /// velocity changes through `(vm, 0)` and a cruise at `vm`, with
-/// `|vm| ≤ cruise_cap` (m/s). When the time-optimal profile cruises, the
-/// cruise stays at the cap and the last change runs at the lower jerk that
-/// takes the extra time; otherwise `vm` is found by Illinois steps on the
-/// total time, the root nearest the time-optimal profile. `None` when no
-/// such profile lasts `duration` (e.g. one of the single-bang shapes is
-/// needed).
+/// `|vm| ≤ cruise_cap` (m/s), `vm` found by Illinois steps on the total
+/// time. Of the cruise velocities that fit, the fastest is taken: it is the
+/// one nearest the time-optimal profile. `None` when no such profile lasts
+/// `duration` (e.g. one of the `am ≠ 0` shapes is needed).
 pub fn profile_of_duration(
     start: State,
     goal: State,
@@ -440,17 +438,7 @@ pub fn profile_of_duration(
     let j = Junctions::new(start, goal, limits);
     let total = |vm: f64| j.with_cruise(vm).map(|(t, _)| t - duration);
     let mut grid = j.velocity_grid(STRETCH_GRID, 0.0);
-    let (_, best, cruise) = zero_optimum(&j, &grid)?;
-    // An optimum that cruises keeps its cruise at the cap and spends the
-    // extra time in a gentler last change: a closed loop that replans
-    // keeps its speed, where a slower cruise would lose ground every
-    // period.
-    if cruise > 0.0 {
-        let vm = best.clamp(-cruise_cap, cruise_cap);
-        if let Some(p) = gentle_ending(&j, vm, duration) {
-            return Some(p);
-        }
-    }
+    let (_, best, _) = zero_optimum(&j, &grid)?;
     // The optimum and the fastest cruises allowed.
     grid.extend([
         best,
@@ -497,35 +485,6 @@ pub fn profile_of_duration(
     let (t, through) = j.with_cruise(vm)?;
     ((t - duration).abs() <= 1e-9 * (1.0 + duration))
         .then(|| profile_of(start, &through, (t - through.time).max(0.0)))
-}
-
-/// Smallest jerk of a gentle last change, as a share of the limit.
-const GENTLEST: f64 = 1.0 / 64.0;
-
-/// The profile through `(vm, 0)` with a cruise whose last velocity change
-/// runs at the jerk (below the limit) that makes it last `duration`.
-fn gentle_ending(j: &Junctions, vm: f64, duration: f64) -> Option<Profile> {
-    let l = j.limits;
-    let first = velocity_transition((j.start.v, j.start.a), (vm, 0.0), l.a_min, l.a_max, l.j_max);
-    let with_jerk = |jm: f64| -> Option<(f64, Through)> {
-        let second = velocity_transition((vm, 0.0), (j.goal.v, j.goal.a), l.a_min, l.a_max, jm);
-        let t = j.compose(vm, 0.0, first, second)?;
-        (vm != 0.0 && t.remaining / vm >= 0.0).then(|| (t.time + t.remaining / vm, t))
-    };
-    let f = |jm: f64| with_jerk(jm).map(|(t, _)| t - duration);
-    let fast = (l.j_max, f(l.j_max)?);
-    // The gentlest change whose distance still leaves a cruise.
-    let slow = match f(l.j_max * GENTLEST) {
-        Some(v) => (l.j_max * GENTLEST, v),
-        None => last_defined(&f, fast, l.j_max * GENTLEST)?,
-    };
-    if fast.1 > 0.0 || slow.1 < 0.0 {
-        return None;
-    }
-    let jm = illinois(&f, slow, fast)?;
-    let (t, through) = with_jerk(jm)?;
-    ((t - duration).abs() <= 1e-9 * (1.0 + duration))
-        .then(|| profile_of(j.start, &through, (t - through.time).max(0.0)))
 }
 
 /// The last point from `defined` towards `undefined` where `f` is
