@@ -266,11 +266,12 @@ mod tests {
     fn certified_jerk_is_constant_between_switches() {
         let p = problem_of(1, 0.01);
         let jerk = certify(&p, 540, 1e-6).unwrap();
-        let transitions = jerk
-            .iter()
-            .filter(|j| j.abs() > 1e-12 && (j.abs() - p.j_max).abs() > 1e-12)
+        let changes = jerk
+            .windows(2)
+            .filter(|w| (w[1] - w[0]).abs() > 1e-12)
             .count();
-        // Rest to rest with cruise: six switches, one transition sample each.
-        assert!(transitions <= 6, "{transitions} transition samples");
+        // Rest to rest with cruise: six switches, one transition sample
+        // each, so at most two changes of the jerk per switch.
+        assert!(changes <= 12, "{changes} changes of the jerk");
     }
 }
