@@ -8,6 +8,20 @@ use itersteer::record::RecordSettings;
 use itersteer::scenario::{run, McapRecorder, NullRecorder, RunOptions};
 use itersteer::world::World;
 
+/// One run's speed, printed beside criterion's timing.
+fn print_speed(label: &str, summary: &itersteer::scenario::RunSummary) {
+    let wall = summary.timing.wall.as_secs_f64();
+    eprintln!(
+        "{label}: {:.1} s simulated, {:.2} s wall, {:.1}x real time, planner {:.0} % ({} replans, {:.2} LP solves each)",
+        summary.duration,
+        wall,
+        summary.duration / wall,
+        100.0 * summary.timing.planner_total() / wall,
+        summary.replans,
+        summary.lp_solves_mean
+    );
+}
+
 fn closed_loop(c: &mut Criterion) {
     let mut group = c.benchmark_group("closed_loop");
     group
@@ -16,16 +30,7 @@ fn closed_loop(c: &mut Criterion) {
     for name in ["paper_example_1", "corridor", "s_curve", "realistic_robot"] {
         let path = format!("{}/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR"));
         let world = World::load(std::path::Path::new(&path)).unwrap();
-        let summary = run(&world, RunOptions::default(), &mut NullRecorder);
-        let wall = summary.timing.wall.as_secs_f64();
-        eprintln!(
-            "{name}: {:.1} s simulated, {:.2} s wall, {:.1}x real time, planner {:.0} % ({} replans)",
-            summary.duration,
-            wall,
-            summary.duration / wall,
-            100.0 * summary.timing.planner_total() / wall,
-            summary.replans
-        );
+        print_speed(name, &run(&world, RunOptions::default(), &mut NullRecorder));
         group.bench_with_input(BenchmarkId::new("run", name), &world, |b, w| {
             b.iter(|| run(w, RunOptions::default(), &mut NullRecorder))
         });
@@ -52,15 +57,9 @@ fn closed_loop(c: &mut Criterion) {
         .unwrap()
         .replace("replan_period = 0.2", "replan_period = 0.1");
     let world = World::parse(&text, "figure_eight_10hz.toml").unwrap();
-    let summary = run(&world, RunOptions::default(), &mut NullRecorder);
-    let wall = summary.timing.wall.as_secs_f64();
-    eprintln!(
-        "figure_eight at 10 Hz: {:.1} s simulated, {:.2} s wall, {:.1}x real time, planner {:.0} % ({} replans)",
-        summary.duration,
-        wall,
-        summary.duration / wall,
-        100.0 * summary.timing.planner_total() / wall,
-        summary.replans
+    print_speed(
+        "figure_eight at 10 Hz",
+        &run(&world, RunOptions::default(), &mut NullRecorder),
     );
     long.bench_function("figure_eight_10hz", |b| {
         b.iter(|| run(&world, RunOptions::default(), &mut NullRecorder))
@@ -78,16 +77,9 @@ fn closed_loop(c: &mut Criterion) {
         full.spec.supervisor.horizon_sampling,
         itersteer::world::HorizonSampling::Full
     );
-    let summary = run(&full, RunOptions::default(), &mut NullRecorder);
-    let wall = summary.timing.wall.as_secs_f64();
-    eprintln!(
-        "figure_eight at 10 Hz, full sampling: {:.1} s simulated, {:.2} s wall, {:.1}x real time, planner {:.0} % ({} replans, {:.2} LP solves each)",
-        summary.duration,
-        wall,
-        summary.duration / wall,
-        100.0 * summary.timing.planner_total() / wall,
-        summary.replans,
-        summary.lp_solves_mean
+    print_speed(
+        "figure_eight at 10 Hz, full sampling",
+        &run(&full, RunOptions::default(), &mut NullRecorder),
     );
     long.bench_function("figure_eight_10hz_full", |b| {
         b.iter(|| run(&full, RunOptions::default(), &mut NullRecorder))
