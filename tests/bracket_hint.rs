@@ -10,7 +10,9 @@ use itersteer::mtc::{
 
 #[test]
 fn replan_from_own_trajectory_keeps_the_remaining_steps_with_two_lp_solves() {
-    let settings = PlannerSettings::default().method(Method::Lp);
+    let settings = PlannerSettings::default()
+        .method(Method::Lp)
+        .smooth_lp_jerk(false); // the search's solves only
     for n in 1..=3 {
         let first_request = paper_example(n, 0.01).unwrap();
         let first = plan(&first_request, &settings).unwrap();
@@ -61,11 +63,13 @@ fn wrong_hints_cost_solves_but_not_the_answer() {
 
 #[test]
 fn certified_replan_from_own_trajectory_keeps_the_remaining_steps() {
-    // Example 1's replans are all certified; example 3 after 150 steps
-    // starts next to a change of the optimum's shape (its first bang lasts
-    // 16 µs) that the stretched profile cannot cross, and takes one LP.
-    let settings = PlannerSettings::default();
-    for (n, lp_solves) in [(1, [0, 0, 0]), (3, [0, 1, 0])] {
+    // Example 1's replans are all certified. Example 3 after 150 steps
+    // needs a profile whose junction sits at the fold of its branch of
+    // roots (where the stretch over the junction's acceleration turns
+    // back), and after 300 steps the rest of the optimum is one bang, a
+    // shape on a switch that no stretched family reaches: one LP each.
+    let settings = PlannerSettings::default().smooth_lp_jerk(false);
+    for (n, lp_solves) in [(1, [0, 0, 0]), (3, [0, 1, 1])] {
         let first_request = paper_example(n, 0.01).unwrap();
         let first = plan(&first_request, &settings).unwrap();
         for (elapsed, lp_solves) in [50, 150, 300].into_iter().zip(lp_solves) {

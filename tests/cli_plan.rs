@@ -71,11 +71,33 @@ fn lp_method_decides_both_horizons_with_the_lp() {
     assert!(o.status.success(), "{}", stderr(&o));
     let doc: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert_eq!(doc["kf_star"], 538);
-    assert_eq!(doc["lp_solves"], 2);
+    // The two of the search and the one that smooths the jerk.
+    assert_eq!(doc["lp_solves"], 3);
+    assert_eq!(doc["search"]["smoothing"]["kf"], 538);
+    assert_eq!(doc["search"]["smoothing"]["feasible"], true);
     assert_eq!(doc["certificates"], 0);
     assert_eq!(doc["kf_star_by"], "lp");
     assert_eq!(doc["kf_star_minus_one_by"], "lp");
     assert_eq!(doc["search"]["guess_source"], "continuous_time");
+}
+
+#[test]
+fn no_smoothing_keeps_the_lp_sequence() {
+    let args = ["plan", "--example", "1", "--method", "lp", "--no-smoothing"];
+    let o = itersteer(&[&args[..], &["--format", "json"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let doc: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(doc["lp_solves"], 2);
+    assert!(doc["search"]["smoothing"].is_null());
+    let table = stdout(&itersteer(&args));
+    assert!(!table.contains("smoothing"), "{table}");
+    let smoothed = stdout(&itersteer(&args[..5]));
+    assert!(
+        smoothed.contains(
+            "  smoothing          least total variation of the jerk: one of the LP solves, kept"
+        ),
+        "{smoothed}"
+    );
 }
 
 #[test]

@@ -1,6 +1,7 @@
 //! A plan that a certificate decides has the structure of the continuous
 //! optimum: constant-jerk segments and at most two transition samples per
-//! switch, and, for example 1, the optimum's total variation of the jerk.
+//! switch, and, for example 1, the optimum's total variation of the jerk;
+//! so does an LP's plan once its total variation is minimized.
 
 use itersteer::mtc::continuous::min_time_profile;
 use itersteer::mtc::{paper_example, plan, Method, PlannerSettings, Proof};
@@ -98,7 +99,26 @@ fn example_one_total_variation_of_the_jerk_is_the_optimums() {
         (tv - continuous).abs() <= 0.05 * continuous,
         "{tv} against the optimum's {continuous}"
     );
-    // The LP's sequence, for contrast, chatters.
-    let lp = plan(&request, &PlannerSettings::default().method(Method::Lp)).unwrap();
-    assert!(total_variation(lp.trajectory.jerk()) > 1.05 * continuous);
+}
+
+#[test]
+fn lp_plans_are_smoothed_to_the_optimums_total_variation() {
+    let request = paper_example(1, 0.01).unwrap();
+    let optimum = min_time_profile(request.start, request.goal, &request.limits).unwrap();
+    let levels: Vec<f64> = optimum.phases.iter().map(|p| p.1).collect();
+    let continuous = total_variation(&levels);
+    let lp = PlannerSettings::default().method(Method::Lp);
+    let smoothed = plan(&request, &lp).unwrap();
+    let smoothing = smoothed.stats.smoothing.as_ref().expect("a smoothing LP");
+    assert!(smoothing.feasible, "{smoothing:?}");
+    let tv = total_variation(smoothed.trajectory.jerk());
+    assert!(
+        (tv - continuous).abs() <= 0.05 * continuous,
+        "{tv} against the optimum's {continuous}"
+    );
+    // The feasibility LP's own sequence chatters.
+    let raw = plan(&request, &lp.smooth_lp_jerk(false)).unwrap();
+    assert!(raw.stats.smoothing.is_none());
+    assert_eq!(raw.kf_star, smoothed.kf_star);
+    assert!(total_variation(raw.trajectory.jerk()) > 1.05 * continuous);
 }

@@ -58,7 +58,8 @@ fn example_3_nonzero_initial_and_final_state() {
 fn examples_plan_with_two_lp_solves_from_the_continuous_time_guess() {
     for n in 1..=3 {
         let request = paper_example(n, TS).unwrap();
-        let p = plan(&request, &PlannerSettings::default().method(Method::Lp)).unwrap();
+        let lp = PlannerSettings::default().method(Method::Lp);
+        let p = plan(&request, &lp.smooth_lp_jerk(false)).unwrap();
         assert_eq!(p.lp_solves(), 2, "example {n}: {:?}", p.stats.probes);
     }
 }

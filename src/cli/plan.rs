@@ -76,6 +76,10 @@ pub struct PlanArgs {
     /// only where none is found, or the LP for every horizon (the paper's search).
     #[arg(long, value_enum, default_value = "certified")]
     method: MethodArg,
+    /// Keep the LP's own jerk sequence when an LP decides kf* (by default a
+    /// second LP picks the feasible one of least total variation).
+    #[arg(long)]
+    no_smoothing: bool,
     /// Output format; json and csv include the sampled profile.
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
@@ -172,6 +176,7 @@ fn build_settings(args: &PlanArgs) -> PlannerSettings {
             MethodArg::Lp => Method::Lp,
         })
         .continuous_velocity_limit(args.continuous_limit)
+        .smooth_lp_jerk(!args.no_smoothing)
         .recovery(if args.no_recovery {
             RecoveryPolicy::Reject
         } else {
@@ -289,6 +294,17 @@ fn table(request: &PlanRequest, settings: &PlannerSettings, plan: &Plan, seconds
         stats.first_guess,
         snake(&stats.guess_source),
     );
+    if let Some(smoothing) = &stats.smoothing {
+        let verdict = if smoothing.feasible {
+            "kept"
+        } else {
+            "not kept (the LP's own sequence stands)"
+        };
+        let _ = writeln!(
+            out,
+            "  smoothing          least total variation of the jerk: one of the LP solves, {verdict}"
+        );
+    }
     let _ = writeln!(out, "  solve time         {:.3} ms", seconds * 1e3);
     if plan.proposition1.holds {
         let _ = writeln!(out, "  Proposition 1      holds");

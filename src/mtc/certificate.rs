@@ -6,20 +6,31 @@
 //! 1. Take a continuous-time profile that lasts exactly `kf·Ts` and keeps
 //!    the limits ([`profile_of_duration`]): two velocity changes and a
 //!    cruise, its cruise velocity held a margin below the velocity bound.
-//! 2. Project it onto the samples: the jerk of step `k` is the mean of the
-//!    profile's jerk over `[k Ts, (k + 1) Ts]`. The acceleration at every
-//!    sample is then the profile's own, so the acceleration and jerk
-//!    bounds hold exactly; only a step that contains a switch of the
-//!    profile gets an intermediate value. So the sequence has the
-//!    structure of the continuous optimum: constant-jerk segments and one
-//!    transition sample per switch.
-//! 3. Correct it onto the goal: the projection moves the velocity and the
-//!    position by `O(J Ts²)` per switch, so the profile is aimed at a
-//!    shifted goal, `goal + (goal − reached)`, until the projected sequence
-//!    lands on the goal itself (a fixed-point iteration; the map is the
-//!    identity plus a small smooth term, so a few rounds suffice).
+//! 2. Project it onto the samples ([`project_runs`]): a period inside one
+//!    phase takes the phase's jerk; a period that holds a switch opens a
+//!    window of two periods whose jerks put the sampled acceleration and
+//!    velocity back on the profile at the window's end. So the sampled
+//!    motion does not drift from the profile: a cruise runs at the
+//!    profile's velocity, and the acceleration and jerk bounds hold (the
+//!    window's inner sample is checked against them; where it fails, the
+//!    periods take their mean jerk, which keeps the acceleration on the
+//!    profile, and the velocity is put back by the next window). The
+//!    sequence has the structure of the continuous optimum: constant-jerk
+//!    segments and two transition samples per switch (three where a
+//!    window falls back and a later one puts the velocity back).
+//! 3. Correct it onto the goal: the projection moves the position by
+//!    `O(J Ts³)` per switch (and the velocity where a window could not
+//!    match), so the profile is aimed at a shifted goal until the
+//!    projected sequence lands on the goal itself (Broyden's method on the
+//!    miss; the map is the identity plus a small term, so a few rounds
+//!    suffice).
 //! 4. Verify: simulate the sequence exactly ([`violation`]) against the
 //!    sampled limits and the goal. Only a verified sequence is returned.
+//!
+//! A start on the request's velocity limit lies above the bound tightened
+//! for the continuous-time limit, and its way back inside is shorter than a
+//! period, which the projection cannot keep: there the first jerk puts
+//! sample 1 on the bound and the rest is certified from sample 1.
 //!
 //! A certificate can fail (the margin costs time, or the optimum needs a
 //! shape the construction does not build); then the caller falls back to
@@ -46,6 +57,39 @@ const CAP_TRIES: usize = 3;
 /// A jerk sequence of `kf` steps that meets the sampled limits and lands on
 /// the goal within `tolerance`, or `None` when the construction finds none.
 pub fn certify(problem: &SampledProblem, kf: usize, tolerance: f64) -> Option<Vec<f64>> {
+    direct(problem, kf, tolerance).or_else(|| braked(problem, kf, tolerance))
+}
+
+/// A start whose first sample, at zero jerk, would leave the velocity
+/// bounds (a start on the request's limit, above the bounds tightened for
+/// the continuous-time limit): its first jerk puts sample 1 on the bound,
+/// and the rest is certified from there. The profile's own way back inside
+/// is shorter than a period, so its projection cannot keep sample 1 in.
+fn braked(problem: &SampledProblem, kf: usize, tolerance: f64) -> Option<Vec<f64>> {
+    let (x0, ts) = (problem.start, problem.ts);
+    let coast = x0.v + ts * x0.a;
+    let target = if coast > problem.v_hi {
+        problem.v_hi
+    } else if coast < problem.v_lo {
+        problem.v_lo
+    } else {
+        return None;
+    };
+    if kf < 2 {
+        return None;
+    }
+    let first = (2.0 * (target - coast) / (ts * ts)).clamp(-problem.j_max, problem.j_max);
+    let rest = SampledProblem {
+        start: integrate(x0, first, ts),
+        ..*problem
+    };
+    let mut jerk = direct(&rest, kf - 1, tolerance)?;
+    jerk.insert(0, first);
+    (violation(problem, &jerk) <= tolerance).then_some(jerk)
+}
+
+/// Steps 1–4 from the problem's own start.
+fn direct(problem: &SampledProblem, kf: usize, tolerance: f64) -> Option<Vec<f64>> {
     if kf == 0 {
         return None;
     }
@@ -108,7 +152,7 @@ fn aimed(problem: &SampledProblem, limits: &Limits, cap: f64, kf: usize) -> Opti
     let miss_of = |aim: [f64; 2]| -> Option<([f64; 2], Runs)> {
         let aim = State::new(aim[0], aim[1], goal.a);
         let profile = profile_of_duration(problem.start, aim, limits, cap, duration)?;
-        let runs = project_runs(&profile, kf, problem.ts);
+        let runs = project_runs(&profile, problem, kf);
         // A run of constant jerk integrates in one go, exactly.
         let end = runs.iter().fold(problem.start, |x, &(j, n)| {
             integrate(x, j, n as f64 * problem.ts)
@@ -176,62 +220,157 @@ fn aimed(problem: &SampledProblem, limits: &Limits, cap: f64, kf: usize) -> Opti
     Some(jerk)
 }
 
-/// The mean jerk of `profile` over each of `kf` periods of `ts`: the
-/// acceleration change of the period over its length.
-pub fn project(profile: &Profile, kf: usize, ts: f64) -> Vec<f64> {
+/// The profile projected onto `kf` periods of `ts` (see [`project_runs`]),
+/// one jerk per period.
+pub fn project(profile: &Profile, problem: &SampledProblem, kf: usize) -> Vec<f64> {
     let mut jerk = Vec::with_capacity(kf);
-    for (j, n) in project_runs(profile, kf, ts) {
+    for (j, n) in project_runs(profile, problem, kf) {
         jerk.extend(std::iter::repeat_n(j, n));
     }
     jerk
 }
 
-/// [`project`] as runs `(jerk, steps)`: the periods inside one phase share
-/// its jerk, so the projection costs `O(phases)`, not `O(kf)`.
-pub fn project_runs(profile: &Profile, kf: usize, ts: f64) -> Runs {
-    let mut phases = profile.phases.iter().copied();
-    let mut current: Option<Phase> = phases.next();
-    let mut left = current.map_or(0.0, |p| p.0);
-    let mut runs: Vec<(f64, usize)> = Vec::with_capacity(2 * profile.phases.len() + 2);
+/// The profile projected onto `kf` periods of `ts` as runs `(jerk, steps)`.
+///
+/// A period inside one phase takes the phase's jerk. A period that holds a
+/// switch opens a window of two periods whose jerks put the sampled
+/// acceleration *and velocity* back on the profile at the window's end
+/// (two equations, two unknowns): so the sampled motion does not drift
+/// from the profile, and a cruise runs at the profile's velocity, not
+/// `O(J Ts²)` off it. Where that would need more than the jerk bound (a
+/// phase much shorter than a period) or put the sample inside the window
+/// past the problem's bounds (a switch onto an acceleration plateau), each
+/// period takes its mean jerk instead, which keeps the acceleration on the
+/// profile and leaves the velocity to the next window. Runs inside a phase cost one step each, so the projection
+/// costs `O(phases)`, not `O(kf)`.
+pub fn project_runs(profile: &Profile, problem: &SampledProblem, kf: usize) -> Runs {
+    let ts = problem.ts;
+    let mut walker = Walker::new(profile);
+    let mut x = profile.start;
+    let mut runs: Runs = Vec::with_capacity(3 * profile.phases.len() + 2);
     let mut push = |j: f64, n: usize| match runs.last_mut() {
         Some(last) if last.0 == j => last.1 += n,
         _ => runs.push((j, n)),
     };
     let mut k = 0;
+    // Whether the sampled velocity is off the profile's (a window could
+    // not match it), to be put back at the first chance.
+    let mut drift = false;
     while k < kf {
-        let Some((_, j)) = current else {
-            push(0.0, kf - k);
-            break;
-        };
-        let whole = ((left / ts).floor() as usize).min(kf - k);
-        if whole > 0 {
+        let mut whole = ((walker.left() / ts).floor()).min((kf - k) as f64) as usize;
+        // The last window takes two periods, so that the end lands on the
+        // profile's velocity whichever period its switch falls in.
+        if whole > 0 && k + whole + 1 == kf {
+            whole -= 1;
+        }
+        // A drift is put back inside a phase that leaves room for it
+        // (not a bang, whose jerk is at the bound).
+        let correct = drift && whole >= 2 && walker.jerk().abs() < problem.j_max;
+        if whole > 0 && !correct {
+            let j = walker.jerk();
             push(j, whole);
+            x = integrate(x, j, whole as f64 * ts);
+            walker.advance(whole as f64 * ts);
             k += whole;
-            left -= whole as f64 * ts;
-            if left <= 0.0 {
-                current = phases.next();
-                left = current.map_or(0.0, |p| p.0);
-            }
             continue;
         }
-        // A period that holds a switch: the mean over the phases it spans.
-        let mut need = ts;
-        let mut delta_a = 0.0;
-        while need > 0.0 {
-            let Some((_, j)) = current else { break };
-            let dt = left.min(need);
-            delta_a += j * dt;
-            need -= dt;
-            left -= dt;
-            if left <= 0.0 {
-                current = phases.next();
-                left = current.map_or(0.0, |p| p.0);
-            }
+        let jerks = window(x, &mut walker, kf - k, problem);
+        drift = jerks.len() == 1 && kf - k > 1;
+        for &u in &jerks {
+            push(u, 1);
+            x = integrate(x, u, ts);
         }
-        push(delta_a / ts, 1);
-        k += 1;
+        k += jerks.len();
     }
     runs
+}
+
+/// The jerks of the window that starts at the sampled state `x` (whose
+/// acceleration is the profile's), `left` periods before the end: two
+/// that put the acceleration and velocity on the profile, or, where that
+/// cannot be done within the bounds, one period's mean jerk. Advances
+/// `walker` past them.
+fn window(x: State, walker: &mut Walker, left: usize, problem: &SampledProblem) -> Vec<f64> {
+    let ts = problem.ts;
+    let before = walker.clone();
+    walker.advance(ts);
+    let mid = walker.state;
+    let mean = vec![(mid.a - x.a) / ts];
+    if left < 2 {
+        return mean;
+    }
+    walker.advance(ts);
+    let end = walker.state;
+    // a₂ = a₀ + Ts (u₀ + u₁),  v₂ = v₀ + 2 Ts a₀ + Ts² (3 u₀ + u₁) / 2.
+    let sum = (end.a - x.a) / ts;
+    let weighted = 2.0 * (end.v - x.v - 2.0 * ts * x.a) / (ts * ts);
+    let u0 = 0.5 * (weighted - sum);
+    let u1 = sum - u0;
+    let inside = integrate(x, u0, ts);
+    let p = problem;
+    if u0.abs().max(u1.abs()) <= p.j_max
+        && (p.a_lo..=p.a_hi).contains(&inside.a)
+        && (p.v_lo..=p.v_hi).contains(&inside.v)
+    {
+        return vec![u0, u1];
+    }
+    *walker = before;
+    walker.advance(ts);
+    mean
+}
+
+/// Walks a profile forward in time: its state, and the phase it is in.
+#[derive(Clone)]
+struct Walker<'a> {
+    phases: &'a [Phase],
+    /// Index of the current phase (past the end: the motion holds zero jerk).
+    index: usize,
+    /// Time left in the current phase, s.
+    left: f64,
+    /// The profile's state now.
+    state: State,
+}
+
+impl<'a> Walker<'a> {
+    fn new(profile: &'a Profile) -> Self {
+        let mut walker = Walker {
+            phases: &profile.phases,
+            index: 0,
+            left: 0.0,
+            state: profile.start,
+        };
+        walker.enter(0);
+        walker
+    }
+
+    /// Moves to the first phase from `index` on that lasts a positive time.
+    fn enter(&mut self, mut index: usize) {
+        while index < self.phases.len() && self.phases[index].0 <= 0.0 {
+            index += 1;
+        }
+        self.index = index;
+        self.left = self.phases.get(index).map_or(f64::INFINITY, |p| p.0);
+    }
+
+    fn jerk(&self) -> f64 {
+        self.phases.get(self.index).map_or(0.0, |p| p.1)
+    }
+
+    fn left(&self) -> f64 {
+        self.left
+    }
+
+    fn advance(&mut self, mut dt: f64) {
+        while dt > 0.0 {
+            let step = self.left.min(dt);
+            self.state = integrate(self.state, self.jerk(), step);
+            dt -= step;
+            self.left -= step;
+            if self.left <= 0.0 {
+                self.enter(self.index + 1);
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -270,8 +409,72 @@ mod tests {
             .windows(2)
             .filter(|w| (w[1] - w[0]).abs() > 1e-12)
             .count();
-        // Rest to rest with cruise: six switches, one transition sample
-        // each, so at most two changes of the jerk per switch.
-        assert!(changes <= 12, "{changes} changes of the jerk");
+        // Rest to rest with cruise: six switches, two transition samples
+        // each, so at most three changes of the jerk per switch.
+        assert!(changes <= 18, "{changes} changes of the jerk");
+    }
+
+    /// A closed-loop replan of the figure-eight world (Ts = 0.02 s): the
+    /// sampled bounds are the limits tightened by `j_max Ts²/8`.
+    fn figure_eight(start: State, v_hi: f64) -> SampledProblem {
+        SampledProblem {
+            start,
+            goal: State::new(48.771917798191545, 0.0, 0.0),
+            v_lo: 4.5e-5,
+            v_hi,
+            a_lo: -0.45,
+            a_hi: 0.45,
+            j_max: 0.9,
+            ts: 0.02,
+            goal_weight: 1.0,
+        }
+    }
+
+    fn certified(p: &SampledProblem, kf: usize) -> Vec<f64> {
+        let jerk = certify(p, kf, 1e-6).expect("a certificate");
+        assert_eq!(jerk.len(), kf);
+        assert!(violation(p, &jerk) <= 1e-6);
+        jerk
+    }
+
+    #[test]
+    fn start_on_the_request_limit_is_certified() {
+        // v0 = 0.66 m/s is the request's limit, above the sampled bound.
+        let p = figure_eight(State::new(6.907131767247496, 0.66, 0.0), 0.659955);
+        let jerk = certified(&p, 3221);
+        let first = integrate(p.start, jerk[0], p.ts);
+        assert!(first.v <= p.v_hi, "sample 1 at {} m/s", first.v);
+    }
+
+    #[test]
+    fn cruise_keeps_the_profile_velocity_after_a_switch_early_in_a_window() {
+        // The profile's first switch falls 0.05 periods into a window,
+        // where two jerks within the bound cannot match the velocity; the
+        // cruise must not carry the difference (1 mm over 65 s).
+        let p = figure_eight(
+            State::new(
+                4.0692609781519655,
+                0.678478378677014,
+                -0.0018757565057942365,
+            ),
+            0.679955,
+        );
+        let jerk = certified(&p, 3338);
+        // The cruise is one run of zero jerk.
+        let longest = jerk
+            .chunk_by(|a, b| a == b)
+            .map(|run| (run.len(), run[0]))
+            .max_by_key(|r| r.0)
+            .unwrap();
+        assert!(longest.0 > 3000 && longest.1 == 0.0, "{longest:?}");
+    }
+
+    #[test]
+    fn goal_velocity_lands_whichever_period_the_last_switch_falls_in() {
+        let p = figure_eight(
+            State::new(18.97512801206045, 0.6796174844224658, 0.0),
+            0.679955,
+        );
+        certified(&p, 2245);
     }
 }

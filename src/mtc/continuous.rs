@@ -316,6 +316,29 @@ impl Junctions<'_> {
         best
     }
 
+    /// Every root `vm` of `D(vm, am) = Δs` on `grid` with its time:
+    /// `(vm, time)`.
+    fn roots(&self, am: f64, grid: &[f64]) -> Vec<(f64, f64)> {
+        let values: Vec<Option<f64>> = grid.iter().map(|&vm| self.remaining(vm, am)).collect();
+        let mut found = Vec::new();
+        for w in 0..grid.len().saturating_sub(1) {
+            let (Some(r_lo), Some(r_hi)) = (values[w], values[w + 1]) else {
+                continue;
+            };
+            let root = if r_lo == 0.0 {
+                Some(grid[w])
+            } else if r_lo.signum() == r_hi.signum() {
+                None
+            } else {
+                self.refine_root(am, (grid[w], r_lo), (grid[w + 1], r_hi))
+            };
+            if let Some(t) = root.and_then(|vm| self.through(vm, am).map(|t| (vm, t.time))) {
+                found.push(t);
+            }
+        }
+        found
+    }
+
     /// A root of `D(vm, am) = Δs` between two velocities of opposite
     /// remainders: Illinois steps, bisection where the profile is invalid.
     fn refine_root(&self, am: f64, lo: (f64, f64), hi: (f64, f64)) -> Option<f64> {
@@ -438,7 +461,9 @@ pub fn profile_of_duration(
     let j = Junctions::new(start, goal, limits);
     let total = |vm: f64| j.with_cruise(vm).map(|(t, _)| t - duration);
     let mut grid = j.velocity_grid(STRETCH_GRID, 0.0);
-    let (_, best, _) = zero_optimum(&j, &grid)?;
+    let Some((_, best, _)) = zero_optimum(&j, &grid) else {
+        return bent_profile_of_duration(&j, duration);
+    };
     // The optimum and the fastest cruises allowed.
     grid.extend([
         best,
@@ -481,10 +506,65 @@ pub fn profile_of_duration(
             }
         }
     }
-    let (_, vm) = found?;
+    let Some((_, vm)) = found else {
+        return bent_profile_of_duration(&j, duration);
+    };
     let (t, through) = j.with_cruise(vm)?;
     ((t - duration).abs() <= 1e-9 * (1.0 + duration))
         .then(|| profile_of(start, &through, (t - through.time).max(0.0)))
+}
+
+/// A profile from `start` to `goal` that lasts exactly `duration` s and
+/// has no cruise: two time-optimal velocity changes through a junction
+/// `(vm, am)`, `am ≠ 0` in general. The roots `vm(am)` of the distance form
+/// branches over `am`; along a branch the time varies continuously, and
+/// where it crosses `duration` between two accelerations of a grid the
+/// crossing is refined by Illinois steps on `am`. This covers the
+/// durations between the optimum and the fastest profile through `am = 0`
+/// (e.g. a start on the optimum's last bang), which [`profile_of_duration`]
+/// cannot stretch to.
+fn bent_profile_of_duration(j: &Junctions, duration: f64) -> Option<Profile> {
+    let l = j.limits;
+    let ams: Vec<f64> = (0..=CURVE_GRID)
+        .map(|i| l.a_min + (l.a_max - l.a_min) * i as f64 / CURVE_GRID as f64)
+        .collect();
+    let roots_at = |am: f64| j.roots(am, &j.velocity_grid(STRETCH_GRID, am));
+    let branches: Vec<Vec<(f64, f64)>> = ams.iter().map(|&am| roots_at(am)).collect();
+    let nearest = |roots: &[(f64, f64)], vm: f64| {
+        roots
+            .iter()
+            .copied()
+            .min_by(|a, b| (a.0 - vm).abs().total_cmp(&(b.0 - vm).abs()))
+    };
+    for w in 0..ams.len() - 1 {
+        for &(vm, t) in &branches[w] {
+            let Some((vm_next, t_next)) = nearest(&branches[w + 1], vm) else {
+                continue;
+            };
+            if (t - duration).signum() == (t_next - duration).signum() {
+                continue;
+            }
+            // The time along the branch, its root followed from the
+            // velocity interpolated between the two ends.
+            let (am0, am1) = (ams[w], ams[w + 1]);
+            let along = |am: f64| {
+                let guess = vm + (vm_next - vm) * (am - am0) / (am1 - am0);
+                nearest(&roots_at(am), guess).map(|r| r.1 - duration)
+            };
+            let Some(am) = illinois(&along, (am0, t - duration), (am1, t_next - duration)) else {
+                continue;
+            };
+            let guess = vm + (vm_next - vm) * (am - am0) / (am1 - am0);
+            let Some((vm, _)) = nearest(&roots_at(am), guess) else {
+                continue;
+            };
+            let through = j.through(vm, am)?;
+            if (through.time - duration).abs() <= 1e-9 * (1.0 + duration) {
+                return Some(profile_of(j.start, &through, 0.0));
+            }
+        }
+    }
+    None
 }
 
 /// The last point from `defined` towards `undefined` where `f` is

@@ -520,7 +520,9 @@ fn push_weighted_pair(
 /// `2 kf + 1` variables and `kf` banded equalities, half the size of
 /// carrying `(u, s, v, a)` per step, and every row but the terminal one
 /// touches two neighbouring samples, so one factorization costs `O(kf)`.
-fn build_sparse(p: &SampledProblem, kf: usize) -> ElasticLp {
+/// The sparse form's rows: `(equalities, inequalities, columns, slack
+/// column)`.
+fn sparse_rows(p: &SampledProblem, kf: usize) -> (Rows, Rows, usize, usize) {
     let ts = p.ts;
     let t2 = ts * ts;
     // Column of v(k), a(k) for k ≥ 1; sample 0 is the constant start.
@@ -579,15 +581,89 @@ fn build_sparse(p: &SampledProblem, kf: usize) -> ElasticLp {
     push_elastic_pair(&mut ineq, &[(v(kf), 1.0)], 0.0, p.goal.v, p.goal.v, t);
     push_elastic_pair(&mut ineq, &[(a(kf), 1.0)], 0.0, p.goal.a, p.goal.a, t);
     ineq.push(&[(t, -1.0)], 0.0);
+    (eq, ineq, n, t)
+}
 
-    assemble(
-        eq,
-        ineq,
-        n,
-        t,
-        JerkLayout::FromAcceleration { a0: x0.a, ts },
+fn build_sparse(p: &SampledProblem, kf: usize) -> ElasticLp {
+    let (eq, ineq, n, t) = sparse_rows(p, kf);
+    let layout = JerkLayout::FromAcceleration {
+        a0: p.start.a,
+        ts: p.ts,
+    };
+    assemble(eq, ineq, n, t, layout, kf)
+}
+
+/// The sparse form at `kf` with the slack held to `slack_cap` and the
+/// objective `Σ d(k)`, `d(k) ≥ |u(k+1) − u(k)|`: the feasible sequence of
+/// least total variation of the jerk. `u(k) = (a(k+1) − a(k))/Ts`, so each
+/// difference is a second difference of the accelerations over `Ts`.
+fn build_smoothing(p: &SampledProblem, kf: usize, slack_cap: f64) -> ElasticLp {
+    let (eq, mut ineq, n, t) = sparse_rows(p, kf);
+    ineq.push(&[(t, 1.0)], slack_cap);
+    // Column of a(k), k ≥ 1, as in the sparse form; a(0) is a constant.
+    let a = |k: usize| 2 * (k - 1) + 1;
+    let d = |k: usize| n + k;
+    let inv = 1.0 / p.ts;
+    for k in 0..kf.saturating_sub(1) {
+        // (a(k+2) − 2 a(k+1) + a(k)) / Ts, with a(0) the start's.
+        let mut expr = vec![(a(k + 2), inv), (a(k + 1), -2.0 * inv)];
+        let constant = if k == 0 {
+            p.start.a * inv
+        } else {
+            expr.push((a(k), inv));
+            0.0
+        };
+        let mut upper = expr.clone();
+        upper.push((d(k), -1.0));
+        ineq.push(&upper, -constant);
+        let mut lower: Vec<(usize, f64)> = expr.iter().map(|&(c, v)| (c, -v)).collect();
+        lower.push((d(k), -1.0));
+        ineq.push(&lower, constant);
+    }
+    let columns = n + kf.saturating_sub(1);
+    let layout = JerkLayout::FromAcceleration {
+        a0: p.start.a,
+        ts: p.ts,
+    };
+    let mut lp = assemble(eq, ineq, columns, t, layout, kf);
+    lp.q = (0..columns)
+        .map(|c| if c >= n { 1.0 } else { 0.0 })
+        .collect();
+    lp
+}
+
+/// The feasible jerk sequence of least total variation at `kf` (see
+/// [`build_smoothing`]), verified by exact simulation: `Some((jerk,
+/// statistics))` when it meets `tolerance`, `None` when the solve or the
+/// verification fails (the caller keeps the sequence it had).
+pub fn smoothest(
+    problem: &SampledProblem,
+    kf: usize,
+    tolerance: f64,
+    max_iterations: u32,
+) -> (Option<Vec<f64>>, LpProbe) {
+    let lp = build_smoothing(problem, kf, 0.25 * tolerance);
+    let solved = lp.solve(0, max_iterations);
+    let mut probe = LpProbe {
         kf,
-    )
+        by: Proof::Lp,
+        feasible: false,
+        violation: f64::INFINITY,
+        iterations: solved.iterations,
+        status: format!("{:?}", solved.status),
+        retried: false,
+    };
+    let usable = matches!(
+        solved.status,
+        SolverStatus::Solved | SolverStatus::AlmostSolved
+    ) && solved.x.iter().all(|x| x.is_finite());
+    if !usable {
+        return (None, probe);
+    }
+    let jerk = polish_terminal(problem, lp.jerk_of(&solved.x, problem.j_max));
+    probe.violation = violation(problem, &jerk);
+    probe.feasible = probe.violation <= tolerance;
+    (probe.feasible.then_some(jerk), probe)
 }
 
 /// The paper's condensed form: `z = [u0 … u(kf-1), t]`, each sampled

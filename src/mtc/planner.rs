@@ -63,7 +63,7 @@ use serde::Serialize;
 use super::certificate::certify;
 use super::continuous::min_time;
 use super::lp::{
-    test_horizon, violation, Feasibility, LpProbe, Proof, SampledProblem, GOAL_WEIGHT,
+    smoothest, test_horizon, violation, Feasibility, LpProbe, Proof, SampledProblem, GOAL_WEIGHT,
 };
 use super::outside_limits::{
     proposition1, recover, start_violations, Proposition1, Recovery, RecoveryBounds,
@@ -110,6 +110,10 @@ pub struct SearchStats {
     pub continuous_time: Option<f64>,
     /// How `kf* − 1` is known to be infeasible.
     pub minimality: Minimality,
+    /// The total-variation LP that smoothed an LP's sequence at `kf*`
+    /// ([`PlannerSettings::smooth_lp_jerk`]), when one ran; `feasible`
+    /// says whether its sequence was kept.
+    pub smoothing: Option<LpProbe>,
 }
 
 impl SearchStats {
@@ -117,6 +121,7 @@ impl SearchStats {
     pub fn lp_solves(&self) -> usize {
         self.probes
             .iter()
+            .chain(&self.smoothing)
             .filter(|p| p.by == Proof::Lp && p.status != "none")
             .count()
     }
@@ -144,7 +149,11 @@ impl SearchStats {
     }
     /// Interior-point iterations over all solves.
     pub fn iterations(&self) -> u32 {
-        self.probes.iter().map(|p| p.iterations).sum()
+        self.probes
+            .iter()
+            .chain(&self.smoothing)
+            .map(|p| p.iterations)
+            .sum()
     }
 }
 
@@ -771,6 +780,21 @@ pub fn plan(request: &PlanRequest, settings: &PlannerSettings) -> Result<Plan, P
             })?;
         (kf, jerk, minimality, g)
     };
+    let decided_by_lp = prober
+        .probes
+        .iter()
+        .any(|p| p.kf == kf_star && p.feasible && p.by == Proof::Lp);
+    let (jerk, smoothing) = if settings.smooth_lp_jerk && decided_by_lp {
+        let (smooth, probe) = smoothest(
+            &problem,
+            kf_star,
+            settings.tolerance,
+            settings.max_solver_iterations,
+        );
+        (smooth.unwrap_or(jerk), Some(probe))
+    } else {
+        (jerk, None)
+    };
     let stats = SearchStats {
         probes: prober.probes,
         lower_bound: lb,
@@ -778,6 +802,7 @@ pub fn plan(request: &PlanRequest, settings: &PlannerSettings) -> Result<Plan, P
         guess_source,
         continuous_time,
         minimality,
+        smoothing,
     };
     Ok(prepared.assemble(request, jerk, kf_star, stats))
 }
@@ -929,6 +954,7 @@ fn least_violation(request: &PlanRequest, settings: &PlannerSettings) -> Result<
         guess_source,
         continuous_time,
         minimality: Minimality::Tested,
+        smoothing: None,
     };
     let mut plan = prepared.assemble(request, jerk, kf, stats);
     plan.degradation = Some(Degradation {

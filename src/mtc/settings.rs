@@ -80,6 +80,12 @@ pub struct PlannerSettings {
     /// Solve the two LPs of a bracket (`g − 1` and `g`) at the same time on
     /// rayon's pool. The answer is the same either way. Default `true`.
     pub parallel_probes: bool,
+    /// When an LP decided that `kf*` is feasible, solve one more LP at `kf*`
+    /// that picks, of the feasible jerk sequences, one of least total
+    /// variation `Σ |u(k+1) − u(k)|`: an interior-point feasibility answer
+    /// otherwise chatters between the bounds. Kept only when its exact
+    /// simulation meets the tolerance. Default `true`.
+    pub smooth_lp_jerk: bool,
 }
 
 impl Default for PlannerSettings {
@@ -94,6 +100,7 @@ impl Default for PlannerSettings {
             continuous_time_hint: true,
             max_solver_iterations: 200,
             parallel_probes: true,
+            smooth_lp_jerk: true,
         }
     }
 }
@@ -102,6 +109,11 @@ impl PlannerSettings {
     /// Sets [`max_steps`](Self::max_steps).
     pub fn max_steps(mut self, steps: usize) -> Self {
         self.max_steps = steps;
+        self
+    }
+    /// Sets [`smooth_lp_jerk`](Self::smooth_lp_jerk).
+    pub fn smooth_lp_jerk(mut self, on: bool) -> Self {
+        self.smooth_lp_jerk = on;
         self
     }
     /// Sets [`tolerance`](Self::tolerance).
