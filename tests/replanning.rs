@@ -23,9 +23,12 @@ fn run_recorded(world: &World, seed: u64) -> (RunSummary, MemoryRecorder) {
 }
 
 /// The realistic robot at the corner of the supported envelope with 50 ms
-/// replans: noise puts some measured states where no horizon meets every
-/// limit.
-const ENVELOPE_CORNER: [&str; 10] = [
+/// replans and the adaptive sampling: noise puts some measured states where
+/// no horizon of the coarse sampling meets every limit (at the world's `Ts`
+/// over the whole horizon, the default, every replan of these seeds finds
+/// one).
+const ENVELOPE_CORNER: [&str; 11] = [
+    "supervisor.horizon_sampling=\"adaptive\"",
     "disturbances[0].position_std=0.05",
     "disturbances[0].heading_std=0.05",
     "disturbances[0].velocity_std=0.05",
@@ -237,9 +240,9 @@ fn full_horizon_sampling_replans_at_the_worlds_ts() {
         (ts, summary)
     };
     let world_ts = world("worlds/s_curve.toml", &[]).spec.supervisor.ts;
-    let (adaptive, _) = planned_ts(&[]);
+    let (adaptive, _) = planned_ts(&["supervisor.horizon_sampling=\"adaptive\""]);
     assert!(adaptive.iter().any(|ts| *ts > world_ts), "{adaptive:?}");
-    let (full, summary) = planned_ts(&["supervisor.horizon_sampling=\"full\""]);
+    let (full, summary) = planned_ts(&[]);
     assert!(!full.is_empty());
     assert!(full.iter().all(|ts| *ts == world_ts), "{full:?}");
     assert!(

@@ -282,6 +282,8 @@ fn failed_run_keeps_its_mcap_and_carries_its_checks_in_junit() {
         "criteria.max_time_over_first_plan=0.0,0.5",
         "--set",
         "supervisor.replan_period=0.05",
+        "--set",
+        "supervisor.horizon_sampling=adaptive",
         "--quiet",
         "--out",
         p(&out),
@@ -317,8 +319,8 @@ fn failed_run_keeps_its_mcap_and_carries_its_checks_in_junit() {
             assert_eq!(case["mcap"], p(&mcap));
         }
     }
-    // Tracking lags the first plan a little (about 0.3 %), so the zero
-    // margin fails and the 50 % one passes; one failure makes the exit 3.
+    // With the adaptive sampling the run takes a little longer than its
+    // first, coarse plan (about 0.3 %), so the zero margin fails and the 50 % one passes; one failure makes the exit 3.
     assert_eq!(cases[0]["verdict"], "FAIL");
     assert_eq!(cases[0]["failed_checks"][0], "max_time_over_first_plan");
     assert_eq!(cases[1]["verdict"], "PASS");

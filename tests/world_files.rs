@@ -315,19 +315,19 @@ fn horizon_sampling_is_adaptive_or_full() {
             "bad.toml:{line}:20: in [supervisor]: unknown variant `coarse`, expected `adaptive` or `full`"
         )
     );
-    let full = BASE.replacen(
+    let adaptive = BASE.replacen(
         "[supervisor]\n",
-        "[supervisor]\nhorizon_sampling = \"full\"\n",
+        "[supervisor]\nhorizon_sampling = \"adaptive\"\n",
         1,
     );
-    let w = World::parse(&full, "full.toml").unwrap();
+    let w = World::parse(&adaptive, "adaptive.toml").unwrap();
     assert_eq!(
         w.spec.supervisor.horizon_sampling,
-        itersteer::world::HorizonSampling::Full
+        itersteer::world::HorizonSampling::Adaptive
     );
     let w = World::parse(BASE, "base.toml").unwrap();
     assert_eq!(
         w.spec.supervisor.horizon_sampling,
-        itersteer::world::HorizonSampling::Adaptive
+        itersteer::world::HorizonSampling::Full
     );
 }

@@ -632,8 +632,9 @@ fn build_smoothing(p: &SampledProblem, kf: usize, slack_cap: f64) -> ElasticLp {
     lp
 }
 
-/// The feasible jerk sequence of least total variation at `kf` (see
-/// [`build_smoothing`]), verified by exact simulation: `Some((jerk,
+/// The feasible jerk sequence of least total variation at `kf` (the sparse
+/// form with its slack capped at a quarter of the tolerance and the
+/// objective `Σ |u(k+1) − u(k)|`), verified by exact simulation: `Some((jerk,
 /// statistics))` when it meets `tolerance`, `None` when the solve or the
 /// verification fails (the caller keeps the sequence it had).
 pub fn smoothest(

@@ -12,21 +12,19 @@
 //! - **Deviation-triggered replans**: besides every replan period, a replan
 //!   happens as soon as the measured state leaves the active plan (see
 //!   [`Supervisor::due`]).
-//! - **Horizon-adaptive sampling**: one LP costs time linear in its number
-//!   of steps, and a replan covers the whole way to the goal. When the time
-//!   left exceeds [`MAX_PLAN_STEPS`] periods, the replan samples with `Ts`
-//!   doubled (as often as needed, up to 32 `Ts`): far from the goal the
-//!   profile is coarser — its jerk held over longer periods, `tf` longer by
-//!   at most about one coarse period, its velocity limit kept between
-//!   samples by the planner's continuous-time setting — and every replan
-//!   refines it as the goal comes nearer, down to the world's `Ts` for the
-//!   last `MAX_PLAN_STEPS` periods. With certificates a plan rarely needs
-//!   an LP, but where one is needed its cost grows with the steps: on
-//!   figure-eight (Ts = 0.02 s) the adaptive sampling runs 41× real time
-//!   against 20× at full resolution (0.13 LP solves per replan there),
-//!   which arrives 7 % sooner (68.7 s against 74.0 s). So adaptive stays
-//!   the default and `supervisor.horizon_sampling = "full"` chooses the
-//!   world's `Ts` over the whole horizon.
+//! - **Horizon sampling**: a replan covers the whole way to the goal at
+//!   the world's `Ts` (`supervisor.horizon_sampling = "full"`, the
+//!   default). With certificates 95.7 % of the shipped suite's replans
+//!   need no LP at full resolution, against 43 % with the adaptive
+//!   sampling, whose hint lies above the continuous-time bound and costs
+//!   the LP at `hint − 1`. `"adaptive"` keeps the old scheme for long
+//!   horizons: when the time left exceeds [`MAX_PLAN_STEPS`] periods the
+//!   replan samples with `Ts` doubled (up to 32 `Ts`), a coarser profile
+//!   refined as the goal comes nearer. It still runs figure-eight faster
+//!   (1.8 s against 2.1 s of wall time: the LPs that remain at full
+//!   resolution prove `kf* − 1` infeasible on long cruises, about 90 ms
+//!   each), but its plans are slower (the shipped suite simulates 216 s
+//!   against 206 s at full resolution).
 //! - **Bracket hint**: each replan passes the previous plan's steps minus
 //!   the steps elapsed since; the certified search starts there when it
 //!   lies above its lower bound (at a coarse `Ts` the sampled optimum sits

@@ -223,7 +223,7 @@ pub struct SupervisorSpec {
     #[serde(default = "SupervisorSpec::default_min_replan_distance")]
     pub min_replan_distance: f64,
     /// How a replan samples a long horizon. Default
-    /// [`HorizonSampling::Adaptive`].
+    /// [`HorizonSampling::Full`].
     #[serde(default)]
     pub horizon_sampling: HorizonSampling,
     /// Tracking-controller gains.
@@ -236,11 +236,13 @@ pub struct SupervisorSpec {
 #[serde(rename_all = "lowercase")]
 pub enum HorizonSampling {
     /// `Ts` doubled (up to 32 times) while the time left exceeds 64
-    /// periods: fewer steps per plan far from the goal.
-    #[default]
+    /// periods: fewer steps per plan far from the goal, but a coarser
+    /// optimum, and a hint that starts above the continuous-time bound
+    /// costs an LP at most replans.
     Adaptive,
     /// The world's `Ts` over the whole horizon: the minimum time at full
-    /// resolution, at the cost of longer plans.
+    /// resolution, and most replans certified without an LP.
+    #[default]
     Full,
 }
 
