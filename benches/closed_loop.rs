@@ -58,31 +58,31 @@ fn closed_loop(c: &mut Criterion) {
         .replace("replan_period = 0.2", "replan_period = 0.1");
     let world = World::parse(&text, "figure_eight_10hz.toml").unwrap();
     print_speed(
-        "figure_eight at 10 Hz",
+        "figure_eight at 10 Hz (full sampling)",
         &run(&world, RunOptions::default(), &mut NullRecorder),
     );
     long.bench_function("figure_eight_10hz", |b| {
         b.iter(|| run(&world, RunOptions::default(), &mut NullRecorder))
     });
-    // The same at the world's Ts over the whole horizon.
-    let full = World::parse(
+    // The same with the adaptive sampling (coarser far from the goal).
+    let adaptive = World::parse(
         &text.replace(
             "[supervisor]\n",
-            "[supervisor]\nhorizon_sampling = \"full\"\n",
+            "[supervisor]\nhorizon_sampling = \"adaptive\"\n",
         ),
-        "figure_eight_10hz_full.toml",
+        "figure_eight_10hz_adaptive.toml",
     )
     .unwrap();
     assert_eq!(
-        full.spec.supervisor.horizon_sampling,
-        itersteer::world::HorizonSampling::Full
+        adaptive.spec.supervisor.horizon_sampling,
+        itersteer::world::HorizonSampling::Adaptive
     );
     print_speed(
-        "figure_eight at 10 Hz, full sampling",
-        &run(&full, RunOptions::default(), &mut NullRecorder),
+        "figure_eight at 10 Hz, adaptive sampling",
+        &run(&adaptive, RunOptions::default(), &mut NullRecorder),
     );
-    long.bench_function("figure_eight_10hz_full", |b| {
-        b.iter(|| run(&full, RunOptions::default(), &mut NullRecorder))
+    long.bench_function("figure_eight_10hz_adaptive", |b| {
+        b.iter(|| run(&adaptive, RunOptions::default(), &mut NullRecorder))
     });
     long.finish();
 }

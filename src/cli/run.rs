@@ -126,9 +126,12 @@ pub fn summary_text(file: &str, s: &RunSummary) -> String {
     let t = &s.timing;
     let _ = writeln!(
         out,
-        "  planner            {:.2} LP solves per replan (max {}); solve time p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms",
+        "  planner            {:.2} LP solves per replan (max {}), {} of {} replans without one ({:.1} %); solve time p50 {:.3} ms, p99 {:.2} ms, max {:.2} ms",
         s.lp_solves_mean,
         s.lp_solves_max,
+        s.replans_without_lp,
+        s.replans,
+        100.0 * s.replans_without_lp as f64 / s.replans.max(1) as f64,
         t.solve_quantile(0.5) * 1e3,
         t.solve_quantile(0.99) * 1e3,
         t.solve_quantile(1.0) * 1e3

@@ -264,6 +264,8 @@ pub struct RunSummary {
     pub lp_solves_mean: f64,
     /// LP solves per replan: largest.
     pub lp_solves_max: usize,
+    /// Replans whose plan needed no LP (certificate and lower bound).
+    pub replans_without_lp: u32,
     /// Steps in contact with an obstacle.
     pub contact_steps: u64,
     /// Each criterion.
@@ -330,6 +332,7 @@ impl RunSummary {
             final_approach_skips: 0,
             lp_solves_mean: 0.0,
             lp_solves_max: 0,
+            replans_without_lp: 0,
             contact_steps: 0,
             checks: Vec::new(),
             passed: false,
@@ -371,6 +374,9 @@ impl RunSummary {
         self.replans += 1;
         self.lp_solves_total += lp_solves;
         self.lp_solves_max = self.lp_solves_max.max(lp_solves);
+        if lp_solves == 0 {
+            self.replans_without_lp += 1;
+        }
     }
 
     /// `judged`: the step counts for limit compliance (the 10 ms differences
