@@ -17,7 +17,7 @@ const CASES: u64 = 10_000;
 
 fn main() {
     let certified = PlannerSettings::default().max_steps(3000);
-    let lp = certified.method(Method::Lp);
+    let lp = certified.method(Method::Lp).smooth_lp_jerk(false); // kf* only
     let (mut planned, mut without_lp, mut disagreements) = (0u64, 0u64, 0u64);
     let (mut by_certificate, mut below_bound) = (0u64, 0u64);
     let (mut time_certified, mut time_lp) = (Duration::ZERO, Duration::ZERO);

@@ -20,7 +20,14 @@ fn examples(c: &mut Criterion) {
         .sample_size(20)
         .measurement_time(Duration::from_secs(4));
     let certified = PlannerSettings::default();
-    let sparse = certified.method(Method::Lp);
+    // The paper's search: LPs only, the feasibility LP's own sequence.
+    let sparse = certified.method(Method::Lp).smooth_lp_jerk(false);
+    // What the smoothing LP adds where an LP decides kf*.
+    let smoothed = certified.method(Method::Lp);
+    let ex1 = paper_example(1, 0.01).unwrap();
+    group.bench_function("cold_sparse_smoothed/ex1/ts=0.01", |b| {
+        b.iter(|| plan(&ex1, &smoothed).unwrap())
+    });
     for ts in [0.01, 0.001] {
         for n in 1..=3u8 {
             let request = paper_example(n, ts).unwrap();
@@ -92,7 +99,9 @@ fn growth(c: &mut Criterion) {
     let ts = 0.01;
     let limits = Limits::symmetric(0.65, 0.5, 0.5);
     let certified = PlannerSettings::default();
-    let lp = certified.method(Method::Lp);
+    // The paper's search, without the smoothing LP.
+    let lp = certified.method(Method::Lp).smooth_lp_jerk(false);
+    let smoothed = certified.method(Method::Lp);
     for steps in [100usize, 300, 1000, 3000, 10000] {
         let d = distance_for_steps(steps, &limits, ts);
         let request = PlanRequest::new(State::at_rest(0.0), State::at_rest(d), limits, ts);
@@ -107,6 +116,14 @@ fn growth(c: &mut Criterion) {
         group.bench_with_input(BenchmarkId::new("one_lp", kf), &request, |b, r| {
             b.iter(|| feasibility(r, kf, &lp).unwrap())
         });
+        if steps <= 3000 {
+            // The search plus the total-variation LP at kf*.
+            group.bench_with_input(
+                BenchmarkId::new("cold_plan_smoothed", kf),
+                &request,
+                |b, r| b.iter(|| plan(r, &smoothed).unwrap()),
+            );
+        }
     }
     group.finish();
 }

@@ -22,7 +22,7 @@ fn refuses(e: &PlanError) -> bool {
 #[test]
 fn certified_search_finds_the_lp_kf_star() {
     let certified = PlannerSettings::default().max_steps(MAX_STEPS);
-    let lp = certified.method(Method::Lp);
+    let lp = certified.method(Method::Lp).smooth_lp_jerk(false); // kf* only
     let mut disagreements = Vec::new();
     let (mut planned, mut without_lp) = (0, 0);
     for index in 0..CASES {
