@@ -274,3 +274,41 @@ fn negative_values_are_accepted() {
     assert_eq!(doc["request"]["start"]["s"], -1.0);
     assert_eq!(doc["request"]["limits"]["a_min"], -0.8);
 }
+
+#[test]
+fn step_gap_says_kf_star_minus_one_is_not_proved() {
+    // The long-cruise replan of tests/step_gap.rs.
+    let args = [
+        "plan",
+        "--start",
+        "16.934292039383784,0.7688211379197117,0.2274954273268902",
+        "--goal",
+        "48.771917798191545,0,0",
+        "--v-max",
+        "0.8",
+        "--v-min",
+        "0",
+        "--a-max",
+        "0.45",
+        "--j-max",
+        "0.9",
+        "--ts",
+        "0.02",
+        "--continuous-limit",
+    ];
+    let exact = stdout(&itersteer(&args));
+    assert!(
+        exact.contains("decided by         kf* feasible: certificate; kf*-1 infeasible: lp"),
+        "{exact}"
+    );
+    let gapped = itersteer(&[&args[..], &["--step-gap", "1"]].concat());
+    assert!(gapped.status.success(), "{}", stderr(&gapped));
+    let table = stdout(&gapped);
+    assert!(
+        table.contains(
+            "decided by         kf* feasible: certificate; kf*-1 infeasible: not proved (within the step gap of the lower bound 2047)"
+        ),
+        "{table}"
+    );
+    assert!(table.contains("  LP solves          0 "), "{table}");
+}

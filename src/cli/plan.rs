@@ -11,8 +11,8 @@ use clap::{Args, ValueEnum};
 use serde::Serialize;
 
 use itersteer::mtc::{
-    self, paper_example, Extremes, Formulation, Limits, Method, Plan, PlanRequest, PlannerSettings,
-    Proof, RecoveryPolicy, State,
+    self, paper_example, Extremes, Formulation, Limits, Method, Minimality, Plan, PlanRequest,
+    PlannerSettings, Proof, RecoveryPolicy, State,
 };
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -80,6 +80,11 @@ pub struct PlanArgs {
     /// second LP picks the feasible one of least total variation).
     #[arg(long)]
     no_smoothing: bool,
+    /// Stop at the first horizon a certificate shows feasible within N steps
+    /// of the lower bound, without proving the ones below infeasible (the
+    /// plan may then last up to N Ts longer than the minimum).
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    step_gap: usize,
     /// Output format; json and csv include the sampled profile.
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
@@ -177,6 +182,7 @@ fn build_settings(args: &PlanArgs) -> PlannerSettings {
         })
         .continuous_velocity_limit(args.continuous_limit)
         .smooth_lp_jerk(!args.no_smoothing)
+        .step_gap(args.step_gap)
         .recovery(if args.no_recovery {
             RecoveryPolicy::Reject
         } else {
@@ -283,7 +289,14 @@ fn table(request: &PlanRequest, settings: &PlannerSettings, plan: &Plan, seconds
         out,
         "  decided by         kf* feasible: {}; kf*-1 infeasible: {}",
         by(stats.feasible_by(plan.kf_star)),
-        by(stats.infeasible_by())
+        if stats.minimality == Minimality::WithinGap {
+            format!(
+                "not proved (within the step gap of the lower bound {})",
+                stats.lower_bound
+            )
+        } else {
+            by(stats.infeasible_by())
+        }
     );
     let _ = writeln!(
         out,

@@ -93,6 +93,11 @@ pub enum Minimality {
     BelowLowerBound,
     /// `kf* = 0`: the start already is the goal.
     ZeroSteps,
+    /// Not proved: a certificate showed `kf*` feasible within
+    /// [`PlannerSettings::step_gap`] steps of the lower bound, and the
+    /// horizons between were not tested. The minimum lies in
+    /// `[lower_bound, kf*]`.
+    WithinGap,
 }
 
 /// What the search did.
@@ -139,12 +144,13 @@ impl SearchStats {
             .find(|p| p.kf == kf_star && p.feasible)
             .map(|p| p.by)
     }
-    /// What proved `kf* − 1` infeasible (`None` when `kf* = 0`).
+    /// What proved `kf* − 1` infeasible (`None` when `kf* = 0`, or when it
+    /// was left within the step gap).
     pub fn infeasible_by(&self) -> Option<Proof> {
         match self.minimality {
             Minimality::Tested => Some(Proof::Lp),
             Minimality::BelowLowerBound => Some(Proof::LowerBound),
-            Minimality::ZeroSteps => None,
+            Minimality::ZeroSteps | Minimality::WithinGap => None,
         }
     }
     /// Interior-point iterations over all solves.
@@ -468,15 +474,7 @@ impl Prober<'_> {
         if self.settings.method == Method::Certified {
             if let Some(jerk) = certify(self.problem, kf, self.settings.tolerance) {
                 let violation = violation(self.problem, &jerk);
-                let probe = LpProbe {
-                    kf,
-                    by: Proof::Certificate,
-                    feasible: true,
-                    violation,
-                    iterations: 0,
-                    status: "none".into(),
-                    retried: false,
-                };
+                let probe = certified_probe(kf, violation);
                 return Ok((Feasibility::Feasible { jerk, violation }, probe));
             }
         }
@@ -487,6 +485,19 @@ impl Prober<'_> {
             self.settings.tolerance,
             self.settings.max_solver_iterations,
         )
+    }
+
+    /// The first horizon of `lb ..= lb + gap` a certificate shows
+    /// feasible, with its jerk; LPs are left to the search.
+    fn within_gap(&mut self, lb: usize, gap: usize, max_steps: usize) -> Option<(usize, Vec<f64>)> {
+        for kf in lb..=(lb + gap).min(max_steps) {
+            if let Some(jerk) = certify(self.problem, kf, self.settings.tolerance) {
+                let probe = certified_probe(kf, violation(self.problem, &jerk));
+                self.probes.push(probe);
+                return Some((kf, jerk));
+            }
+        }
+        None
     }
 
     fn one(&mut self, kf: usize) -> Result<Feasibility, SearchError> {
@@ -507,6 +518,19 @@ impl Prober<'_> {
         self.probes.push(pa);
         self.probes.push(pb);
         Ok((fa, fb))
+    }
+}
+
+/// The record of a horizon a certificate showed feasible.
+fn certified_probe(kf: usize, violation: f64) -> LpProbe {
+    LpProbe {
+        kf,
+        by: Proof::Certificate,
+        feasible: true,
+        violation,
+        iterations: 0,
+        status: "none".into(),
+        retried: false,
     }
 }
 
@@ -771,13 +795,28 @@ pub fn plan(request: &PlanRequest, settings: &PlannerSettings) -> Result<Plan, P
             });
         }
         let g = guess.clamp(lb, max_steps);
-        let (kf, jerk, minimality) =
+        let gap = match settings.method {
+            Method::Certified => settings.step_gap,
+            Method::Lp => 0,
+        };
+        let found = (gap > 0)
+            .then(|| prober.within_gap(lb, gap, max_steps))
+            .flatten();
+        let (kf, jerk, minimality) = if let Some((kf, jerk)) = found {
+            let minimality = if kf == lb {
+                Minimality::BelowLowerBound
+            } else {
+                Minimality::WithinGap
+            };
+            (kf, jerk, minimality)
+        } else {
             search(&mut prober, lb, g, max_steps).map_err(|e| match e {
                 SearchError::Plan(e) => e,
                 SearchError::Exhausted(violation) => {
                     no_feasible_horizon(settings, request.ts, violation)
                 }
-            })?;
+            })?
+        };
         (kf, jerk, minimality, g)
     };
     let decided_by_lp = prober

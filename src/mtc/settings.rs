@@ -86,6 +86,16 @@ pub struct PlannerSettings {
     /// otherwise chatters between the bounds. Kept only when its exact
     /// simulation meets the tolerance. Default `true`.
     pub smooth_lp_jerk: bool,
+    /// Largest gap, in steps, left between the returned horizon and the
+    /// proven minimum: with `n > 0` the certified search first tries
+    /// certificates at `lb, …, lb + n` (`lb` the lower bound) and returns
+    /// the first one found without proving the horizons below it
+    /// infeasible ([`Minimality::WithinGap`](crate::mtc::Minimality)).
+    /// The plan then lasts at most `n Ts` longer than the minimum; in
+    /// exchange the LP that would prove `kf* − 1` infeasible (on a long
+    /// cruise the bound is a step short) is not solved. Default 0: `kf*`
+    /// is the proven minimum.
+    pub step_gap: usize,
 }
 
 impl Default for PlannerSettings {
@@ -101,6 +111,7 @@ impl Default for PlannerSettings {
             max_solver_iterations: 200,
             parallel_probes: true,
             smooth_lp_jerk: true,
+            step_gap: 0,
         }
     }
 }
@@ -109,6 +120,11 @@ impl PlannerSettings {
     /// Sets [`max_steps`](Self::max_steps).
     pub fn max_steps(mut self, steps: usize) -> Self {
         self.max_steps = steps;
+        self
+    }
+    /// Sets [`step_gap`](Self::step_gap).
+    pub fn step_gap(mut self, steps: usize) -> Self {
+        self.step_gap = steps;
         self
     }
     /// Sets [`smooth_lp_jerk`](Self::smooth_lp_jerk).

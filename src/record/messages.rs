@@ -188,7 +188,9 @@ pub struct PlannerStats {
     pub guess_source: String,
     /// The rigorous lower bound on `kf*`, steps.
     pub lower_bound: u32,
-    /// How `kf* − 1` is known infeasible: `tested`, `below_lower_bound`, `zero_steps`.
+    /// How `kf* − 1` is known infeasible: `tested`, `below_lower_bound`,
+    /// `zero_steps`, or `within_gap` (not proved: the plan is within the
+    /// supervisor's step gap of the lower bound).
     pub minimality: String,
     /// The condition of Proposition 1 that failed, when a recovery ran.
     pub recovery: String,
@@ -212,7 +214,8 @@ pub struct PlannerStats {
     /// What proved `kf*` feasible: `certificate` or `lp`; empty without a plan.
     pub kf_star_by: String,
     /// What proved `kf* − 1` infeasible: `lower_bound` or `lp`; empty
-    /// without a plan or at `kf* = 0`.
+    /// without a plan, at `kf* = 0`, or when it was left within the step
+    /// gap.
     pub kf_star_minus_one_by: String,
     /// Horizons shown feasible by a certificate, without an LP.
     pub certificates: u32,

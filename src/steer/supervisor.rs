@@ -104,6 +104,12 @@ pub struct ActivePlan {
 /// the sampling period doubles (see the module docs).
 pub const MAX_PLAN_STEPS: usize = 64;
 
+/// The planner's step gap in closed loop ([`PlannerSettings::step_gap`]):
+/// a replan may last one `Ts` longer than the minimum, and is replaced a
+/// replan period later anyway; in exchange it needs no LP to prove the
+/// horizon below infeasible where the lower bound falls a step short.
+pub const STEP_GAP: usize = 1;
+
 /// What one replan did.
 #[derive(Clone, Debug)]
 pub enum ReplanOutcome {
@@ -243,7 +249,8 @@ impl Supervisor {
             min_replan_distance: sup.min_replan_distance,
             settings: PlannerSettings::default()
                 .max_steps(max_steps)
-                .continuous_velocity_limit(true),
+                .continuous_velocity_limit(true)
+                .step_gap(STEP_GAP),
             caps,
             lookahead,
             active: None,
