@@ -14,17 +14,14 @@
 //!   [`Supervisor::due`]).
 //! - **Horizon sampling**: a replan covers the whole way to the goal at
 //!   the world's `Ts` (`supervisor.horizon_sampling = "full"`, the
-//!   default). With certificates 95.7 % of the shipped suite's replans
-//!   need no LP at full resolution, against 43 % with the adaptive
-//!   sampling, whose hint lies above the continuous-time bound and costs
-//!   the LP at `hint − 1`. `"adaptive"` keeps the old scheme for long
-//!   horizons: when the time left exceeds [`MAX_PLAN_STEPS`] periods the
-//!   replan samples with `Ts` doubled (up to 32 `Ts`), a coarser profile
-//!   refined as the goal comes nearer. It still runs figure-eight faster
-//!   (1.8 s against 2.1 s of wall time: the LPs that remain at full
-//!   resolution prove `kf* − 1` infeasible on long cruises, about 90 ms
-//!   each), but its plans are slower (the shipped suite simulates 216 s
-//!   against 206 s at full resolution).
+//!   default), with the planner's step gap of [`STEP_GAP`]: 99.4 % of the
+//!   shipped suite's replans need no LP (95.7 % when minimality is proved
+//!   too). `"adaptive"` is kept for comparison: when the time left exceeds
+//!   [`MAX_PLAN_STEPS`] periods it samples with `Ts` doubled (up to 32
+//!   `Ts`), and its hint, a few coarse steps above the continuous-time
+//!   bound, costs an LP at `hint − 1` in nearly every replan; the 10 Hz
+//!   figure-eight runs at 22× real time with it against 129× at full
+//!   resolution, and arrives later (75.4 s against 68.7 s).
 //! - **Bracket hint**: each replan passes the previous plan's steps minus
 //!   the steps elapsed since; the certified search starts there when it
 //!   lies above its lower bound (at a coarse `Ts` the sampled optimum sits
