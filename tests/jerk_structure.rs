@@ -4,7 +4,7 @@
 //! so does an LP's plan once its total variation is minimized.
 
 use itersteer::mtc::continuous::min_time_profile;
-use itersteer::mtc::{paper_example, plan, Method, PlannerSettings, Proof};
+use itersteer::mtc::{paper_example, plan, Method, PlanRequest, PlannerSettings, Proof};
 
 /// Total variation of a jerk sequence that starts and ends at zero, m/s³.
 fn total_variation(jerk: &[f64]) -> f64 {
@@ -87,12 +87,17 @@ fn runs_span(jerk: &[f64]) -> (usize, usize) {
     )
 }
 
+/// Total variation of the jerk of the continuous optimum, m/s³.
+fn optimum_total_variation(request: &PlanRequest) -> f64 {
+    let optimum = min_time_profile(request.start, request.goal, &request.limits).unwrap();
+    let levels: Vec<f64> = optimum.phases.iter().map(|p| p.1).collect();
+    total_variation(&levels)
+}
+
 #[test]
 fn example_one_total_variation_of_the_jerk_is_the_optimums() {
     let request = paper_example(1, 0.01).unwrap();
-    let optimum = min_time_profile(request.start, request.goal, &request.limits).unwrap();
-    let levels: Vec<f64> = optimum.phases.iter().map(|p| p.1).collect();
-    let continuous = total_variation(&levels);
+    let continuous = optimum_total_variation(&request);
     let certified = plan(&request, &PlannerSettings::default()).unwrap();
     let tv = total_variation(certified.trajectory.jerk());
     assert!(
@@ -104,9 +109,7 @@ fn example_one_total_variation_of_the_jerk_is_the_optimums() {
 #[test]
 fn lp_plans_are_smoothed_to_the_optimums_total_variation() {
     let request = paper_example(1, 0.01).unwrap();
-    let optimum = min_time_profile(request.start, request.goal, &request.limits).unwrap();
-    let levels: Vec<f64> = optimum.phases.iter().map(|p| p.1).collect();
-    let continuous = total_variation(&levels);
+    let continuous = optimum_total_variation(&request);
     let lp = PlannerSettings::default().method(Method::Lp);
     let smoothed = plan(&request, &lp).unwrap();
     let smoothing = smoothed.stats.smoothing.as_ref().expect("a smoothing LP");

@@ -220,16 +220,6 @@ fn aimed(problem: &SampledProblem, limits: &Limits, cap: f64, kf: usize) -> Opti
     Some(jerk)
 }
 
-/// The profile projected onto `kf` periods of `ts` (see [`project_runs`]),
-/// one jerk per period.
-pub fn project(profile: &Profile, problem: &SampledProblem, kf: usize) -> Vec<f64> {
-    let mut jerk = Vec::with_capacity(kf);
-    for (j, n) in project_runs(profile, problem, kf) {
-        jerk.extend(std::iter::repeat_n(j, n));
-    }
-    jerk
-}
-
 /// The profile projected onto `kf` periods of `ts` as runs `(jerk, steps)`.
 ///
 /// A period inside one phase takes the phase's jerk. A period that holds a

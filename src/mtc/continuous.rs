@@ -293,27 +293,10 @@ impl Junctions<'_> {
     /// The fastest profile without cruise through a junction of
     /// acceleration `am`: `(time, vm)` over the roots of `D(vm, am) = Δs`.
     fn fastest_root(&self, am: f64, grid: &[f64]) -> Option<(f64, f64)> {
-        let values: Vec<Option<f64>> = grid.iter().map(|&vm| self.remaining(vm, am)).collect();
-        let mut best: Option<(f64, f64)> = None;
-        for w in 0..grid.len().saturating_sub(1) {
-            let (Some(r_lo), Some(r_hi)) = (values[w], values[w + 1]) else {
-                continue;
-            };
-            let root = if r_lo == 0.0 {
-                Some(grid[w])
-            } else if r_lo.signum() == r_hi.signum() {
-                None
-            } else {
-                self.refine_root(am, (grid[w], r_lo), (grid[w + 1], r_hi))
-            };
-            let Some(vm) = root else { continue };
-            if let Some(t) = self.through(vm, am) {
-                if best.is_none_or(|b| t.time < b.0) {
-                    best = Some((t.time, vm));
-                }
-            }
-        }
-        best
+        self.roots(am, grid)
+            .into_iter()
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(vm, t)| (t, vm))
     }
 
     /// Every root `vm` of `D(vm, am) = Δs` on `grid` with its time:

@@ -435,7 +435,7 @@ impl ElasticLp {
                 let mut a = a0;
                 (1..=self.kf)
                     .map(|k| {
-                        let u = ((x[2 * (k - 1) + 1] - a) / ts).clamp(-j_max, j_max);
+                        let u = ((x[a_column(k)] - a) / ts).clamp(-j_max, j_max);
                         a += u * ts;
                         u
                     })
@@ -527,7 +527,7 @@ fn sparse_rows(p: &SampledProblem, kf: usize) -> (Rows, Rows, usize, usize) {
     let t2 = ts * ts;
     // Column of v(k), a(k) for k ≥ 1; sample 0 is the constant start.
     let v = |k: usize| 2 * (k - 1);
-    let a = |k: usize| 2 * (k - 1) + 1;
+    let a = a_column;
     let t = 2 * kf;
     let n = 2 * kf + 1;
     let x0 = p.start;
@@ -584,6 +584,11 @@ fn sparse_rows(p: &SampledProblem, kf: usize) -> (Rows, Rows, usize, usize) {
     (eq, ineq, n, t)
 }
 
+/// The sparse form's column of `a(k)`, `k ≥ 1` (`a(0)` is the start's).
+fn a_column(k: usize) -> usize {
+    2 * (k - 1) + 1
+}
+
 fn build_sparse(p: &SampledProblem, kf: usize) -> ElasticLp {
     let (eq, ineq, n, t) = sparse_rows(p, kf);
     let layout = JerkLayout::FromAcceleration {
@@ -600,8 +605,7 @@ fn build_sparse(p: &SampledProblem, kf: usize) -> ElasticLp {
 fn build_smoothing(p: &SampledProblem, kf: usize, slack_cap: f64) -> ElasticLp {
     let (eq, mut ineq, n, t) = sparse_rows(p, kf);
     ineq.push(&[(t, 1.0)], slack_cap);
-    // Column of a(k), k ≥ 1, as in the sparse form; a(0) is a constant.
-    let a = |k: usize| 2 * (k - 1) + 1;
+    let a = a_column;
     let d = |k: usize| n + k;
     let inv = 1.0 / p.ts;
     for k in 0..kf.saturating_sub(1) {

@@ -768,7 +768,7 @@ pub fn plan(request: &PlanRequest, settings: &PlannerSettings) -> Result<Plan, P
         settings,
         probes: Vec::new(),
     };
-    let (kf_star, jerk, minimality, first_guess) = if lb == 0 {
+    let (kf_star, mut jerk, minimality, first_guess) = if lb == 0 {
         (0, Vec::new(), Minimality::ZeroSteps, 0)
     } else {
         if lb > max_steps && trivial <= max_steps {
@@ -795,55 +795,60 @@ pub fn plan(request: &PlanRequest, settings: &PlannerSettings) -> Result<Plan, P
             });
         }
         let g = guess.clamp(lb, max_steps);
-        let gap = match settings.method {
-            Method::Certified => settings.step_gap,
-            Method::Lp => 0,
-        };
-        let found = (gap > 0)
-            .then(|| prober.within_gap(lb, gap, max_steps))
-            .flatten();
-        let (kf, jerk, minimality) = if let Some((kf, jerk)) = found {
-            let minimality = if kf == lb {
-                Minimality::BelowLowerBound
-            } else {
-                Minimality::WithinGap
-            };
-            (kf, jerk, minimality)
-        } else {
-            search(&mut prober, lb, g, max_steps).map_err(|e| match e {
-                SearchError::Plan(e) => e,
-                SearchError::Exhausted(violation) => {
-                    no_feasible_horizon(settings, request.ts, violation)
-                }
-            })?
-        };
+        let (kf, jerk, minimality) = decide(&mut prober, lb, g, max_steps)?;
         (kf, jerk, minimality, g)
     };
-    let decided_by_lp = prober
-        .probes
-        .iter()
-        .any(|p| p.kf == kf_star && p.feasible && p.by == Proof::Lp);
-    let (jerk, smoothing) = if settings.smooth_lp_jerk && decided_by_lp {
-        let (smooth, probe) = smoothest(
-            &problem,
-            kf_star,
-            settings.tolerance,
-            settings.max_solver_iterations,
-        );
-        (smooth.unwrap_or(jerk), Some(probe))
-    } else {
-        (jerk, None)
-    };
-    let stats = SearchStats {
+    let mut stats = SearchStats {
         probes: prober.probes,
         lower_bound: lb,
         first_guess,
         guess_source,
         continuous_time,
         minimality,
-        smoothing,
+        smoothing: None,
     };
+    if settings.smooth_lp_jerk && stats.feasible_by(kf_star) == Some(Proof::Lp) {
+        let (smooth, probe) = smoothest(
+            &problem,
+            kf_star,
+            settings.tolerance,
+            settings.max_solver_iterations,
+        );
+        jerk = smooth.unwrap_or(jerk);
+        stats.smoothing = Some(probe);
+    }
     Ok(prepared.assemble(request, jerk, kf_star, stats))
+}
+
+/// `kf*`, its jerk and how `kf* − 1` is known infeasible: the first
+/// certified horizon within the step gap, else the search.
+fn decide(
+    prober: &mut Prober,
+    lb: usize,
+    g: usize,
+    max_steps: usize,
+) -> Result<(usize, Vec<f64>, Minimality), PlanError> {
+    let settings = prober.settings;
+    let gap = match settings.method {
+        Method::Certified => settings.step_gap,
+        Method::Lp => 0,
+    };
+    if gap > 0 {
+        if let Some((kf, jerk)) = prober.within_gap(lb, gap, max_steps) {
+            let minimality = if kf == lb {
+                Minimality::BelowLowerBound
+            } else {
+                Minimality::WithinGap
+            };
+            return Ok((kf, jerk, minimality));
+        }
+    }
+    search(prober, lb, g, max_steps).map_err(|e| match e {
+        SearchError::Plan(e) => e,
+        SearchError::Exhausted(violation) => {
+            no_feasible_horizon(settings, prober.problem.ts, violation)
+        }
+    })
 }
 
 /// The search's first guess and where it came from.
