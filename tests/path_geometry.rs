@@ -193,3 +193,49 @@ fn open_path_extends_straight_beyond_its_ends() {
     assert!((proj.s - (path.length() + 0.5)).abs() < 1e-9, "{proj:?}");
     assert_eq!(path.curvature(path.length() + 0.2), 0.0);
 }
+
+/// The nearest of the path points every millimetre of arc length in
+/// `[lo, hi]`: its distance from `p`, m.
+fn brute_force_distance(path: &Path, p: Point2<f64>, lo: f64, hi: f64) -> f64 {
+    let n = ((hi - lo) / 1e-3).ceil() as usize;
+    (0..=n)
+        .map(|k| (p - path.point(lo + (hi - lo) * k as f64 / n as f64)).norm())
+        .fold(f64::INFINITY, f64::min)
+}
+
+proptest::proptest! {
+    #[test]
+    fn projection_is_the_nearest_point_of_the_searched_window(
+        closed in proptest::bool::ANY,
+        at in 0.0..1.0f64,
+        offset in -0.3..0.3f64,
+        slide in -0.5..0.5f64,
+        hint_error in -0.2..0.2f64,
+    ) {
+        let path = if closed { figure_eight() } else { s_curve() };
+        // Beyond an open path's ends too: `slide` reaches half a metre out.
+        let s = path.length() * at + slide;
+        let p = path.point(s) + offset * path.normal(s);
+        let hint = s + hint_error;
+        let proj = path.project(p, Some(hint));
+        let foot = path.point(proj.s);
+        let distance = (p - foot).norm();
+        // The window is 1 m either side of the hint (the default).
+        let nearest = brute_force_distance(&path, p, hint - 1.0, hint + 1.0);
+        proptest::prop_assert!(distance <= nearest + 1e-9, "{proj:?}: {distance} > {nearest}");
+        proptest::prop_assert!((proj.lateral.abs() - distance).abs() < 1e-9, "{proj:?}: {distance}");
+        proptest::prop_assert!(
+            (p - foot).dot(&path.tangent(proj.s)).abs() < 1e-9,
+            "the foot {proj:?} is not orthogonal"
+        );
+    }
+}
+
+#[test]
+fn open_path_extends_straight_before_its_start() {
+    let path = s_curve();
+    let behind = path.point(0.0) - 0.4 * path.tangent(0.0) + 0.1 * path.normal(0.0);
+    let proj = path.project(behind, Some(0.0));
+    assert!((proj.s + 0.4).abs() < 1e-12, "{proj:?}");
+    assert!((proj.lateral - 0.1).abs() < 1e-12, "{proj:?}");
+}

@@ -133,6 +133,11 @@ pub struct Path {
     /// The coarse index: the path sampled densely, and the arc length of each sample.
     index_points: Vec<Point2<f64>>,
     index_s: Vec<f64>,
+    /// The piece and spline parameter of each index sample.
+    index_at: Vec<(usize, f64)>,
+    /// A circle around each run of [`BLOCK`] index segments (centre, radius
+    /// in m), so a window search skips the runs that cannot be nearest.
+    blocks: Vec<(Point2<f64>, f64)>,
     /// The same samples as a parry2d polyline, for the global nearest search.
     index: parry2d::shape::Polyline,
     /// Half-width of the arc-length window searched around a hint, m.
@@ -141,6 +146,39 @@ pub struct Path {
 
 /// Largest spacing of the coarse index, m.
 const INDEX_SPACING: f64 = 0.02;
+/// Index segments per bounding circle.
+const BLOCK: usize = 8;
+
+/// The foot of a projection: on the spline (piece and parameter) or on
+/// the straight extension beyond an open path's end (arc length, m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Foot {
+    Spline { piece: usize, u: f64 },
+    Beyond { s: f64 },
+}
+
+/// A circle around each run of [`BLOCK`] segments of the polyline
+/// `points`: the centroid of the run's vertices, and the largest distance
+/// from it to one of them (m).
+fn bounding_circles(points: &[Point2<f64>]) -> Vec<(Point2<f64>, f64)> {
+    let segments = points.len().saturating_sub(1);
+    (0..segments.div_ceil(BLOCK))
+        .map(|b| {
+            let run = &points[b * BLOCK..=((b + 1) * BLOCK).min(segments)];
+            let sum = run.iter().fold(Vector2::zeros(), |acc, p| acc + p.coords);
+            let centre = Point2::from(sum / run.len() as f64);
+            let radius = run.iter().map(|p| (p - centre).norm()).fold(0.0, f64::max);
+            (centre, radius)
+        })
+        .collect()
+}
+
+/// Keeps `(d, foot)` in `best` if it is strictly nearer.
+fn offer(best: &mut Option<(f64, Foot)>, d: f64, foot: Foot) {
+    if best.is_none_or(|(bd, _)| d < bd) {
+        *best = Some((d, foot));
+    }
+}
 
 /// `a` wrapped into [-π, π), rad.
 pub fn wrap_angle(a: f64) -> f64 {
@@ -222,7 +260,8 @@ impl Path {
 
         let mut index_points = Vec::new();
         let mut index_s = Vec::new();
-        for piece in &pieces {
+        let mut index_at = Vec::new();
+        for (i, piece) in pieces.iter().enumerate() {
             let piece_len = piece.table[spline::SUB];
             let n = ((piece_len / INDEX_SPACING).ceil() as usize).max(8);
             for k in 0..n {
@@ -231,12 +270,15 @@ impl Path {
                 let p = piece.r(u);
                 index_points.push(Point2::new(p.x, p.y));
                 index_s.push(piece.s0 + ds);
+                index_at.push((i, u));
             }
         }
         let last = pieces.last().expect("at least one piece");
         let end = last.r(last.h);
         index_points.push(Point2::new(end.x, end.y));
         index_s.push(length);
+        index_at.push((pieces.len() - 1, last.h));
+        let blocks = bounding_circles(&index_points);
         let vertices = index_points
             .iter()
             .map(|p| parry2d::math::Vector::new(p.x as f32, p.y as f32))
@@ -249,6 +291,8 @@ impl Path {
             knot_s,
             index_points,
             index_s,
+            index_at,
+            blocks,
             index,
             search_window: 1.0,
         })
@@ -340,11 +384,11 @@ impl Path {
     }
     /// Pose (position and heading) at `s`.
     pub fn pose(&self, s: f64) -> Pose {
-        let p = self.point(s);
+        let (p, t, _) = self.frame(s);
         Pose {
             x: p.x,
             y: p.y,
-            theta: self.heading(s),
+            theta: t.y.atan2(t.x),
         }
     }
     /// Signed curvature `κ(s)`, 1/m (positive turning left); 0 on the straight extensions.
@@ -384,8 +428,7 @@ impl Path {
         self.project_with_tangent(point, hint).0
     }
 
-    /// [`Path::project`] and the unit tangent there, from one evaluation
-    /// of the spline.
+    /// [`Path::project`] and the unit tangent there.
     fn project_with_tangent(
         &self,
         point: Point2<f64>,
@@ -395,8 +438,7 @@ impl Path {
             Some(h) if h.is_finite() => self.nearest_in_window(point, h),
             _ => self.nearest_global(point),
         };
-        let s = self.refine(point, coarse);
-        let (at, t, _) = self.frame(s);
+        let (at, t, s) = self.foot_frame(self.refine(point, coarse));
         let lateral = (point - at).dot(&Vector2::new(-t.y, t.x));
         let s = if self.closed {
             s.rem_euclid(self.length)
@@ -416,7 +458,43 @@ impl Path {
         }
     }
 
-    fn nearest_global(&self, point: Point2<f64>) -> f64 {
+    /// The foot at arc length `s`.
+    fn foot_of(&self, s: f64) -> Foot {
+        let s = if self.closed {
+            s.rem_euclid(self.length)
+        } else {
+            s
+        };
+        if s < 0.0 || s > self.length {
+            return Foot::Beyond { s };
+        }
+        let i = self.knot_s[..self.pieces.len()]
+            .partition_point(|k| *k <= s)
+            .saturating_sub(1);
+        let piece = &self.pieces[i];
+        Foot::Spline {
+            piece: i,
+            u: piece.u_at(s - piece.s0),
+        }
+    }
+
+    /// Position, unit tangent and arc length of a foot.
+    fn foot_frame(&self, foot: Foot) -> (Point2<f64>, Vector2<f64>, f64) {
+        match foot {
+            Foot::Spline { piece, u } => {
+                let p = &self.pieces[piece];
+                let r = p.r(u);
+                (Point2::new(r.x, r.y), p.dr(u).normalize(), p.s0 + p.s_at(u))
+            }
+            Foot::Beyond { s } => {
+                let (end, t, _) = self.frame(s.clamp(0.0, self.length));
+                let beyond = s - s.clamp(0.0, self.length);
+                (end + beyond * t, t, s)
+            }
+        }
+    }
+
+    fn nearest_global(&self, point: Point2<f64>) -> Foot {
         use parry2d::query::PointQueryWithLocation;
         use parry2d::shape::SegmentPointLocation;
         let query = parry2d::math::Vector::new(point.x as f32, point.y as f32);
@@ -437,94 +515,206 @@ impl Path {
         };
         // The f32 index is only coarse: finish on the f64 samples around it.
         self.nearest_in_range(point, s - 4.0 * INDEX_SPACING, s + 4.0 * INDEX_SPACING)
-            .unwrap_or(s)
+            .unwrap_or_else(|| self.foot_of(s))
     }
 
-    fn nearest_in_window(&self, point: Point2<f64>, hint: f64) -> f64 {
+    fn nearest_in_window(&self, point: Point2<f64>, hint: f64) -> Foot {
         let w = self.search_window;
         self.nearest_in_range(point, hint - w, hint + w)
-            .unwrap_or(hint)
+            .unwrap_or_else(|| self.foot_of(hint))
     }
 
     /// Nearest point of the index segments whose arc length lies in `[lo, hi]`
     /// (wrapping on a closed path; extending beyond the ends on an open one).
-    fn nearest_in_range(&self, point: Point2<f64>, lo: f64, hi: f64) -> Option<f64> {
-        let n = self.index_points.len();
-        let mut best: Option<(f64, f64)> = None;
-        let mut consider = |s: f64, q: Point2<f64>| {
-            let d = (point - q).norm_squared();
-            if best.is_none_or(|(bd, _)| d < bd) {
-                best = Some((d, s));
-            }
-        };
-        let ranges: Vec<(f64, f64, f64)> = if self.closed {
-            // Shift the window into [0, L) copies: (lo, hi, offset).
-            let mut v = Vec::new();
-            let mut offset = (lo / self.length).floor() * self.length;
-            while offset < hi {
-                v.push((
-                    (lo - offset).max(0.0),
-                    (hi - offset).min(self.length),
-                    offset,
-                ));
-                offset += self.length;
-            }
-            v
-        } else {
-            vec![(lo.max(0.0), hi.min(self.length), 0.0)]
-        };
-        for (a, b, offset) in ranges {
-            let start = self.index_s.partition_point(|s| *s < a).saturating_sub(1);
-            let end = self.index_s.partition_point(|s| *s <= b).min(n - 1);
-            for k in start..end.max(start + 1).min(n - 1) {
-                let (p, q) = (self.index_points[k], self.index_points[k + 1]);
-                let seg = q - p;
-                let len2 = seg.norm_squared();
-                let t = if len2 > 0.0 {
-                    ((point - p).dot(&seg) / len2).clamp(0.0, 1.0)
-                } else {
-                    0.0
-                };
-                let s = self.index_s[k] + t * (self.index_s[k + 1] - self.index_s[k]);
-                consider(s + offset, p + t * seg);
-            }
-        }
+    fn nearest_in_range(&self, point: Point2<f64>, lo: f64, hi: f64) -> Option<Foot> {
+        let mut best: Option<(f64, Foot)> = None;
+        // The run around the window's centre first, so the others prune.
+        let mid = 0.5 * (lo + hi);
+        self.for_segment_ranges(mid, mid, |range| self.scan(point, range, &mut best));
+        self.for_segment_ranges(lo, hi, |range| self.scan(point, range, &mut best));
         // Beyond the ends of an open path, the straight extensions.
         if !self.closed {
             if lo < 0.0 {
                 let along = (point - self.point(0.0))
                     .dot(&self.tangent(0.0))
                     .clamp(lo, 0.0);
-                consider(along, self.point(along));
+                let d = (point - self.point(along)).norm_squared();
+                offer(&mut best, d, Foot::Beyond { s: along });
             }
             if hi > self.length {
                 let along = (point - self.point(self.length))
                     .dot(&self.tangent(self.length))
                     .clamp(0.0, hi - self.length);
-                consider(self.length + along, self.point(self.length + along));
+                let s = self.length + along;
+                let d = (point - self.point(s)).norm_squared();
+                offer(&mut best, d, Foot::Beyond { s });
             }
         }
-        best.map(|(_, s)| s)
+        best.map(|(_, foot)| foot)
     }
 
-    /// Newton steps on `(p − r(s))·T(s) = 0`, kept near the coarse answer.
-    fn refine(&self, point: Point2<f64>, coarse: f64) -> f64 {
-        let mut s = coarse;
+    /// Calls `each` with the index segments `start..stop` whose arc length
+    /// meets `[lo, hi]`, once per lap on a closed path.
+    fn for_segment_ranges(&self, lo: f64, hi: f64, mut each: impl FnMut(std::ops::Range<usize>)) {
+        let n = self.index_points.len();
+        let mut lap = |a: f64, b: f64| {
+            if a <= b {
+                let start = self.index_s.partition_point(|s| *s < a).saturating_sub(1);
+                let end = self.index_s.partition_point(|s| *s <= b).min(n - 1);
+                each(start..end.max(start + 1).min(n - 1));
+            }
+        };
+        if self.closed {
+            let mut offset = (lo / self.length).floor() * self.length;
+            while offset <= hi {
+                lap((lo - offset).max(0.0), (hi - offset).min(self.length));
+                offset += self.length;
+            }
+        } else {
+            lap(lo.max(0.0), hi.min(self.length));
+        }
+    }
+
+    /// Offers each segment of `segments` to `best`, skipping every run of
+    /// [`BLOCK`] whose circle is farther than the best so far.
+    fn scan(
+        &self,
+        point: Point2<f64>,
+        segments: std::ops::Range<usize>,
+        best: &mut Option<(f64, Foot)>,
+    ) {
+        let mut k = segments.start;
+        while k < segments.end {
+            let block = k / BLOCK;
+            let run_end = ((block + 1) * BLOCK).min(segments.end);
+            let (centre, radius) = self.blocks[block];
+            let gap = (point - centre).norm() - radius;
+            let bound = best.map_or(f64::INFINITY, |(d, _)| d);
+            if gap <= 0.0 || gap * gap < bound {
+                for k in k..run_end {
+                    let (d, foot) = self.segment_foot(point, k);
+                    offer(best, d, foot);
+                }
+            }
+            k = run_end;
+        }
+    }
+
+    /// Squared distance to index segment `k` and the foot on it.
+    fn segment_foot(&self, point: Point2<f64>, k: usize) -> (f64, Foot) {
+        let (p, q) = (self.index_points[k], self.index_points[k + 1]);
+        let seg = q - p;
+        let len2 = seg.norm_squared();
+        let t = if len2 > 0.0 {
+            ((point - p).dot(&seg) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let (piece, u0) = self.index_at[k];
+        let (next, u1) = self.index_at[k + 1];
+        let u1 = if next == piece {
+            u1
+        } else {
+            self.pieces[piece].h
+        };
+        let d = (point - (p + t * seg)).norm_squared();
+        (
+            d,
+            Foot::Spline {
+                piece,
+                u: u0 + t * (u1 - u0),
+            },
+        )
+    }
+
+    /// Newton steps on `(p − r(u))·r'(u) = 0` in the spline parameter,
+    /// crossing into the neighbouring piece or onto an open path's straight
+    /// extension, and kept within `2 · INDEX_SPACING` of the coarse foot.
+    fn refine(&self, point: Point2<f64>, coarse: Foot) -> Foot {
+        match coarse {
+            Foot::Spline { piece, u } => self.refine_on_spline(point, piece, u),
+            Foot::Beyond { s } => {
+                let at_start = s <= 0.0;
+                self.beyond(point, at_start).unwrap_or_else(|| {
+                    let piece = if at_start { 0 } else { self.pieces.len() - 1 };
+                    let u = if at_start { 0.0 } else { self.pieces[piece].h };
+                    self.refine_on_spline(point, piece, u)
+                })
+            }
+        }
+    }
+
+    fn refine_on_spline(&self, point: Point2<f64>, mut piece: usize, mut u: f64) -> Foot {
         let reach = 2.0 * INDEX_SPACING;
+        let mut moved = 0.0;
         for _ in 0..12 {
-            let (at, t, kappa) = self.frame(s);
-            let e = point - at;
-            let n = Vector2::new(-t.y, t.x);
-            let along = e.dot(&t);
-            let denom = (1.0 - kappa * e.dot(&n)).max(0.2);
-            let next = (s + along / denom).clamp(coarse - reach, coarse + reach);
-            let done = (next - s).abs() < 1e-13 * (1.0 + self.length);
-            s = next;
-            if done {
+            let p = &self.pieces[piece];
+            let e = point.coords - p.r(u);
+            let d1 = p.dr(u);
+            let speed2 = d1.norm_squared();
+            let curvature_term = (speed2 - e.dot(&p.ddr(u))).max(0.2 * speed2);
+            let speed = speed2.sqrt();
+            let ds = (e.dot(&d1) / curvature_term * speed).clamp(-reach - moved, reach - moved);
+            moved += ds;
+            let was = u;
+            u += ds / speed;
+            if u > p.h {
+                match self.next_piece(piece) {
+                    Some(n) => (piece, u) = (n, u - p.h),
+                    None if was == p.h => {
+                        return self
+                            .beyond(point, false)
+                            .unwrap_or(Foot::Spline { piece, u: p.h })
+                    }
+                    None => u = p.h,
+                }
+            } else if u < 0.0 {
+                match self.previous_piece(piece) {
+                    Some(n) => (piece, u) = (n, u + self.pieces[n].h),
+                    None if was == 0.0 => {
+                        return self
+                            .beyond(point, true)
+                            .unwrap_or(Foot::Spline { piece, u: 0.0 })
+                    }
+                    None => u = 0.0,
+                }
+            }
+            if ds.abs() < 1e-13 * (1.0 + self.length) {
                 break;
             }
         }
-        s
+        Foot::Spline { piece, u }
+    }
+
+    /// The foot on the straight extension beyond the start (or the end) of
+    /// an open path, if `point` lies beyond it.
+    fn beyond(&self, point: Point2<f64>, at_start: bool) -> Option<Foot> {
+        let (end_s, sign) = if at_start {
+            (0.0, -1.0)
+        } else {
+            (self.length, 1.0)
+        };
+        let (end, t, _) = self.frame(end_s);
+        let along = (point - end).dot(&t) * sign;
+        (along > 0.0).then_some(Foot::Beyond {
+            s: end_s + sign * along,
+        })
+    }
+
+    fn next_piece(&self, piece: usize) -> Option<usize> {
+        match piece + 1 {
+            n if n < self.pieces.len() => Some(n),
+            _ if self.closed => Some(0),
+            _ => None,
+        }
+    }
+
+    fn previous_piece(&self, piece: usize) -> Option<usize> {
+        match piece {
+            0 if self.closed => Some(self.pieces.len() - 1),
+            0 => None,
+            n => Some(n - 1),
+        }
     }
 
     /// `(min κ, max κ)` over the path, 1/m, sampled every `spacing` m.

@@ -23,6 +23,8 @@ pub(crate) struct Piece {
     pub s0: f64,
     /// Arc length at each sub-interval boundary `u = h j / SUB`, from `s0`.
     pub table: [f64; SUB + 1],
+    /// `|r'(u)|` at each sub-interval boundary (`ds/du`).
+    pub speed: [f64; SUB + 1],
 }
 
 /// Sub-intervals per piece of the arc-length table.
@@ -68,7 +70,22 @@ impl Piece {
         }
         sum * half
     }
+    /// The sub-interval `j` holding `u` and its start `h j / SUB`.
+    fn sub_of_u(&self, u: f64) -> (usize, f64) {
+        let j = ((u / self.h * SUB as f64) as usize).min(SUB - 1);
+        (j, self.h * j as f64 / SUB as f64)
+    }
+    /// Arc length from the piece start to `u`, m.
+    pub fn s_at(&self, u: f64) -> f64 {
+        let (j, lo) = self.sub_of_u(u.clamp(0.0, self.h));
+        self.table[j] + self.arc(lo, u.clamp(0.0, self.h))
+    }
     /// The parameter `u` where the arc length from the piece start is `ds`.
+    ///
+    /// The start is the cubic Hermite interpolant of `u(s)` on the table's
+    /// sub-interval (its slopes `1/|r'|` are known at both ends), which is
+    /// within `O(Δs⁴)`; Newton steps on the Gauss–Legendre arc then finish
+    /// to round-off in one or two.
     pub fn u_at(&self, ds: f64) -> f64 {
         let j = match self.table.binary_search_by(|x| x.total_cmp(&ds)) {
             Ok(j) => j.min(SUB - 1),
@@ -79,11 +96,17 @@ impl Piece {
             self.h * (j + 1) as f64 / SUB as f64,
         );
         let span = self.table[j + 1] - self.table[j];
-        let mut u = if span > 0.0 {
-            lo + (hi - lo) * ((ds - self.table[j]) / span)
-        } else {
-            lo
-        };
+        if span <= 0.0 {
+            return lo;
+        }
+        let x = ((ds - self.table[j]) / span).clamp(0.0, 1.0);
+        let (m0, m1) = (span / self.speed[j], span / self.speed[j + 1]);
+        let (x2, x3) = (x * x, x * x * x);
+        let mut u = lo * (2.0 * x3 - 3.0 * x2 + 1.0)
+            + m0 * (x3 - 2.0 * x2 + x)
+            + hi * (3.0 * x2 - 2.0 * x3)
+            + m1 * (x3 - x2);
+        u = u.clamp(lo, hi);
         for _ in 0..8 {
             let f = self.table[j] + self.arc(lo, u) - ds;
             let speed = self.dr(u).norm();
@@ -194,7 +217,11 @@ pub(crate) fn build(points: &[Point2<f64>], closed: bool) -> Vec<Piece> {
             h: hi,
             s0,
             table: [0.0; SUB + 1],
+            speed: [0.0; SUB + 1],
         };
+        for j in 0..=SUB {
+            piece.speed[j] = piece.dr(hi * j as f64 / SUB as f64).norm();
+        }
         for j in 0..SUB {
             let (u0, u1) = (hi * j as f64 / SUB as f64, hi * (j + 1) as f64 / SUB as f64);
             piece.table[j + 1] = piece.table[j] + piece.arc(u0, u1);
