@@ -4,8 +4,10 @@
 //!
 //! # Construction
 //! 1. Take a continuous-time profile that lasts exactly `kf·Ts` and keeps
-//!    the limits ([`profile_of_duration`]): two velocity changes and a
-//!    cruise, its cruise velocity held a margin below the velocity bound.
+//!    the limits ([`profile_of_duration`](super::continuous::profile_of_duration)):
+//!    two velocity changes and a cruise, its cruise velocity held a margin
+//!    below the velocity bound. Each correction round (step 3) continues
+//!    from the last round's cruise velocity, the first from the cap.
 //! 2. Project it onto the samples ([`project_runs`]): a period inside one
 //!    phase takes the phase's jerk; a period that holds a switch opens a
 //!    window of two periods whose jerks put the sampled acceleration and
@@ -37,7 +39,7 @@
 //! the LP. It can never be wrong: step 4 is the same check that accepts an
 //! LP's answer.
 
-use super::continuous::{profile_of_duration, Phase, Profile};
+use super::continuous::{profile_of_duration_near, Phase, Profile};
 use super::dynamics::integrate;
 use super::lp::{violation, SampledProblem};
 use super::{Limits, State};
@@ -54,9 +56,19 @@ const HALVINGS: usize = 6;
 /// Cruise caps tried.
 const CAP_TRIES: usize = 3;
 
+/// A verified jerk sequence: the proof that its horizon is feasible.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Certificate {
+    /// Jerk of each step, m/s³.
+    pub jerk: Vec<f64>,
+    /// Its worst violation of the sampled limits and the goal, SI units
+    /// (at most the tolerance it was certified for).
+    pub violation: f64,
+}
+
 /// A jerk sequence of `kf` steps that meets the sampled limits and lands on
 /// the goal within `tolerance`, or `None` when the construction finds none.
-pub fn certify(problem: &SampledProblem, kf: usize, tolerance: f64) -> Option<Vec<f64>> {
+pub fn certify(problem: &SampledProblem, kf: usize, tolerance: f64) -> Option<Certificate> {
     direct(problem, kf, tolerance).or_else(|| braked(problem, kf, tolerance))
 }
 
@@ -65,7 +77,7 @@ pub fn certify(problem: &SampledProblem, kf: usize, tolerance: f64) -> Option<Ve
 /// the continuous-time limit): its first jerk puts sample 1 on the bound,
 /// and the rest is certified from there. The profile's own way back inside
 /// is shorter than a period, so its projection cannot keep sample 1 in.
-fn braked(problem: &SampledProblem, kf: usize, tolerance: f64) -> Option<Vec<f64>> {
+fn braked(problem: &SampledProblem, kf: usize, tolerance: f64) -> Option<Certificate> {
     let (x0, ts) = (problem.start, problem.ts);
     let coast = x0.v + ts * x0.a;
     let target = if coast > problem.v_hi {
@@ -83,13 +95,14 @@ fn braked(problem: &SampledProblem, kf: usize, tolerance: f64) -> Option<Vec<f64
         start: integrate(x0, first, ts),
         ..*problem
     };
-    let mut jerk = direct(&rest, kf - 1, tolerance)?;
+    let mut jerk = direct(&rest, kf - 1, tolerance)?.jerk;
     jerk.insert(0, first);
-    (violation(problem, &jerk) <= tolerance).then_some(jerk)
+    let violation = violation(problem, &jerk);
+    (violation <= tolerance).then_some(Certificate { jerk, violation })
 }
 
 /// Steps 1–4 from the problem's own start.
-fn direct(problem: &SampledProblem, kf: usize, tolerance: f64) -> Option<Vec<f64>> {
+fn direct(problem: &SampledProblem, kf: usize, tolerance: f64) -> Option<Certificate> {
     if kf == 0 {
         return None;
     }
@@ -118,8 +131,9 @@ fn direct(problem: &SampledProblem, kf: usize, tolerance: f64) -> Option<Vec<f64
     let mut cap = bound + 0.5 * tolerance;
     for _ in 0..CAP_TRIES {
         let jerk = aimed(problem, &limits, cap, kf)?;
-        if violation(problem, &jerk) <= tolerance {
-            return Some(jerk);
+        let violation = violation(problem, &jerk);
+        if violation <= tolerance {
+            return Some(Certificate { jerk, violation });
         }
         let excess = velocity_excess(problem, &jerk);
         if excess <= tolerance {
@@ -134,12 +148,13 @@ fn direct(problem: &SampledProblem, kf: usize, tolerance: f64) -> Option<Vec<f64
 /// its bounds, m/s.
 fn velocity_excess(problem: &SampledProblem, jerk: &[f64]) -> f64 {
     let mut x = problem.start;
-    let mut worst: f64 = 0.0;
+    let (mut top, mut bottom) = (f64::NEG_INFINITY, f64::INFINITY);
     for &j in &jerk[..jerk.len().saturating_sub(1)] {
         x = integrate(x, j, problem.ts);
-        worst = worst.max(x.v - problem.v_hi).max(problem.v_lo - x.v);
+        top = top.max(x.v);
+        bottom = bottom.min(x.v);
     }
-    worst
+    (top - problem.v_hi).max(problem.v_lo - bottom).max(0.0)
 }
 
 /// Steps 1–3: the projected sequence, aimed so that it lands on the goal.
@@ -149,9 +164,14 @@ fn velocity_excess(problem: &SampledProblem, jerk: &[f64]) -> f64 {
 fn aimed(problem: &SampledProblem, limits: &Limits, cap: f64, kf: usize) -> Option<Vec<f64>> {
     let duration = kf as f64 * problem.ts;
     let goal = problem.goal;
+    // The cruise of the last round's profile: the next aim is near. The
+    // first round starts at the cap, where a long move cruises.
+    let cruise = std::cell::Cell::new(Some(cap.min(limits.v_max)));
     let miss_of = |aim: [f64; 2]| -> Option<([f64; 2], Runs)> {
         let aim = State::new(aim[0], aim[1], goal.a);
-        let profile = profile_of_duration(problem.start, aim, limits, cap, duration)?;
+        let (profile, vm) =
+            profile_of_duration_near(problem.start, aim, limits, cap, duration, cruise.get())?;
+        cruise.set(vm);
         let runs = project_runs(&profile, problem, kf);
         // A run of constant jerk integrates in one go, exactly.
         let end = runs.iter().fold(problem.start, |x, &(j, n)| {
@@ -386,7 +406,9 @@ mod tests {
     #[test]
     fn example_one_is_certified_at_its_minimum_horizon() {
         let p = problem_of(1, 0.01);
-        let jerk = certify(&p, 538, 1e-6).expect("certificate at kf* = 538");
+        let jerk = certify(&p, 538, 1e-6)
+            .expect("certificate at kf* = 538")
+            .jerk;
         assert_eq!(jerk.len(), 538);
         assert!(violation(&p, &jerk) <= 1e-6);
     }
@@ -394,7 +416,7 @@ mod tests {
     #[test]
     fn certified_jerk_is_constant_between_switches() {
         let p = problem_of(1, 0.01);
-        let jerk = certify(&p, 540, 1e-6).unwrap();
+        let jerk = certify(&p, 540, 1e-6).unwrap().jerk;
         let changes = jerk
             .windows(2)
             .filter(|w| (w[1] - w[0]).abs() > 1e-12)
@@ -421,7 +443,7 @@ mod tests {
     }
 
     fn certified(p: &SampledProblem, kf: usize) -> Vec<f64> {
-        let jerk = certify(p, kf, 1e-6).expect("a certificate");
+        let jerk = certify(p, kf, 1e-6).expect("a certificate").jerk;
         assert_eq!(jerk.len(), kf);
         assert!(violation(p, &jerk) <= 1e-6);
         jerk

@@ -246,7 +246,11 @@ impl Junctions<'_> {
     /// Total time through `(vm, 0)` with the cruise that covers what is
     /// left, if a cruise at `vm` can.
     fn with_cruise(&self, vm: f64) -> Option<(f64, Through)> {
-        let t = self.through(vm, 0.0)?;
+        self.cruise_after(vm, self.through(vm, 0.0)?)
+    }
+
+    /// [`Junctions::with_cruise`] of the changes `t` through `(vm, 0)`.
+    fn cruise_after(&self, vm: f64, t: Through) -> Option<(f64, Through)> {
         let scale = 1.0 + (self.goal.s - self.start.s).abs();
         if t.remaining.abs() <= 1e-12 * scale {
             Some((t.time, t))
@@ -290,19 +294,15 @@ impl Junctions<'_> {
         grid
     }
 
-    /// The fastest profile without cruise through a junction of
-    /// acceleration `am`: `(time, vm)` over the roots of `D(vm, am) = Δs`.
-    fn fastest_root(&self, am: f64, grid: &[f64]) -> Option<(f64, f64)> {
-        self.roots(am, grid)
-            .into_iter()
-            .min_by(|a, b| a.1.total_cmp(&b.1))
-            .map(|(vm, t)| (t, vm))
-    }
-
     /// Every root `vm` of `D(vm, am) = Δs` on `grid` with its time:
     /// `(vm, time)`.
     fn roots(&self, am: f64, grid: &[f64]) -> Vec<(f64, f64)> {
         let values: Vec<Option<f64>> = grid.iter().map(|&vm| self.remaining(vm, am)).collect();
+        self.roots_of(am, grid, &values)
+    }
+
+    /// [`Junctions::roots`] from the remainders `values` on `grid`.
+    fn roots_of(&self, am: f64, grid: &[f64], values: &[Option<f64>]) -> Vec<(f64, f64)> {
         let mut found = Vec::new();
         for w in 0..grid.len().saturating_sub(1) {
             let (Some(r_lo), Some(r_hi)) = (values[w], values[w + 1]) else {
@@ -347,12 +347,19 @@ fn zero_optimum(j: &Junctions, grid: &[f64]) -> Option<(f64, f64, f64)> {
             best = Some((t, vm, cruise));
         }
     };
-    for &vm in grid {
-        if let Some((t, through)) = j.with_cruise(vm) {
+    // Each junction's changes once, for its cruise and for the roots.
+    let throughs: Vec<Option<Through>> = grid.iter().map(|&vm| j.through(vm, 0.0)).collect();
+    for (&vm, through) in grid.iter().zip(&throughs) {
+        if let Some((t, through)) = through.and_then(|t| j.cruise_after(vm, t)) {
             keep(t, vm, t - through.time);
         }
     }
-    if let Some((t, vm)) = j.fastest_root(0.0, grid) {
+    let remainders: Vec<Option<f64>> = throughs.iter().map(|t| t.map(|t| t.remaining)).collect();
+    let fastest = j
+        .roots_of(0.0, grid, &remainders)
+        .into_iter()
+        .min_by(|a, b| a.1.total_cmp(&b.1));
+    if let Some((vm, t)) = fastest {
         keep(t, vm, 0.0);
     }
     best
@@ -441,12 +448,85 @@ pub fn profile_of_duration(
     cruise_cap: f64,
     duration: f64,
 ) -> Option<Profile> {
+    profile_of_duration_near(start, goal, limits, cruise_cap, duration, None).map(|p| p.0)
+}
+
+/// [`profile_of_duration`], continued from the cruise velocity `near`
+/// (m/s) of a profile that solved a nearby problem: the root is bracketed
+/// by steps that grow from `near`, so a small change of the goal (a
+/// certificate's correction round) costs a few dozen evaluations instead
+/// of the grid's hundreds. Without `near`, or where no root lies close to
+/// it, the full search. Also gives the cruise velocity, where the profile
+/// has a cruise, for the next call.
+pub fn profile_of_duration_near(
+    start: State,
+    goal: State,
+    limits: &Limits,
+    cruise_cap: f64,
+    duration: f64,
+    near: Option<f64>,
+) -> Option<(Profile, Option<f64>)> {
     let j = Junctions::new(start, goal, limits);
     let total = |vm: f64| j.with_cruise(vm).map(|(t, _)| t - duration);
-    let mut grid = j.velocity_grid(STRETCH_GRID, 0.0);
-    let Some((_, best, _)) = zero_optimum(&j, &grid) else {
-        return bent_profile_of_duration(&j, duration);
+    let lasting = |vm: f64| {
+        let (t, through) = j.with_cruise(vm)?;
+        ((t - duration).abs() <= 1e-9 * (1.0 + duration)).then(|| {
+            (
+                profile_of(start, &through, (t - through.time).max(0.0)),
+                Some(vm),
+            )
+        })
     };
+    if let Some(found) = near
+        .and_then(|vm| root_near(&total, vm, cruise_cap))
+        .and_then(lasting)
+    {
+        return Some(found);
+    }
+    match cruise_of_duration(&j, cruise_cap, duration) {
+        Some(vm) => lasting(vm),
+        None => bent_profile_of_duration(&j, duration).map(|p| (p, None)),
+    }
+}
+
+/// Relative size of the first bracketing step of [`root_near`].
+const NEAR_STEP: f64 = 1e-9;
+/// Growths (×4 each) of that step before the full search takes over.
+const NEAR_GROWTHS: usize = 12;
+
+/// A root of `total` bracketed between `near` and a point stepped away from
+/// it on the side the secant points to, the step growing fourfold; the
+/// cruise keeps `0 < |vm| ≤ cap` and its sign.
+fn root_near(total: &impl Fn(f64) -> Option<f64>, near: f64, cap: f64) -> Option<f64> {
+    let f0 = total(near)?;
+    if f0 == 0.0 {
+        return Some(near);
+    }
+    let mut step = NEAR_STEP * (1.0 + near.abs());
+    let slope = (total(near + step)? - f0) / step;
+    let toward = if slope * f0 > 0.0 { -1.0 } else { 1.0 };
+    let inside = |v: f64| v.abs() <= cap && v.signum() == near.signum();
+    for _ in 0..NEAR_GROWTHS {
+        let v = near + toward * step;
+        if !inside(v) {
+            return None;
+        }
+        let f = total(v)?;
+        if f.signum() != f0.signum() {
+            return illinois(total, (near, f0), (v, f));
+        }
+        step *= 4.0;
+    }
+    None
+}
+
+/// The cruise velocity of [`profile_of_duration`] from the grid: of the
+/// roots of the total time, the one nearest the time-optimal profile.
+fn cruise_of_duration(j: &Junctions, cruise_cap: f64, duration: f64) -> Option<f64> {
+    let limits = j.limits;
+    let total = |vm: f64| j.with_cruise(vm).map(|(t, _)| t - duration);
+    let mut grid = j.velocity_grid(STRETCH_GRID, 0.0);
+    let (_, best, _) = zero_optimum(j, &grid)?;
     // The optimum and the fastest cruises allowed.
     grid.extend([
         best,
@@ -489,12 +569,7 @@ pub fn profile_of_duration(
             }
         }
     }
-    let Some((_, vm)) = found else {
-        return bent_profile_of_duration(&j, duration);
-    };
-    let (t, through) = j.with_cruise(vm)?;
-    ((t - duration).abs() <= 1e-9 * (1.0 + duration))
-        .then(|| profile_of(start, &through, (t - through.time).max(0.0)))
+    found.map(|f| f.1)
 }
 
 /// A profile from `start` to `goal` that lasts exactly `duration` s and
@@ -729,5 +804,36 @@ mod tests {
                 "{d} {v} {a} {j}: {estimate} vs {exact}"
             );
         }
+    }
+
+    fn assert_same_profile(a: &Profile, b: &Profile) {
+        assert_eq!(a.phases.len(), b.phases.len(), "{a:?} vs {b:?}");
+        for (x, y) in a.phases.iter().zip(&b.phases) {
+            assert!((x.0 - y.0).abs() < 1e-9 && x.1 == y.1, "{a:?} vs {b:?}");
+        }
+    }
+
+    #[test]
+    fn a_warm_start_finds_the_profile_of_the_full_search() {
+        let limits = Limits::symmetric(0.65, 0.5, 0.5);
+        let start = State::at_rest(0.0);
+        // Example 1 (optimum 5.3769 s) stretched to 5.5 s: a cruise below 0.65.
+        let duration = 5.5;
+        let (_, vm) =
+            profile_of_duration_near(start, State::at_rest(2.0), &limits, 0.65, duration, None)
+                .unwrap();
+        let vm = vm.expect("a cruise");
+        assert!(vm > 0.5 && vm < 0.65, "{vm}");
+        // A correction round's small move of the goal.
+        let moved = State::at_rest(2.0 + 1e-6);
+        let scratch = profile_of_duration(start, moved, &limits, 0.65, duration).unwrap();
+        let (near, _) =
+            profile_of_duration_near(start, moved, &limits, 0.65, duration, Some(vm)).unwrap();
+        assert_same_profile(&near, &scratch);
+        // A hint far from every root: the full search takes over.
+        let (far, _) =
+            profile_of_duration_near(start, moved, &limits, 0.65, duration, Some(0.01)).unwrap();
+        assert_same_profile(&far, &scratch);
+        assert!((scratch.duration() - duration).abs() < 1e-9);
     }
 }

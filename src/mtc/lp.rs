@@ -229,23 +229,43 @@ fn terminal_error(x: State, goal: State) -> f64 {
 /// Simulates `jerk` exactly and returns its worst violation of the sampled
 /// bounds (samples `1 .. kf-1`) and of the terminal state.
 pub fn violation(problem: &SampledProblem, jerk: &[f64]) -> f64 {
+    let Some((&last, inner)) = jerk.split_last() else {
+        return terminal_violation(problem, problem.start);
+    };
+    // Extremes first, bounds after: `max(x) − c = max(x − c)` exactly
+    // (rounding is monotone), and five independent running extremes keep
+    // the loop from waiting on one chain of comparisons.
     let mut x = problem.start;
-    let mut worst: f64 = 0.0;
-    let kf = jerk.len();
-    for (k, &j) in jerk.iter().enumerate() {
-        worst = worst.max((j.abs() - problem.j_max).max(0.0));
+    let (mut v_top, mut v_bottom) = (f64::NEG_INFINITY, f64::INFINITY);
+    let (mut a_top, mut a_bottom) = (f64::NEG_INFINITY, f64::INFINITY);
+    let mut j_top = last.abs();
+    for &j in inner {
+        j_top = j_top.max(j.abs());
         x = integrate(x, j, problem.ts);
-        if k + 1 < kf {
-            worst = worst
-                .max(x.v - problem.v_hi)
-                .max(problem.v_lo - x.v)
-                .max(x.a - problem.a_hi)
-                .max(problem.a_lo - x.a);
-        }
+        v_top = v_top.max(x.v);
+        v_bottom = v_bottom.min(x.v);
+        a_top = a_top.max(x.a);
+        a_bottom = a_bottom.min(x.a);
     }
+    let x = integrate(x, last, problem.ts);
+    // A NaN jerk would drop out of every `max`; it reaches the end state.
+    if !(x.s.is_finite() && x.v.is_finite() && x.a.is_finite()) {
+        return f64::INFINITY;
+    }
+    (j_top - problem.j_max)
+        .max(v_top - problem.v_hi)
+        .max(problem.v_lo - v_bottom)
+        .max(a_top - problem.a_hi)
+        .max(problem.a_lo - a_bottom)
+        .max(0.0)
+        .max(terminal_violation(problem, x))
+}
+
+/// How far the end state `x` misses the goal (the position weighted by
+/// [`SampledProblem::goal_weight`]).
+fn terminal_violation(problem: &SampledProblem, x: State) -> f64 {
     let goal = problem.goal;
-    worst
-        .max((x.s - goal.s).abs() / problem.goal_weight)
+    ((x.s - goal.s).abs() / problem.goal_weight)
         .max((x.v - goal.v).abs())
         .max((x.a - goal.a).abs())
 }
@@ -736,5 +756,64 @@ fn assemble(eq: Rows, ineq: Rows, n: usize, t: usize, jerk: JerkLayout, kf: usiz
         n_ineq,
         jerk,
         kf,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn problem() -> SampledProblem {
+        SampledProblem {
+            start: State::new(0.0, 0.1, 0.0),
+            goal: State::new(0.05, 0.1, 0.0),
+            v_lo: 0.0,
+            v_hi: 0.2,
+            a_lo: -0.3,
+            a_hi: 0.3,
+            j_max: 1.0,
+            ts: 0.1,
+            goal_weight: 1.0,
+        }
+    }
+
+    /// The worst violation sample by sample, as the definition reads.
+    fn per_sample(p: &SampledProblem, jerk: &[f64]) -> f64 {
+        let mut x = p.start;
+        let mut worst: f64 = 0.0;
+        for (k, &j) in jerk.iter().enumerate() {
+            worst = worst.max(j.abs() - p.j_max);
+            x = integrate(x, j, p.ts);
+            if k + 1 < jerk.len() {
+                worst = worst.max(x.v - p.v_hi).max(p.v_lo - x.v);
+                worst = worst.max(x.a - p.a_hi).max(p.a_lo - x.a);
+            }
+        }
+        worst.max(terminal_violation(p, x))
+    }
+
+    #[test]
+    fn violation_is_the_worst_sample_of_the_definition() {
+        let p = problem();
+        // Jerks that push each bound in turn, and one past the jerk bound.
+        let sequences: [&[f64]; 5] = [
+            &[0.0; 5],
+            &[1.0, 1.0, 1.0, 1.0, 1.0],
+            &[-1.0, -1.0, -1.0, 0.5, 0.5],
+            &[3.0, -3.0, 3.0, -3.0],
+            &[0.2, -0.4, 0.1, 0.05, 0.0, -0.1, 0.3],
+        ];
+        for jerk in sequences {
+            let expected = per_sample(&p, jerk);
+            assert_eq!(violation(&p, jerk), expected, "{jerk:?}");
+        }
+        // The bounds do not apply at the last sample, only the goal does.
+        assert_eq!(violation(&p, &[]), terminal_violation(&p, p.start));
+    }
+
+    #[test]
+    fn violation_of_a_nan_jerk_is_infinite() {
+        let p = problem();
+        assert_eq!(violation(&p, &[0.0, f64::NAN, 0.0]), f64::INFINITY);
     }
 }

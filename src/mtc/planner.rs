@@ -60,10 +60,10 @@
 
 use serde::Serialize;
 
-use super::certificate::certify;
+use super::certificate::{certify, Certificate};
 use super::continuous::min_time;
 use super::lp::{
-    smoothest, test_horizon, violation, Feasibility, LpProbe, Proof, SampledProblem, GOAL_WEIGHT,
+    smoothest, test_horizon, Feasibility, LpProbe, Proof, SampledProblem, GOAL_WEIGHT,
 };
 use super::outside_limits::{
     proposition1, recover, start_violations, Proposition1, Recovery, RecoveryBounds,
@@ -472,8 +472,9 @@ enum SearchError {
 impl Prober<'_> {
     fn run(&self, kf: usize) -> Result<(Feasibility, LpProbe), PlanError> {
         if self.settings.method == Method::Certified {
-            if let Some(jerk) = certify(self.problem, kf, self.settings.tolerance) {
-                let violation = violation(self.problem, &jerk);
+            if let Some(Certificate { jerk, violation }) =
+                certify(self.problem, kf, self.settings.tolerance)
+            {
                 let probe = certified_probe(kf, violation);
                 return Ok((Feasibility::Feasible { jerk, violation }, probe));
             }
@@ -491,10 +492,9 @@ impl Prober<'_> {
     /// feasible, with its jerk; LPs are left to the search.
     fn within_gap(&mut self, lb: usize, gap: usize, max_steps: usize) -> Option<(usize, Vec<f64>)> {
         for kf in lb..=(lb + gap).min(max_steps) {
-            if let Some(jerk) = certify(self.problem, kf, self.settings.tolerance) {
-                let probe = certified_probe(kf, violation(self.problem, &jerk));
-                self.probes.push(probe);
-                return Some((kf, jerk));
+            if let Some(certificate) = certify(self.problem, kf, self.settings.tolerance) {
+                self.probes.push(certified_probe(kf, certificate.violation));
+                return Some((kf, certificate.jerk));
             }
         }
         None
