@@ -39,7 +39,7 @@
 //! the LP. It can never be wrong: step 4 is the same check that accepts an
 //! LP's answer.
 
-use super::continuous::{profile_of_duration_near, Phase, Profile};
+use super::continuous::{profile_of_duration_near, Junction, Phase, Profile};
 use super::dynamics::integrate;
 use super::lp::{violation, SampledProblem};
 use super::{Limits, State};
@@ -164,14 +164,16 @@ fn velocity_excess(problem: &SampledProblem, jerk: &[f64]) -> f64 {
 fn aimed(problem: &SampledProblem, limits: &Limits, cap: f64, kf: usize) -> Option<Vec<f64>> {
     let duration = kf as f64 * problem.ts;
     let goal = problem.goal;
-    // The cruise of the last round's profile: the next aim is near. The
-    // first round starts at the cap, where a long move cruises.
-    let cruise = std::cell::Cell::new(Some(cap.min(limits.v_max)));
+    // The junction of the last round's profile: the next aim is near. The
+    // first round starts from a cruise at the cap, where a long move cruises.
+    let junction = std::cell::Cell::new(Some(Junction::Cruise {
+        vm: cap.min(limits.v_max),
+    }));
     let miss_of = |aim: [f64; 2]| -> Option<([f64; 2], Runs)> {
         let aim = State::new(aim[0], aim[1], goal.a);
-        let (profile, vm) =
-            profile_of_duration_near(problem.start, aim, limits, cap, duration, cruise.get())?;
-        cruise.set(vm);
+        let (profile, found) =
+            profile_of_duration_near(problem.start, aim, limits, cap, duration, junction.get())?;
+        junction.set(Some(found));
         let runs = project_runs(&profile, problem, kf);
         // A run of constant jerk integrates in one go, exactly.
         let end = runs.iter().fold(problem.start, |x, &(j, n)| {

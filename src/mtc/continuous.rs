@@ -451,21 +451,39 @@ pub fn profile_of_duration(
     profile_of_duration_near(start, goal, limits, cruise_cap, duration, None).map(|p| p.0)
 }
 
-/// [`profile_of_duration`], continued from the cruise velocity `near`
-/// (m/s) of a profile that solved a nearby problem: the root is bracketed
-/// by steps that grow from `near`, so a small change of the goal (a
-/// certificate's correction round) costs a few dozen evaluations instead
-/// of the grid's hundreds. Without `near`, or where no root lies close to
-/// it, the full search. Also gives the cruise velocity, where the profile
-/// has a cruise, for the next call.
+/// Where a profile of prescribed duration joins its two velocity changes:
+/// the warm start of the next [`profile_of_duration_near`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Junction {
+    /// A cruise at `vm`, m/s.
+    Cruise {
+        /// Cruise velocity, m/s.
+        vm: f64,
+    },
+    /// No cruise: the changes meet at velocity `vm` (m/s) and
+    /// acceleration `am` (m/s²).
+    Bent {
+        /// Junction velocity, m/s.
+        vm: f64,
+        /// Junction acceleration, m/s².
+        am: f64,
+    },
+}
+
+/// [`profile_of_duration`], continued from the junction `near` of a
+/// profile that solved a nearby problem: the root is bracketed by steps
+/// that grow from `near`, so a small change of the goal (a certificate's
+/// correction round) costs a few dozen evaluations instead of the grids'
+/// hundreds or thousands. Without `near`, or where no root lies close to
+/// it, the full search. Also gives the junction found, for the next call.
 pub fn profile_of_duration_near(
     start: State,
     goal: State,
     limits: &Limits,
     cruise_cap: f64,
     duration: f64,
-    near: Option<f64>,
-) -> Option<(Profile, Option<f64>)> {
+    near: Option<Junction>,
+) -> Option<(Profile, Junction)> {
     let j = Junctions::new(start, goal, limits);
     let total = |vm: f64| j.with_cruise(vm).map(|(t, _)| t - duration);
     let lasting = |vm: f64| {
@@ -473,19 +491,24 @@ pub fn profile_of_duration_near(
         ((t - duration).abs() <= 1e-9 * (1.0 + duration)).then(|| {
             (
                 profile_of(start, &through, (t - through.time).max(0.0)),
-                Some(vm),
+                Junction::Cruise { vm },
             )
         })
     };
-    if let Some(found) = near
-        .and_then(|vm| root_near(&total, vm, cruise_cap))
-        .and_then(lasting)
-    {
-        return Some(found);
+    let cruising = |v: f64, from: f64| v.abs() <= cruise_cap && v.signum() == from.signum();
+    let warm = match near {
+        Some(Junction::Cruise { vm }) => {
+            root_near(&total, vm, |v| cruising(v, vm)).and_then(lasting)
+        }
+        Some(Junction::Bent { vm, am }) => bent_near(&j, duration, vm, am),
+        None => None,
+    };
+    if warm.is_some() {
+        return warm;
     }
     match cruise_of_duration(&j, cruise_cap, duration) {
         Some(vm) => lasting(vm),
-        None => bent_profile_of_duration(&j, duration).map(|p| (p, None)),
+        None => bent_profile_of_duration(&j, duration),
     }
 }
 
@@ -494,30 +517,58 @@ const NEAR_STEP: f64 = 1e-9;
 /// Growths (×4 each) of that step before the full search takes over.
 const NEAR_GROWTHS: usize = 12;
 
-/// A root of `total` bracketed between `near` and a point stepped away from
-/// it on the side the secant points to, the step growing fourfold; the
-/// cruise keeps `0 < |vm| ≤ cap` and its sign.
-fn root_near(total: &impl Fn(f64) -> Option<f64>, near: f64, cap: f64) -> Option<f64> {
-    let f0 = total(near)?;
+/// A root of `f` bracketed between `near` and a point stepped away from
+/// it on the side the secant points to, the step growing fourfold while
+/// the point stays `inside`.
+fn root_near(
+    f: &impl Fn(f64) -> Option<f64>,
+    near: f64,
+    inside: impl Fn(f64) -> bool,
+) -> Option<f64> {
+    let f0 = f(near)?;
     if f0 == 0.0 {
         return Some(near);
     }
     let mut step = NEAR_STEP * (1.0 + near.abs());
-    let slope = (total(near + step)? - f0) / step;
+    let slope = (f(near + step)? - f0) / step;
     let toward = if slope * f0 > 0.0 { -1.0 } else { 1.0 };
-    let inside = |v: f64| v.abs() <= cap && v.signum() == near.signum();
     for _ in 0..NEAR_GROWTHS {
-        let v = near + toward * step;
-        if !inside(v) {
+        let x = near + toward * step;
+        if !inside(x) {
             return None;
         }
-        let f = total(v)?;
-        if f.signum() != f0.signum() {
-            return illinois(total, (near, f0), (v, f));
+        let fx = f(x)?;
+        if fx.signum() != f0.signum() {
+            return illinois(f, (near, f0), (x, fx));
         }
         step *= 4.0;
     }
     None
+}
+
+/// The profile without cruise whose junction `(vm, am)` lies near the
+/// given one: for each `am` the distance's root `vm` near the old one, and
+/// over `am` the root of the time.
+fn bent_near(j: &Junctions, duration: f64, vm: f64, am: f64) -> Option<(Profile, Junction)> {
+    let l = j.limits;
+    let velocity = |v: f64| (l.v_min..=l.v_max).contains(&v);
+    let root_at = |a: f64| root_near(&|v| j.remaining(v, a), vm, velocity);
+    let time = |a: f64| {
+        let v = root_at(a)?;
+        j.through(v, a).map(|t| t.time - duration)
+    };
+    let am = root_near(&time, am, |a| (l.a_min..=l.a_max).contains(&a))?;
+    let vm = root_at(am)?;
+    let through = j.through(vm, am)?;
+    let scale = 1.0 + (j.goal.s - j.start.s).abs();
+    ((through.time - duration).abs() <= 1e-9 * (1.0 + duration)
+        && through.remaining.abs() <= 1e-9 * scale)
+        .then(|| {
+            (
+                profile_of(j.start, &through, 0.0),
+                Junction::Bent { vm, am },
+            )
+        })
 }
 
 /// The cruise velocity of [`profile_of_duration`] from the grid: of the
@@ -581,7 +632,7 @@ fn cruise_of_duration(j: &Junctions, cruise_cap: f64, duration: f64) -> Option<f
 /// durations between the optimum and the fastest profile through `am = 0`
 /// (e.g. a start on the optimum's last bang), which [`profile_of_duration`]
 /// cannot stretch to.
-fn bent_profile_of_duration(j: &Junctions, duration: f64) -> Option<Profile> {
+fn bent_profile_of_duration(j: &Junctions, duration: f64) -> Option<(Profile, Junction)> {
     let l = j.limits;
     let ams: Vec<f64> = (0..=CURVE_GRID)
         .map(|i| l.a_min + (l.a_max - l.a_min) * i as f64 / CURVE_GRID as f64)
@@ -618,7 +669,10 @@ fn bent_profile_of_duration(j: &Junctions, duration: f64) -> Option<Profile> {
             };
             let through = j.through(vm, am)?;
             if (through.time - duration).abs() <= 1e-9 * (1.0 + duration) {
-                return Some(profile_of(j.start, &through, 0.0));
+                return Some((
+                    profile_of(j.start, &through, 0.0),
+                    Junction::Bent { vm, am },
+                ));
             }
         }
     }
@@ -822,8 +876,11 @@ mod tests {
         let (_, vm) =
             profile_of_duration_near(start, State::at_rest(2.0), &limits, 0.65, duration, None)
                 .unwrap();
-        let vm = vm.expect("a cruise");
+        let Junction::Cruise { vm } = vm else {
+            panic!("{vm:?} has no cruise");
+        };
         assert!(vm > 0.5 && vm < 0.65, "{vm}");
+        let vm = Junction::Cruise { vm };
         // A correction round's small move of the goal.
         let moved = State::at_rest(2.0 + 1e-6);
         let scratch = profile_of_duration(start, moved, &limits, 0.65, duration).unwrap();
@@ -831,9 +888,44 @@ mod tests {
             profile_of_duration_near(start, moved, &limits, 0.65, duration, Some(vm)).unwrap();
         assert_same_profile(&near, &scratch);
         // A hint far from every root: the full search takes over.
-        let (far, _) =
-            profile_of_duration_near(start, moved, &limits, 0.65, duration, Some(0.01)).unwrap();
+        let (far, _) = profile_of_duration_near(
+            start,
+            moved,
+            &limits,
+            0.65,
+            duration,
+            Some(Junction::Cruise { vm: 0.01 }),
+        )
+        .unwrap();
         assert_same_profile(&far, &scratch);
         assert!((scratch.duration() - duration).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_warm_start_follows_a_profile_without_cruise() {
+        // Example 3 half-way: on the optimum's last bang, so a profile of a
+        // longer duration bends its junction off `am = 0`.
+        let limits = Limits::symmetric(1.0, 0.5, 0.5);
+        let start = State::new(
+            1.496_988_555_682_928,
+            0.500_850_511_188_557,
+            -0.481_942_163_825_303,
+        );
+        let goal = State::new(2.167, 0.5, 0.5);
+        let duration = 2.01;
+        let (_, junction) =
+            profile_of_duration_near(start, goal, &limits, 1.0, duration, None).unwrap();
+        assert!(matches!(junction, Junction::Bent { .. }), "{junction:?}");
+        let moved = State::new(2.167 + 1e-6, 0.5 - 1e-7, 0.5);
+        let scratch = profile_of_duration(start, moved, &limits, 1.0, duration).unwrap();
+        let (near, _) =
+            profile_of_duration_near(start, moved, &limits, 1.0, duration, Some(junction)).unwrap();
+        assert_same_profile(&near, &scratch);
+        assert!((near.duration() - duration).abs() < 1e-9);
+        let end = near.end();
+        assert!(
+            (end.s - moved.s).abs() < 1e-8 && (end.v - moved.v).abs() < 1e-8,
+            "{end:?}"
+        );
     }
 }
