@@ -47,22 +47,24 @@ impl Trajectory {
     /// Simulates `jerk` from `start` exactly.
     pub fn from_jerk(start: State, jerk: Vec<f64>, ts: f64) -> Self {
         let mut states = Vec::with_capacity(jerk.len() + 1);
+        states.push(start);
         let mut x = start;
-        states.push(x);
-        for &j in &jerk {
+        // A mapped slice iterator has an exact length: no capacity checks.
+        states.extend(jerk.iter().map(|&j| {
             x = integrate(x, j, ts);
-            states.push(x);
-        }
+            x
+        }));
         Self { ts, jerk, states }
     }
 
     /// Appends another trajectory that starts where this one ends.
     pub(crate) fn append(&mut self, other: Trajectory) {
         let mut x = *self.states.last().expect("a trajectory has a start");
-        for &j in &other.jerk {
-            x = integrate(x, j, self.ts);
-            self.states.push(x);
-        }
+        let ts = self.ts;
+        self.states.extend(other.jerk.iter().map(|&j| {
+            x = integrate(x, j, ts);
+            x
+        }));
         self.jerk.extend(other.jerk);
     }
 
