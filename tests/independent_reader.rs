@@ -4,33 +4,14 @@
 //! by `tests/python/setup.sh` (which `.ci/run` calls; the tests call it too,
 //! and it does nothing when the environment is already there).
 
+mod common;
+
 use std::collections::BTreeMap;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
-use std::sync::OnceLock;
 
-fn venv_python() -> &'static Path {
-    static PYTHON: OnceLock<PathBuf> = OnceLock::new();
-    PYTHON.get_or_init(|| {
-        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-        let venv = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
-            .parent()
-            .unwrap()
-            .join("python-venv");
-        let o = Command::new("bash")
-            .arg(root.join("tests/python/setup.sh"))
-            .arg(&venv)
-            .output()
-            .expect("bash runs");
-        assert!(
-            o.status.success(),
-            "tests/python/setup.sh failed: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
-        venv.join("bin/python")
-    })
-}
+use common::python::venv_python;
 
 /// The reader's JSON report, or its error message.
 fn read(path: &Path) -> Result<serde_json::Value, String> {

@@ -6,7 +6,8 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::{Args, ValueEnum};
 
-use itersteer::world::{World, WorldSummary};
+use itersteer::record::output::write_atomically;
+use itersteer::world::{topp, World, WorldSummary};
 
 #[derive(Debug, Clone, Copy, ValueEnum, PartialEq)]
 enum Format {
@@ -22,6 +23,11 @@ pub struct CheckArgs {
     /// Output format.
     #[arg(long, value_enum, default_value = "text")]
     format: Format,
+    /// Also write the no-jerk bound's speed envelope as CSV (`s,cap,speed`:
+    /// m, the curvature and `v_max` cap in m/s, the bound's speed in m/s),
+    /// every millimetre of arc length from the start to the goal.
+    #[arg(long, value_name = "FILE.csv")]
+    envelope: Option<PathBuf>,
 }
 
 fn text(world: &World, s: &WorldSummary) -> String {
@@ -90,6 +96,11 @@ fn text(world: &World, s: &WorldSummary) -> String {
             );
         }
     }
+    let _ = writeln!(
+        out,
+        "  no-jerk bound      {:.3} s to the goal (time-optimal under the caps and a, without the jerk limit)",
+        s.no_jerk_bound
+    );
     for w in &s.envelope_warnings {
         let _ = writeln!(out, "  warning            {w}");
     }
@@ -102,9 +113,24 @@ pub fn run(args: CheckArgs) -> Result<()> {
         None => World::default_world(),
     };
     let summary = world.summary();
+    if let Some(file) = &args.envelope {
+        write_envelope(&world, file)?;
+    }
     match args.format {
         Format::Text => print!("{}", text(&world, &summary)),
         Format::Json => println!("{}", serde_json::to_string_pretty(&summary)?),
     }
+    Ok(())
+}
+
+/// The bound's envelope as CSV, written through a temporary file.
+fn write_envelope(world: &World, file: &std::path::Path) -> Result<()> {
+    let bound = topp::no_jerk_bound(world, topp::GRID_SPACING);
+    let mut csv = String::from("s,cap,speed\n");
+    for (i, (cap, speed)) in bound.cap.iter().zip(&bound.speed).enumerate() {
+        let s = bound.s_start + bound.spacing * i as f64;
+        let _ = writeln!(csv, "{s},{cap},{speed}");
+    }
+    write_atomically(file, csv.as_bytes())?;
     Ok(())
 }

@@ -4,6 +4,7 @@
 pub mod envelope;
 mod overrides;
 pub mod spec;
+pub mod topp;
 mod validate;
 
 use std::path::Path as FsPath;
@@ -131,6 +132,8 @@ pub struct WorldSummary {
     /// Where the world is outside the supported envelope
     /// ([`envelope`]), one line each.
     pub envelope_warnings: Vec<String>,
+    /// The no-jerk time-optimal bound on the time to goal ([`topp`]), s.
+    pub no_jerk_bound: f64,
 }
 
 impl World {
@@ -228,6 +231,7 @@ impl World {
                 .iter()
                 .map(ToString::to_string)
                 .collect(),
+            no_jerk_bound: topp::no_jerk_bound(self, topp::GRID_SPACING).time,
         }
     }
 }

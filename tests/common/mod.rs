@@ -1,6 +1,8 @@
 //! Checks shared by the planner's integration tests.
 #![allow(dead_code)]
 
+pub mod python;
+
 use itersteer::mtc::{feasibility, Plan, PlanRequest, PlannerSettings};
 
 /// The plan ends at the goal within `tol` in s, v and a.
