@@ -251,3 +251,42 @@ fn full_horizon_sampling_replans_at_the_worlds_ts() {
         summary.checks
     );
 }
+
+#[test]
+fn a_failed_search_reports_the_lps_it_solved() {
+    // The same stop that cannot be made: every horizon up to 2 000 steps
+    // is tested, and the LPs that proved them infeasible are its cost.
+    let limits = Limits::symmetric(1.0, 0.5, 1.0).with_v_min(0.0);
+    let request = PlanRequest::new(
+        State::new(0.0, 1.0, 0.0),
+        State::new(0.3, 0.0, 0.0),
+        limits,
+        0.01,
+    );
+    let settings = PlannerSettings::default().max_steps(2000);
+    let err = plan(&request, &settings).unwrap_err();
+    assert!(err.lp_solves() >= 1, "{err:?}");
+    // Not part of the message.
+    assert!(!err.to_string().contains("LP"), "{err}");
+}
+
+#[test]
+fn a_relaxed_replan_counts_the_lps_of_its_failed_attempt() {
+    // Paper example 1 near its goal: a replan with the planning margin
+    // finds no horizon, the retry with the full limits a certificate.
+    let w = world("worlds/paper_example_1.toml", &[]);
+    let (summary, rec) = run_recorded(&w, 1);
+    let relaxed: Vec<_> = rec.replans.iter().filter(|(r, _)| r.relaxed).collect();
+    assert!(!relaxed.is_empty(), "no relaxed replan");
+    for (r, plan) in relaxed {
+        let ReplanOutcome::Planned { lp_solves, .. } = r.outcome else {
+            panic!("{:?}", r.outcome);
+        };
+        let retry = plan.as_ref().unwrap().lp_solves();
+        assert!(
+            lp_solves > retry,
+            "{lp_solves} LPs against {retry} of the retry"
+        );
+    }
+    assert!(summary.lp_solves_max >= 1);
+}

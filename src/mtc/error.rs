@@ -64,6 +64,8 @@ pub enum PlanError {
         violation: f64,
         /// The tolerance it had to meet.
         tolerance: f64,
+        /// The LPs the failed search solved (its cost; not in the message).
+        lp_solves: usize,
     },
     /// The interior-point solver returned neither a solution nor anything
     /// that could be verified, even on the retry.
@@ -74,4 +76,14 @@ pub enum PlanError {
         /// Clarabel's status, as text.
         status: String,
     },
+}
+
+impl PlanError {
+    /// The LPs solved before the planner gave up: what a failed plan cost.
+    pub fn lp_solves(&self) -> usize {
+        match self {
+            PlanError::NoFeasibleHorizon { lp_solves, .. } => *lp_solves,
+            _ => 0,
+        }
+    }
 }

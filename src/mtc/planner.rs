@@ -445,13 +445,19 @@ fn continuous_lower_bound(p: &SampledProblem, tolerance: f64) -> Option<(usize, 
 /// minimum time (computed to about 1e-12).
 const BOUND_SLACK: f64 = 1e-9;
 
-fn no_feasible_horizon(settings: &PlannerSettings, ts: f64, violation: f64) -> PlanError {
+fn no_feasible_horizon(
+    settings: &PlannerSettings,
+    ts: f64,
+    violation: f64,
+    lp_solves: usize,
+) -> PlanError {
     PlanError::NoFeasibleHorizon {
         max_steps: settings.max_steps,
         horizon: settings.max_steps as f64 * ts,
         ts,
         violation,
         tolerance: settings.tolerance,
+        lp_solves,
     }
 }
 
@@ -498,6 +504,11 @@ impl Prober<'_> {
             }
         }
         None
+    }
+
+    /// The LPs solved so far.
+    fn lp_solves(&self) -> usize {
+        self.probes.iter().filter(|p| p.by == Proof::Lp).count()
     }
 
     fn one(&mut self, kf: usize) -> Result<Feasibility, SearchError> {
@@ -776,14 +787,16 @@ pub fn plan(request: &PlanRequest, settings: &PlannerSettings) -> Result<Plan, P
             // as the LP search would, with the least violation at the cap.
             return Err(match prober.one(max_steps) {
                 Ok(Feasibility::Infeasible { violation, .. }) => {
-                    no_feasible_horizon(settings, request.ts, violation)
+                    no_feasible_horizon(settings, request.ts, violation, prober.lp_solves())
                 }
                 Ok(Feasibility::Feasible { .. }) => PlanError::Solver {
                     kf: max_steps,
                     status: "feasible below the continuous-time lower bound".into(),
                 },
                 Err(SearchError::Plan(e)) => e,
-                Err(SearchError::Exhausted(v)) => no_feasible_horizon(settings, request.ts, v),
+                Err(SearchError::Exhausted(v)) => {
+                    no_feasible_horizon(settings, request.ts, v, prober.lp_solves())
+                }
             });
         }
         if lb > max_steps {
@@ -846,7 +859,7 @@ fn decide(
     search(prober, lb, g, max_steps).map_err(|e| match e {
         SearchError::Plan(e) => e,
         SearchError::Exhausted(violation) => {
-            no_feasible_horizon(settings, prober.problem.ts, violation)
+            no_feasible_horizon(settings, prober.problem.ts, violation, prober.lp_solves())
         }
     })
 }
@@ -983,7 +996,12 @@ fn least_violation(request: &PlanRequest, settings: &PlannerSettings) -> Result<
         }
     }
     let Some((violation, kf, jerk)) = best else {
-        return Err(no_feasible_horizon(settings, request.ts, f64::INFINITY));
+        return Err(no_feasible_horizon(
+            settings,
+            request.ts,
+            f64::INFINITY,
+            probes.len(),
+        ));
     };
     let (constraint, amount) = given_up(&problem, &jerk);
     if constraint == GivenUp::GoalPosition {

@@ -14,13 +14,13 @@
 //!   [`Supervisor::due`]).
 //! - **Horizon sampling**: a replan covers the whole way to the goal at
 //!   the world's `Ts` (`supervisor.horizon_sampling = "full"`, the
-//!   default), with the planner's step gap of [`STEP_GAP`]: 99.4 % of the
-//!   shipped suite's replans need no LP (95.7 % when minimality is proved
-//!   too). `"adaptive"` is kept for comparison: when the time left exceeds
+//!   default), with the planner's step gap of [`STEP_GAP`]: 98.8 % of the
+//!   shipped suite's replans need no LP, the LPs of a failed attempt under
+//!   the planning margin counted (95.7 % when minimality is proved too). `"adaptive"` is kept for comparison: when the time left exceeds
 //!   [`MAX_PLAN_STEPS`] periods it samples with `Ts` doubled (up to 32
 //!   `Ts`), and its hint, a few coarse steps above the continuous-time
 //!   bound, costs an LP at `hint − 1` in nearly every replan; the 10 Hz
-//!   figure-eight runs at 22× real time with it against 129× at full
+//!   figure-eight runs at 25× real time with it against 241× at full
 //!   resolution, and arrives later (75.4 s against 68.7 s).
 //! - **Bracket hint**: each replan passes the previous plan's steps minus
 //!   the steps elapsed since; the certified search starts there when it
@@ -425,8 +425,10 @@ impl Supervisor {
         };
         let mut relaxed = false;
         let outcome = match plan(&request, &settings) {
-            Ok(p) => self.adopt(step, measured, p),
-            Err(_) => {
+            Ok(p) => self.adopt(step, measured, p, 0),
+            Err(e) => {
+                // What the failed attempt cost counts with the replan.
+                let spent = e.lp_solves();
                 // The margin is a preference: a state that needs the full
                 // limits to reach the goal gets them, and where no horizon
                 // meets even those, the least-violation plan.
@@ -439,7 +441,7 @@ impl Supervisor {
                     ..request
                 };
                 match plan_least_violation(&retry, &settings) {
-                    Ok(p) => self.adopt(step, measured, p),
+                    Ok(p) => self.adopt(step, measured, p, spent),
                     Err(e) => self.failed(e),
                 }
             }
@@ -487,13 +489,15 @@ impl Supervisor {
             || stop < l.v_min - mv
     }
 
-    /// Makes `p` the active plan from step `step`; its outcome.
-    fn adopt(&mut self, step: u64, measured: State, p: Plan) -> ReplanOutcome {
+    /// Makes `p` the active plan from step `step`; its outcome, with the
+    /// `spent` LPs of a failed attempt before it.
+    fn adopt(&mut self, step: u64, measured: State, p: Plan, spent: usize) -> ReplanOutcome {
+        let lp_solves = p.lp_solves() + spent;
         let outcome = match p.degradation {
             Some(degradation) => ReplanOutcome::Degraded {
                 kf_star: p.kf_star,
                 tf: p.tf(),
-                lp_solves: p.lp_solves(),
+                lp_solves,
                 degradation,
             },
             None => {
@@ -501,7 +505,7 @@ impl Supervisor {
                 ReplanOutcome::Planned {
                     kf_star: p.kf_star,
                     tf: p.tf(),
-                    lp_solves: p.lp_solves(),
+                    lp_solves,
                     recovery: p.recovery.clone().filter(|_| outside),
                     slowdown: p.recovery.is_some() && !outside,
                     proposition1_holds: p.proposition1.holds,
