@@ -331,3 +331,80 @@ fn horizon_sampling_is_adaptive_or_full() {
         itersteer::world::HorizonSampling::Full
     );
 }
+
+/// The base world with one speed zone of these fields.
+fn refused_zone(fields: &str) -> String {
+    refused_extra(&format!("\n[[speed_zones]]\n{fields}\n"))
+}
+
+#[test]
+fn speed_zone_fields_are_validated() {
+    let zone = |s0: &str, s1: &str, v: &str| format!("s_start = {s0}\ns_end = {s1}\nv_max = {v}");
+    assert_eq!(
+        refused_zone(&zone("-1.0", "2.0", "0.3")),
+        "bad.toml:45: speed_zones[0].s_start = -1: must not be negative"
+    );
+    assert_eq!(
+        refused_zone(&zone("4.0", "4.0", "0.3")),
+        "bad.toml:46: speed_zones[0].s_end = 4: must be above s_start = 4"
+    );
+    assert_eq!(
+        refused_zone(&zone("4.0", "12.0", "0.3")),
+        "bad.toml:46: speed_zones[0].s_end = 12: is beyond the goal at s = 11.141 m"
+    );
+    assert_eq!(
+        refused_zone(&zone("4.0", "6.0", "0.0")),
+        "bad.toml:47: speed_zones[0].v_max = 0: must be positive"
+    );
+    assert_eq!(
+        refused_zone(&zone("4.0", "6.0", "nan")),
+        "bad.toml:47: speed_zones[0].v_max = NaN: must be a finite number"
+    );
+    assert_eq!(
+        refused_zone(&zone("4.0", "6.0", "0.9")),
+        "bad.toml:47: speed_zones[0].v_max = 0.9: is above limits.v_max = 0.8, which holds everywhere anyway"
+    );
+    assert_eq!(
+        refused_zone("s_start = 4.0\ns_end = 6.0\nv_max = 0.3\nspeed = 1.0"),
+        "bad.toml:48:1: in [[speed_zones]]: unknown field `speed`, expected one of `s_start`, `s_end`, `v_max`"
+    );
+}
+
+#[test]
+fn a_speed_zone_caps_the_speed_limit_over_its_stretch() {
+    let text = format!("{BASE}\n[[speed_zones]]\ns_start = 4.0\ns_end = 6.0\nv_max = 0.3\n");
+    let world = World::parse(&text, "zoned.toml").unwrap();
+    let plain = World::parse(BASE, "base.toml").unwrap();
+    for s in [4.0, 5.0, 6.0] {
+        assert_eq!(
+            world.speed_cap(s),
+            0.3f64.min(plain.speed_cap(s)),
+            "s = {s}"
+        );
+    }
+    for s in [3.99, 6.01, 10.0] {
+        assert_eq!(world.speed_cap(s), plain.speed_cap(s), "s = {s}");
+    }
+}
+
+#[test]
+fn a_run_keeps_the_speed_zone() {
+    use itersteer::scenario::{run, MemoryRecorder, Outcome, RunOptions};
+    let text = format!("{BASE}\n[[speed_zones]]\ns_start = 4.0\ns_end = 6.0\nv_max = 0.3\n");
+    let world = World::parse(&text, "zoned.toml").unwrap();
+    let mut rec = MemoryRecorder {
+        keep_steps: true,
+        ..MemoryRecorder::default()
+    };
+    let summary = run(&world, RunOptions::default(), &mut rec);
+    assert!(matches!(summary.outcome, Some(Outcome::GoalReached { .. })));
+    let in_zone: Vec<f64> = rec
+        .steps
+        .iter()
+        .filter(|r| (4.0..=6.0).contains(&r.s_true))
+        .map(|r| r.truth.v_forward)
+        .collect();
+    assert!(!in_zone.is_empty());
+    let fastest = in_zone.iter().copied().fold(0.0, f64::max);
+    assert!(fastest <= 0.3 * 1.02, "{fastest} m/s in the 0.3 m/s zone");
+}

@@ -70,6 +70,13 @@ fn text(world: &World, s: &WorldSummary) -> String {
             );
         }
     }
+    for z in &s.speed_zones {
+        let _ = writeln!(
+            out,
+            "  speed zone         {:.3} m/s on s = {:.2} .. {:.2} m",
+            z.v_max, z.s_start, z.s_end
+        );
+    }
     match s.min_clearance {
         Some((d, at, k)) => {
             let _ = writeln!(

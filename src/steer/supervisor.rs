@@ -219,17 +219,11 @@ impl Supervisor {
         let lookahead = limits.v_max * (sup.replan_period + limits.a_max / limits.j_max)
             + limits.v_max * limits.v_max / (2.0 * -limits.a_min)
             + 0.5;
-        let a_lat = world.a_lat_max();
         let n = ((world.goal_s + lookahead) / CAP_SPACING).ceil() as usize + 1;
+        // Only what lies below v_max is a cap (v_max itself is not rounded).
         let caps = (0..n)
-            .map(|k| {
-                let kappa = world.path.curvature(k as f64 * CAP_SPACING).abs();
-                if kappa > 0.0 {
-                    (a_lat / kappa).sqrt()
-                } else {
-                    f64::INFINITY
-                }
-            })
+            .map(|k| world.speed_cap(k as f64 * CAP_SPACING))
+            .map(|cap| if cap < full.v_max { cap } else { f64::INFINITY })
             .collect();
         let max_steps = (spec.goal.timeout / sup.ts).ceil() as usize + 100;
         Supervisor {
@@ -309,13 +303,14 @@ impl Supervisor {
             || (measured.a - reference.a).abs() > DEVIATION_A * self.limits.a_max
     }
 
-    /// The lookahead window of the lateral cap, m.
+    /// The lookahead window of the speed caps, m.
     pub fn lookahead(&self) -> f64 {
         self.lookahead
     }
 
     /// The velocity limit for a plan from `s`: `v_max` capped by the curves
-    /// within the lookahead window, never below the goal's velocity.
+    /// and speed zones within the lookahead window, never below the goal's
+    /// velocity.
     pub fn capped_v_max(&self, s: f64) -> f64 {
         let lo = ((s.max(0.0)) / CAP_SPACING).floor() as usize;
         let hi = (((s + self.lookahead) / CAP_SPACING).ceil() as usize).min(self.caps.len());

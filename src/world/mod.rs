@@ -114,6 +114,8 @@ pub struct WorldSummary {
     pub a_lat_max: f64,
     /// Where that cap is below `v_max`.
     pub speed_caps: Vec<SpeedCapStretch>,
+    /// The world's speed zones.
+    pub speed_zones: Vec<SpeedZoneSpec>,
     /// The speed the wheels reach, m/s.
     pub wheel_speed_cap: f64,
     /// Smallest clearance between the path and an obstacle, m, with its `s`
@@ -200,6 +202,21 @@ impl World {
             .unwrap_or(self.spec.robot.tyre_friction * GRAVITY)
     }
 
+    /// The speed limit at arc length `s` along the route (m/s): `v_max`,
+    /// the lateral-acceleration cap `sqrt(a_lat_max / |κ(s)|)` and every
+    /// speed zone over `s`.
+    pub fn speed_cap(&self, s: f64) -> f64 {
+        let kappa = self.path.curvature(s).abs();
+        let lateral = (self.a_lat_max() / kappa).sqrt();
+        self.spec
+            .speed_zones
+            .iter()
+            .filter(|z| (z.s_start..=z.s_end).contains(&s))
+            .fold(self.spec.limits.v_max.min(lateral), |cap, z| {
+                cap.min(z.v_max)
+            })
+    }
+
     /// The speed the wheels can reach, m/s.
     pub fn wheel_speed_cap(&self) -> f64 {
         self.spec.robot.wheel_speed_max * self.spec.robot.wheel_radius
@@ -220,6 +237,7 @@ impl World {
             speed_caps: self
                 .path
                 .speed_cap_stretches(self.a_lat_max(), limits.v_max, 0.01),
+            speed_zones: self.spec.speed_zones.clone(),
             wheel_speed_cap: self.wheel_speed_cap(),
             min_clearance: validate::min_clearance(&self.path, &self.spec.obstacles),
             half_width: self.spec.robot.footprint.half_width(),

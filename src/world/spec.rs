@@ -34,6 +34,9 @@ pub struct WorldSpec {
     /// Fixed obstacles.
     #[serde(default)]
     pub obstacles: Vec<ObstacleSpec>,
+    /// Stretches of the route with a lower speed limit.
+    #[serde(default)]
+    pub speed_zones: Vec<SpeedZoneSpec>,
     /// Things that happen to the robot.
     #[serde(default)]
     pub disturbances: Vec<DisturbanceSpec>,
@@ -53,6 +56,20 @@ impl WorldSpec {
             _ => None,
         })
     }
+}
+
+/// A stretch of the route with its own speed limit: `s_start ≤ s ≤ s_end`
+/// along the route (arc length from the path's first waypoint, laps
+/// counted on a closed path), `v ≤ v_max` there.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpeedZoneSpec {
+    /// Where the zone starts, m of arc length (≥ 0).
+    pub s_start: f64,
+    /// Where it ends, m (above `s_start`, at most the goal's arc length).
+    pub s_end: f64,
+    /// The speed limit in it, m/s (positive, at most `limits.v_max`).
+    pub v_max: f64,
 }
 
 /// The robot's body and drive.

@@ -1,7 +1,8 @@
 //! The no-jerk time-optimal bound along a world's path: the
 //! one-dimensional time-optimal path parameterization (TOPP) under the
-//! velocity cap `c(s) = min(v_max, sqrt(a_lat_max / |κ(s)|))` and
-//! `a_min ≤ dv/dt ≤ a_max`, from the start velocity to the goal velocity.
+//! velocity cap `c(s) = min(v_max, sqrt(a_lat_max / |κ(s)|), zones)`
+//! ([`World::speed_cap`]) and `a_min ≤ dv/dt ≤ a_max`, from the start
+//! velocity to the goal velocity.
 //!
 //! # Method
 //! In `x(s) = v²` the acceleration limits read `2 a_min ≤ dx/ds ≤ 2 a_max`,
@@ -60,15 +61,11 @@ pub struct BoundLimits {
 /// `spacing` m (at least one cell; [`GRID_SPACING`] is the default).
 pub fn no_jerk_bound(world: &World, spacing: f64) -> NoJerkBound {
     let limits = world.limits();
-    let a_lat = world.a_lat_max();
     let (s0, s1) = (world.start_s, world.goal_s);
     let cells = (((s1 - s0) / spacing).ceil() as usize).max(1);
     let ds = (s1 - s0) / cells as f64;
     let cap: Vec<f64> = (0..=cells)
-        .map(|i| {
-            let kappa = world.path.curvature(s0 + ds * i as f64).abs();
-            limits.v_max.min((a_lat / kappa).sqrt())
-        })
+        .map(|i| world.speed_cap(s0 + ds * i as f64))
         .collect();
     let bound_limits = BoundLimits {
         v_max: limits.v_max,

@@ -511,6 +511,7 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
         }
     }
 
+    speed_zones(&c, &spec, goal_s)?;
     Ok(World {
         file: file.to_string(),
         source: text.to_string(),
@@ -521,6 +522,44 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
         path,
         spec,
     })
+}
+
+/// Each speed zone lies on the route, in order of its ends, below `v_max`.
+fn speed_zones(c: &Checker, spec: &WorldSpec, goal_s: f64) -> Result<(), WorldError> {
+    for (k, z) in spec.speed_zones.iter().enumerate() {
+        let f = |name: &str| format!("speed_zones[{k}].{name}");
+        c.finite(&f("s_start"), z.s_start)?;
+        c.finite(&f("s_end"), z.s_end)?;
+        if z.s_start < 0.0 {
+            return Err(c.error(&f("s_start"), z.s_start, "must not be negative"));
+        }
+        if z.s_end <= z.s_start {
+            return Err(c.error(
+                &f("s_end"),
+                z.s_end,
+                format!("must be above s_start = {}", z.s_start),
+            ));
+        }
+        if z.s_end > goal_s {
+            return Err(c.error(
+                &f("s_end"),
+                z.s_end,
+                format!("is beyond the goal at s = {goal_s:.3} m"),
+            ));
+        }
+        c.positive(&f("v_max"), z.v_max)?;
+        if z.v_max > spec.limits.v_max {
+            return Err(c.error(
+                &f("v_max"),
+                z.v_max,
+                format!(
+                    "is above limits.v_max = {}, which holds everywhere anyway",
+                    spec.limits.v_max
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn describe(o: &ObstacleSpec) -> String {
