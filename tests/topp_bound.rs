@@ -76,6 +76,7 @@ fn no_jerk_bound_is_below_every_time_to_goal() {
         let Some(Outcome::GoalReached { time: arrival }) = summary.outcome else {
             panic!("{name}: {:?}", summary.outcome);
         };
+        assert_eq!(summary.no_jerk_bound, bound, "{name}: the summary's bound");
         assert!(
             bound < arrival,
             "{name}: bound {bound} s against the arrival at {arrival} s"

@@ -81,6 +81,17 @@ pub fn summary_text(file: &str, s: &RunSummary) -> String {
     let end = s.outcome.map_or("not run".into(), |o| o.describe());
     let first = s.first_plan_tf.map_or("-".into(), |t| format!("{t:.3} s"));
     let _ = writeln!(out, "  outcome            {end} (first plan's tf {first})");
+    let to_bound = match s.outcome {
+        Some(Outcome::GoalReached { time }) => {
+            format!("; the run took {:.3}× that", time / s.no_jerk_bound)
+        }
+        _ => String::new(),
+    };
+    let _ = writeln!(
+        out,
+        "  no-jerk bound      {:.3} s to the goal{to_bound}",
+        s.no_jerk_bound
+    );
     let _ = writeln!(
         out,
         "  cross-track        max {:.4} m, RMS {:.4} m; slip max {:.4} m/s",

@@ -226,6 +226,9 @@ pub struct RunSummary {
     pub outcome: Option<Outcome>,
     /// The first plan's `tf`, s.
     pub first_plan_tf: Option<f64>,
+    /// The world's no-jerk time-optimal bound on the time to goal
+    /// ([`crate::world::topp`]), s.
+    pub no_jerk_bound: f64,
     /// Simulated time at the end, s.
     pub duration: f64,
     /// Largest true cross-track error, m.
@@ -311,6 +314,11 @@ impl RunSummary {
             seed,
             outcome: None,
             first_plan_tf: None,
+            no_jerk_bound: crate::world::topp::no_jerk_bound(
+                world,
+                crate::world::topp::GRID_SPACING,
+            )
+            .time,
             duration: 0.0,
             cross_track_max: 0.0,
             cross_track_rms: 0.0,
