@@ -126,7 +126,7 @@ pub fn summary_text(file: &str, s: &RunSummary) -> String {
     );
     let _ = writeln!(
         out,
-        "  replans            {} ({} recoveries, {} degraded, {} failures, {} curve slowdowns, {} skipped on the final approach)",
+        "  replans            {} ({} recoveries, {} degraded, {} failures, {} cap slowdowns, {} skipped on the final approach)",
         s.replans,
         s.recoveries,
         s.degraded_plans,

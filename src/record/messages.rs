@@ -202,8 +202,8 @@ pub struct PlannerStats {
     pub clamped: bool,
     /// Whether the plan needed the full limits (no planning margin).
     pub full_limits: bool,
-    /// Whether the plan brakes to a curve's lateral cap below the current
-    /// speed (not a recovery).
+    /// Whether the plan brakes to a speed cap ahead (a curve's lateral cap
+    /// or a speed zone) below the current speed (not a recovery).
     pub slowdown: bool,
     /// On a degraded plan, the constraint given up: `velocity`,
     /// `acceleration`, `goal position`, `goal velocity`, `goal

@@ -259,7 +259,8 @@ pub struct RunSummary {
     /// Replans that found no horizon within every limit and used the
     /// least-violation plan.
     pub degraded_plans: u32,
-    /// Replans that brake to a curve's lateral cap below the current speed.
+    /// Replans that brake to a speed cap ahead (a curve's lateral cap or a
+    /// speed zone) below the current speed.
     pub slowdowns: u32,
     /// Replans skipped on the final approach.
     pub final_approach_skips: u32,

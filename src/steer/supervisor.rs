@@ -36,8 +36,9 @@
 //!   the command shaper keeps the command within the limits; braking "as
 //!   fast as the jerk allows" for noise would be worse than the excess.
 //!   Larger excursions go to the recovery, and only a state outside the
-//!   world's own limits counts as one: braking to a curve's lateral cap
-//!   that just came into the look-ahead window is a *slowdown*.
+//!   world's own limits counts as one: braking to a speed cap (a curve's
+//!   lateral cap or a speed zone) that just came into the look-ahead
+//!   window is a *slowdown*.
 //! - **No horizon within the limits**: when no horizon is feasible within
 //!   the planning margin (a state a little ahead of its plan that cannot
 //!   quite stop at the goal with 90 % of the limits), the supervisor retries
@@ -121,10 +122,11 @@ pub enum ReplanOutcome {
         /// The recovery, when the measured state was outside the world's
         /// limits.
         recovery: Option<Recovery>,
-        /// Whether the plan starts by braking to a lateral-acceleration
-        /// cap that came into the look-ahead window below the current
-        /// speed: the state is inside the world's limits, only the coming
-        /// curve's cap is lower (see the module docs). Not a recovery.
+        /// Whether the plan starts by braking to a speed cap (a curve's
+        /// lateral cap or a speed zone) that came into the look-ahead
+        /// window below the current speed: the state is inside the world's
+        /// limits, only the coming cap is lower (see the module docs). Not
+        /// a recovery.
         slowdown: bool,
         /// Whether Proposition 1 held for the measured state.
         proposition1_holds: bool,
