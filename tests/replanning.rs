@@ -41,9 +41,9 @@ const ENVELOPE_CORNER: [&str; 11] = [
     "disturbances[0].acceleration_bias=0.1",
 ];
 
-#[test]
-fn least_violation_plan_gives_up_the_goal_before_a_limit() {
-    // 0.3 m before a goal at rest at full speed: no plan stops in time.
+/// 0.3 m before a goal at rest at full speed: no plan stops in time
+/// within 2 000 steps.
+fn stop_too_late() -> (PlanRequest, PlannerSettings) {
     let limits = Limits::symmetric(1.0, 0.5, 1.0).with_v_min(0.0);
     let request = PlanRequest::new(
         State::new(0.0, 1.0, 0.0),
@@ -51,7 +51,12 @@ fn least_violation_plan_gives_up_the_goal_before_a_limit() {
         limits,
         0.01,
     );
-    let settings = PlannerSettings::default().max_steps(2000);
+    (request, PlannerSettings::default().max_steps(2000))
+}
+
+#[test]
+fn least_violation_plan_gives_up_the_goal_before_a_limit() {
+    let (request, settings) = stop_too_late();
     assert!(matches!(
         plan(&request, &settings),
         Err(PlanError::NoFeasibleHorizon { .. })
@@ -254,16 +259,9 @@ fn full_horizon_sampling_replans_at_the_worlds_ts() {
 
 #[test]
 fn a_failed_search_reports_the_lps_it_solved() {
-    // The same stop that cannot be made: every horizon up to 2 000 steps
-    // is tested, and the LPs that proved them infeasible are its cost.
-    let limits = Limits::symmetric(1.0, 0.5, 1.0).with_v_min(0.0);
-    let request = PlanRequest::new(
-        State::new(0.0, 1.0, 0.0),
-        State::new(0.3, 0.0, 0.0),
-        limits,
-        0.01,
-    );
-    let settings = PlannerSettings::default().max_steps(2000);
+    // Every horizon up to 2 000 steps is tested, and the LPs that proved
+    // them infeasible are the failed search's cost.
+    let (request, settings) = stop_too_late();
     let err = plan(&request, &settings).unwrap_err();
     assert!(err.lp_solves() >= 1, "{err:?}");
     // Not part of the message.

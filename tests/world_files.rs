@@ -370,10 +370,15 @@ fn speed_zone_fields_are_validated() {
     );
 }
 
+/// The base world with a 0.3 m/s zone over `4 ≤ s ≤ 6` m.
+fn zoned() -> World {
+    let text = format!("{BASE}\n[[speed_zones]]\ns_start = 4.0\ns_end = 6.0\nv_max = 0.3\n");
+    World::parse(&text, "zoned.toml").unwrap()
+}
+
 #[test]
 fn a_speed_zone_caps_the_speed_limit_over_its_stretch() {
-    let text = format!("{BASE}\n[[speed_zones]]\ns_start = 4.0\ns_end = 6.0\nv_max = 0.3\n");
-    let world = World::parse(&text, "zoned.toml").unwrap();
+    let world = zoned();
     let plain = World::parse(BASE, "base.toml").unwrap();
     for s in [4.0, 5.0, 6.0] {
         assert_eq!(
@@ -390,8 +395,7 @@ fn a_speed_zone_caps_the_speed_limit_over_its_stretch() {
 #[test]
 fn a_run_keeps_the_speed_zone() {
     use itersteer::scenario::{run, MemoryRecorder, Outcome, RunOptions};
-    let text = format!("{BASE}\n[[speed_zones]]\ns_start = 4.0\ns_end = 6.0\nv_max = 0.3\n");
-    let world = World::parse(&text, "zoned.toml").unwrap();
+    let world = zoned();
     let mut rec = MemoryRecorder {
         keep_steps: true,
         ..MemoryRecorder::default()

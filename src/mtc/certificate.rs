@@ -7,7 +7,8 @@
 //!    the limits ([`profile_of_duration`](super::continuous::profile_of_duration)):
 //!    two velocity changes and a cruise, its cruise velocity held a margin
 //!    below the velocity bound. Each correction round (step 3) continues
-//!    from the last round's cruise velocity, the first from the cap.
+//!    from the last round's junction (its cruise velocity, or the `(vm,
+//!    am)` of a profile without cruise), the first from a cruise at the cap.
 //! 2. Project it onto the samples ([`project_runs`]): a period inside one
 //!    phase takes the phase's jerk; a period that holds a switch opens a
 //!    window of two periods whose jerks put the sampled acceleration and

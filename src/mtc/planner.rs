@@ -467,6 +467,9 @@ struct Prober<'a> {
     problem: &'a SampledProblem,
     settings: &'a PlannerSettings,
     probes: Vec<LpProbe>,
+    /// Horizons whose certificate already failed (within the step gap):
+    /// the search does not build it again.
+    uncertified: Vec<usize>,
 }
 
 enum SearchError {
@@ -477,7 +480,7 @@ enum SearchError {
 
 impl Prober<'_> {
     fn run(&self, kf: usize) -> Result<(Feasibility, LpProbe), PlanError> {
-        if self.settings.method == Method::Certified {
+        if self.settings.method == Method::Certified && !self.uncertified.contains(&kf) {
             if let Some(Certificate { jerk, violation }) =
                 certify(self.problem, kf, self.settings.tolerance)
             {
@@ -502,6 +505,7 @@ impl Prober<'_> {
                 self.probes.push(certified_probe(kf, certificate.violation));
                 return Some((kf, certificate.jerk));
             }
+            self.uncertified.push(kf);
         }
         None
     }
@@ -778,6 +782,7 @@ pub fn plan(request: &PlanRequest, settings: &PlannerSettings) -> Result<Plan, P
         problem: &problem,
         settings,
         probes: Vec::new(),
+        uncertified: Vec::new(),
     };
     let (kf_star, mut jerk, minimality, first_guess) = if lb == 0 {
         (0, Vec::new(), Minimality::ZeroSteps, 0)

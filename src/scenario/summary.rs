@@ -227,7 +227,7 @@ pub struct RunSummary {
     /// The first plan's `tf`, s.
     pub first_plan_tf: Option<f64>,
     /// The world's no-jerk time-optimal bound on the time to goal
-    /// ([`crate::world::topp`]), s.
+    /// ([`World::no_jerk_bound`]), s.
     pub no_jerk_bound: f64,
     /// Simulated time at the end, s.
     pub duration: f64,
@@ -315,11 +315,7 @@ impl RunSummary {
             seed,
             outcome: None,
             first_plan_tf: None,
-            no_jerk_bound: crate::world::topp::no_jerk_bound(
-                world,
-                crate::world::topp::GRID_SPACING,
-            )
-            .time,
+            no_jerk_bound: world.no_jerk_bound(),
             duration: 0.0,
             cross_track_max: 0.0,
             cross_track_rms: 0.0,

@@ -16,7 +16,8 @@
 //!   the world's `Ts` (`supervisor.horizon_sampling = "full"`, the
 //!   default), with the planner's step gap of [`STEP_GAP`]: 98.8 % of the
 //!   shipped suite's replans need no LP, the LPs of a failed attempt under
-//!   the planning margin counted (95.7 % when minimality is proved too). `"adaptive"` is kept for comparison: when the time left exceeds
+//!   the planning margin counted (95.7 % when minimality is proved too).
+//!   `"adaptive"` is kept for comparison: when the time left exceeds
 //!   [`MAX_PLAN_STEPS`] periods it samples with `Ts` doubled (up to 32
 //!   `Ts`), and its hint, a few coarse steps above the continuous-time
 //!   bound, costs an LP at `hint − 1` in nearly every replan; the 10 Hz

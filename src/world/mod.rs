@@ -95,6 +95,9 @@ pub struct World {
     pub goal_s: f64,
     /// Yaw inertia, given or derived, kg·m².
     pub yaw_inertia: f64,
+    /// [`World::no_jerk_bound`], computed on first use: every seed of a
+    /// sweep's variant shares it.
+    pub(crate) no_jerk_bound: std::sync::OnceLock<f64>,
 }
 
 /// What `itersteer check` prints.
@@ -217,6 +220,14 @@ impl World {
             })
     }
 
+    /// The no-jerk time-optimal bound on the time to goal ([`topp`]) on
+    /// its default grid, s.
+    pub fn no_jerk_bound(&self) -> f64 {
+        *self
+            .no_jerk_bound
+            .get_or_init(|| topp::no_jerk_bound(self, topp::GRID_SPACING).time)
+    }
+
     /// The speed the wheels can reach, m/s.
     pub fn wheel_speed_cap(&self) -> f64 {
         self.spec.robot.wheel_speed_max * self.spec.robot.wheel_radius
@@ -249,7 +260,7 @@ impl World {
                 .iter()
                 .map(ToString::to_string)
                 .collect(),
-            no_jerk_bound: topp::no_jerk_bound(self, topp::GRID_SPACING).time,
+            no_jerk_bound: self.no_jerk_bound(),
         }
     }
 }

@@ -27,6 +27,7 @@
 use serde::Serialize;
 
 use super::World;
+use crate::mtc::Limits;
 
 /// Default grid spacing of [`no_jerk_bound`], m.
 pub const GRID_SPACING: f64 = 0.001;
@@ -46,17 +47,6 @@ pub struct NoJerkBound {
     pub speed: Vec<f64>,
 }
 
-/// The limits of the bound.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BoundLimits {
-    /// Largest velocity, m/s.
-    pub v_max: f64,
-    /// Largest acceleration, m/s² (> 0).
-    pub a_max: f64,
-    /// Smallest acceleration, m/s² (< 0).
-    pub a_min: f64,
-}
-
 /// The no-jerk bound of `world` from its start to its goal on a grid of
 /// `spacing` m (at least one cell; [`GRID_SPACING`] is the default).
 pub fn no_jerk_bound(world: &World, spacing: f64) -> NoJerkBound {
@@ -67,25 +57,21 @@ pub fn no_jerk_bound(world: &World, spacing: f64) -> NoJerkBound {
     let cap: Vec<f64> = (0..=cells)
         .map(|i| world.speed_cap(s0 + ds * i as f64))
         .collect();
-    let bound_limits = BoundLimits {
-        v_max: limits.v_max,
-        a_max: limits.a_max,
-        a_min: limits.a_min,
-    };
     let v0 = world.spec.start.v.max(0.0);
     let v1 = world.spec.goal.v.max(0.0);
-    envelope(&cap, ds, s0, v0, v1, &bound_limits)
+    envelope(&cap, ds, s0, v0, v1, &limits)
 }
 
 /// The bound from the caps `cap` (m/s) on a grid of `ds` m that starts at
-/// `s_start`, from `v_start` to `v_goal` (m/s, ≥ 0).
+/// `s_start`, from `v_start` to `v_goal` (m/s, ≥ 0), under `limits`'
+/// `v_max`, `a_max` and `a_min` (its jerk and `v_min` play no part).
 pub fn envelope(
     cap: &[f64],
     ds: f64,
     s_start: f64,
     v_start: f64,
     v_goal: f64,
-    limits: &BoundLimits,
+    limits: &Limits,
 ) -> NoJerkBound {
     let n = cap.len();
     let cap2: Vec<f64> = cap.iter().map(|c| c * c).collect();
@@ -119,7 +105,7 @@ pub fn envelope(
 
 /// `∫ ds / v` over one cell of length `ds` under
 /// `v² ≤ min(f + 2 a_max σ, b + 2 |a_min| (ds − σ), v_max²)`, `σ ∈ [0, ds]`.
-fn cell_time(f: f64, b: f64, ds: f64, limits: &BoundLimits) -> f64 {
+fn cell_time(f: f64, b: f64, ds: f64, limits: &Limits) -> f64 {
     let (ka, kd) = (2.0 * limits.a_max, -2.0 * limits.a_min);
     let top = limits.v_max * limits.v_max;
     // The rising line meets the falling one at σ*; the plateau cuts both.
@@ -143,10 +129,12 @@ fn rising(x0: f64, k: f64, len: f64) -> f64 {
 mod tests {
     use super::*;
 
-    const LIMITS: BoundLimits = BoundLimits {
+    const LIMITS: Limits = Limits {
         v_max: 1.0,
+        v_min: 0.0,
         a_max: 0.5,
         a_min: -0.25,
+        j_max: 1.0,
     };
 
     #[test]

@@ -521,6 +521,7 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
         yaw_inertia,
         path,
         spec,
+        no_jerk_bound: std::sync::OnceLock::new(),
     })
 }
 
