@@ -16,6 +16,18 @@ pub enum PlanError {
         /// Why it is refused.
         reason: String,
     },
+    /// A step of a cap profile is out of its domain.
+    #[error("invalid caps[{index}].{field} = {value}: {reason}")]
+    InvalidCap {
+        /// Which step, from 0.
+        index: usize,
+        /// `s` or `v_cap`.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+        /// Why it is refused.
+        reason: String,
+    },
     /// The start state is outside the limits (or fails Proposition 1) and
     /// the settings forbid recovery.
     #[error(

@@ -28,6 +28,7 @@
 //!   and profiles of a prescribed duration (certificates);
 //! - [`outside_limits`] — Proposition 1 and the recovery of states outside the limits;
 //! - [`planner`] — the search and the result ([`Plan`]);
+//! - [`road`] — plans under a speed cap that varies along the path ([`RoadPlan`]);
 //! - [`trajectory`] — the output motion and its exact evaluation;
 //! - [`error`] — the error type, [`PlanError`].
 
@@ -39,6 +40,7 @@ pub mod input;
 pub mod lp;
 pub mod outside_limits;
 pub mod planner;
+pub mod road;
 pub mod settings;
 pub mod trajectory;
 
@@ -50,5 +52,6 @@ pub use planner::{
     feasibility, plan, plan_least_violation, validate, Degradation, GivenUp, GuessSource,
     Minimality, Plan, SearchStats,
 };
+pub use road::{plan_road, CapProfile, Leg, Piece, RoadPlan};
 pub use settings::{Formulation, Method, PlannerSettings, RecoveryPolicy};
 pub use trajectory::{Extremes, Trajectory};

@@ -57,28 +57,30 @@
 //!   has no minimum-time replan left. The last plan brings the robot to the
 //!   goal and its zero-jerk extrapolation (standstill for a goal at rest)
 //!   holds it, with the tracking controller absorbing the error.
-//! - **Lateral-acceleration cap**: the MTC planner has one `v_max`. For a
-//!   replan at `s` it uses `min(v_max, sqrt(a_lat / |κ|))` over the window
-//!   `[s, s + W]`, with `W` the distance covered in one replan period plus
-//!   the braking distance from `v_max` (plus 0.5 m). A curve therefore
-//!   enters the window while there is still room to brake for it, and the
-//!   plan holds its speed under the cap from then on; the parts of the path
-//!   beyond the window are capped by later replans. When the cap drops below
-//!   the current speed, the planner's recovery does the braking. The cost
-//!   is conservatism: the robot slows at the window's distance before a
-//!   curve rather than exactly at it.
+//! - **Plans that know the road**: the world's speed cap along the path
+//!   (`v_max`, the lateral-acceleration cap `sqrt(a_lat / |κ|)` and the
+//!   speed zones), rounded down into pieces ([`road::cap_profile`]), is
+//!   inside the plan: the first replan plans every leg from the start to
+//!   the goal ([`plan_road`]), so its `tf` is the arrival time the road
+//!   allows. Each later replan plans only the *head*, from the measured
+//!   state to the end of the leg it is in, under that leg's cap, and keeps
+//!   the first plan's later legs as they were.
+//! - **Bounded cost, never caught unable to stop**: a head ends on a
+//!   boundary state of the road plan, and from every boundary state the
+//!   kept legs reach the goal within every cap and limit (the sweep of
+//!   [`road`](crate::mtc::road) makes them so, and the planner verified
+//!   each). So the active plan always runs to the goal, whatever happens to
+//!   later replans, and a replan's cost depends on its leg, not on the
+//!   route left. Near a leg's end (closer than `min_replan_distance`, or
+//!   with less time left in it than a change from its cap to its end
+//!   velocity takes), replans are skipped as on the final approach, and
+//!   the active plan runs on into the next leg.
 
 use crate::mtc::{
-    plan, plan_least_violation, Degradation, Limits, Plan, PlanError, PlanRequest, PlannerSettings,
-    Recovery, State,
+    plan, plan_least_violation, plan_road, CapProfile, Degradation, Limits, Plan, PlanError,
+    PlanRequest, PlannerSettings, Recovery, RoadPlan, State,
 };
-use crate::world::{HorizonSampling, World};
-
-/// Spacing of the precomputed lateral speed cap, m.
-const CAP_SPACING: f64 = 0.05;
-/// The cap is rounded down to this grid, m/s, so that consecutive replans
-/// mostly share one `v_max` and the bracket hint stays exact.
-const CAP_GRID: f64 = 0.02;
+use crate::world::{road, HorizonSampling, World};
 /// Excursions beyond a limit up to this fraction of it are clamped, not recovered.
 pub const CLAMP_MARGIN: f64 = 0.05;
 /// Share of the acceleration and jerk limits kept back for tracking.
@@ -90,13 +92,18 @@ pub const DEVIATION_A: f64 = 0.5;
 /// Least time between two deviation-triggered replans, s.
 pub const DEVIATION_HOLDOFF: f64 = 0.05;
 
-/// The plan being tracked.
+/// The plan being tracked: a head to the end of its leg, then the road
+/// plan's later legs.
 #[derive(Clone, Debug)]
 pub struct ActivePlan {
-    /// The plan.
+    /// The head: the plan from the replan's state to the end of its leg.
     pub plan: Plan,
     /// The physics step at which it starts.
     pub start_step: u64,
+    /// The road plan's leg the head ends.
+    pub leg: usize,
+    /// The duration of the legs after it, s.
+    pub time_after: f64,
 }
 
 /// Largest number of steps a replan's horizon is sampled with; beyond it
@@ -123,11 +130,9 @@ pub enum ReplanOutcome {
         /// The recovery, when the measured state was outside the world's
         /// limits.
         recovery: Option<Recovery>,
-        /// Whether the plan starts by braking to a speed cap (a curve's
-        /// lateral cap or a speed zone) that came into the look-ahead
-        /// window below the current speed: the state is inside the world's
-        /// limits, only the coming cap is lower (see the module docs). Not
-        /// a recovery.
+        /// Whether the plan starts by braking to its leg's speed cap (a
+        /// curve's lateral cap or a speed zone) from a state inside the
+        /// world's limits but above that cap. Not a recovery.
         slowdown: bool,
         /// Whether Proposition 1 held for the measured state.
         proposition1_holds: bool,
@@ -145,7 +150,8 @@ pub enum ReplanOutcome {
         /// What it gives up, and by how much.
         degradation: Degradation,
     },
-    /// Too close to the goal to replan.
+    /// Too close to the end of its leg (the goal, or a change of the speed
+    /// cap) to replan: the active plan runs on.
     FinalApproach,
     /// The planner failed; the previous plan stays active.
     Failed {
@@ -168,7 +174,7 @@ pub struct Replan {
     pub clamped: bool,
     /// Whether the plan needed the full limits (the planning margin given up).
     pub relaxed: bool,
-    /// The velocity limit used (lateral cap applied), m/s.
+    /// The velocity limit used (its leg's speed cap), m/s.
     pub v_max: f64,
     /// The bracket hint given, steps.
     pub hint: Option<usize>,
@@ -183,7 +189,6 @@ pub struct Supervisor {
     goal: State,
     limits: Limits,
     full_limits: Limits,
-    final_approach_time: f64,
     timeout: f64,
     ts: f64,
     sampling: HorizonSampling,
@@ -191,8 +196,12 @@ pub struct Supervisor {
     replan_steps: u64,
     min_replan_distance: f64,
     settings: PlannerSettings,
-    caps: Vec<f64>,
-    lookahead: f64,
+    caps: CapProfile,
+    /// The road plan of the first replan; its legs after the head's are
+    /// the active plan's continuation.
+    road: Option<RoadPlan>,
+    /// `tail[i]`: the duration of the road plan's legs after leg `i`, s.
+    tail: Vec<f64>,
     active: Option<ActivePlan>,
     /// The last replan failed or was degraded: no deviation-triggered
     /// replan until the next periodic one, so one episode counts once.
@@ -219,23 +228,12 @@ impl Supervisor {
             ..full
         };
         let sup = &spec.supervisor;
-        let lookahead = limits.v_max * (sup.replan_period + limits.a_max / limits.j_max)
-            + limits.v_max * limits.v_max / (2.0 * -limits.a_min)
-            + 0.5;
-        let n = ((world.goal_s + lookahead) / CAP_SPACING).ceil() as usize + 1;
-        // Only what lies below v_max is a cap (v_max itself is not rounded).
-        let caps = (0..n)
-            .map(|k| world.speed_cap(k as f64 * CAP_SPACING))
-            .map(|cap| if cap < full.v_max { cap } else { f64::INFINITY })
-            .collect();
         let max_steps = (spec.goal.timeout / sup.ts).ceil() as usize + 100;
         Supervisor {
             goal: State::new(world.goal_s, spec.goal.v, spec.goal.a),
             limits,
             full_limits: full,
             timeout: spec.goal.timeout,
-            final_approach_time: (full.v_max - spec.goal.v).max(0.0) / full.a_max
-                + full.a_max / full.j_max,
             ts: sup.ts,
             sampling: sup.horizon_sampling,
             dt: spec.sim.dt,
@@ -245,8 +243,9 @@ impl Supervisor {
                 .max_steps(max_steps)
                 .continuous_velocity_limit(true)
                 .step_gap(STEP_GAP),
-            caps,
-            lookahead,
+            caps: road::cap_profile(world),
+            road: None,
+            tail: Vec::new(),
             active: None,
             holding: false,
             sigma: State::new(0.0, 0.0, 0.0),
@@ -291,38 +290,74 @@ impl Supervisor {
             return false;
         }
         let holdoff = (DEVIATION_HOLDOFF / self.dt).round() as u64;
-        if step < active.start_step + holdoff {
+        // No deviation-triggered replans near a leg's end either.
+        if step < active.start_step + holdoff || self.near_leg_end(step, measured) {
             return false;
         }
-        let elapsed = (step - active.start_step) as f64 * self.dt;
-        // No deviation-triggered replans on the final approach either.
-        if active.plan.tf() - elapsed < self.final_approach_time
-            || self.goal.s - measured.s < self.min_replan_distance
-        {
-            return false;
-        }
-        let (reference, _) = active.plan.evaluate(elapsed);
+        let (reference, _) = self.evaluate(active, step);
         (measured.v - reference.v).abs() > DEVIATION_V
             || (measured.a - reference.a).abs() > DEVIATION_A * self.limits.a_max
     }
 
-    /// The lookahead window of the speed caps, m.
-    pub fn lookahead(&self) -> f64 {
-        self.lookahead
+    /// The world's speed cap along the path, as the planner takes it.
+    pub fn caps(&self) -> &CapProfile {
+        &self.caps
     }
 
-    /// The velocity limit for a plan from `s`: `v_max` capped by the curves
-    /// and speed zones within the lookahead window, never below the goal's
-    /// velocity.
-    pub fn capped_v_max(&self, s: f64) -> f64 {
-        let lo = ((s.max(0.0)) / CAP_SPACING).floor() as usize;
-        let hi = (((s + self.lookahead) / CAP_SPACING).ceil() as usize).min(self.caps.len());
-        let cap = self.caps[lo.min(hi)..hi]
-            .iter()
-            .copied()
-            .fold(f64::INFINITY, f64::min);
-        let cap = (cap / CAP_GRID).floor() * CAP_GRID;
-        self.limits.v_max.min(cap).max(self.goal.v)
+    /// The road plan of the first replan.
+    pub fn road(&self) -> Option<&RoadPlan> {
+        self.road.as_ref()
+    }
+
+    /// The road plan's leg that `s` (m) lies in.
+    fn leg_at(&self, s: f64) -> Option<usize> {
+        let legs = &self.road.as_ref()?.legs;
+        Some(
+            legs.partition_point(|l| l.piece.s_end <= s)
+                .min(legs.len() - 1),
+        )
+    }
+
+    /// Where leg `leg` ends: the next leg's start, or the goal.
+    fn leg_goal(&self, leg: usize) -> State {
+        let legs = &self.road.as_ref().expect("a road plan").legs;
+        legs.get(leg + 1)
+            .map_or(self.goal, |next| next.plan.trajectory.start())
+    }
+
+    /// The time `active` has left in leg `leg` at step `step`, s.
+    fn left_in_leg(&self, active: &ActivePlan, step: u64, leg: usize) -> f64 {
+        let elapsed = step.saturating_sub(active.start_step) as f64 * self.dt;
+        active.plan.tf() + active.time_after - elapsed - self.tail[leg]
+    }
+
+    /// Whether `measured` is too close to the end of its leg to replan:
+    /// nearer than `min_replan_distance`, or with less time left in the
+    /// leg than the change from its cap to its end velocity takes (see
+    /// the module docs).
+    fn near_leg_end(&self, step: u64, measured: State) -> bool {
+        let (Some(active), Some(leg)) = (&self.active, self.leg_at(measured.s)) else {
+            return false;
+        };
+        let piece = self.road.as_ref().expect("a road plan").legs[leg].piece;
+        let l = &self.full_limits;
+        let end_v = self.leg_goal(leg).v;
+        let approach = (piece.v_cap - end_v).max(0.0) / l.a_max + l.a_max / l.j_max;
+        piece.s_end - measured.s < self.min_replan_distance
+            || self.left_in_leg(active, step, leg) < approach
+    }
+
+    /// The reference of `active` at step `step`: its head, then the road
+    /// plan's later legs.
+    fn evaluate(&self, active: &ActivePlan, step: u64) -> (State, f64) {
+        let t = step.saturating_sub(active.start_step) as f64 * self.dt;
+        let head = active.plan.tf();
+        match &self.road {
+            Some(road) if t >= head && active.leg + 1 < road.legs.len() => {
+                road.evaluate_from(active.leg + 1, t - head)
+            }
+            _ => active.plan.evaluate(t),
+        }
     }
 
     /// The clamp margins of velocity and acceleration (m/s, m/s²): the
@@ -367,82 +402,81 @@ impl Supervisor {
     /// Replans from the measured state at physics step `step`; `sigma`
     /// holds the estimate's standard deviations of `s`, `v` and `a`
     /// (m, m/s, m/s²; zero when unknown), which widen the clamp margins.
+    /// The first replan plans the whole road; later ones the head of the
+    /// leg the state is in (see the module docs).
     pub fn replan(&mut self, step: u64, measured: State, sigma: State) -> Replan {
         self.sigma = sigma;
-        let v_max = self.capped_v_max(measured.s);
-        let remaining = match &self.active {
-            Some(a) => (a.plan.tf() - (step - a.start_step) as f64 * self.dt).max(0.0),
-            None => {
-                let limits = Limits {
-                    v_max,
-                    ..self.limits
-                };
-                crate::mtc::continuous::min_time(measured, self.goal, &limits)
-                    .unwrap_or((self.goal.s - measured.s).abs() / v_max)
-            }
+        let Some(leg) = self.leg_at(measured.s) else {
+            return self.replan_road(step, measured);
         };
-        let ts = self.sampling_period(remaining);
-        let hint = self
-            .active
-            .as_ref()
-            .map(|_| (remaining / ts).round() as usize);
+        let v_max = self.road.as_ref().expect("a road plan").legs[leg]
+            .piece
+            .v_cap;
+        let active = self.active.as_ref().expect("a road plan is active");
+        let left = self.left_in_leg(active, step, leg).max(0.0);
+        let ts = self.sampling_period(left);
+        let h = (left / ts).round() as usize;
+        let hint = Some(h);
         let limits = Limits {
             v_max,
             ..self.limits
         };
         let (start, clamped) = self.clamp(measured, &limits);
-        let in_final_approach = self.active.as_ref().is_some_and(|a| {
-            let left = a.plan.tf() - (step - a.start_step) as f64 * self.dt;
-            left < self.final_approach_time
-        });
-        if self.active.is_some()
-            && (self.goal.s - measured.s < self.min_replan_distance || in_final_approach)
-        {
-            return Replan {
-                step,
-                measured,
-                start,
-                clamped,
-                relaxed: false,
-                v_max,
-                hint,
-                ts,
-                outcome: ReplanOutcome::FinalApproach,
-            };
+        let mut replan = Replan {
+            step,
+            measured,
+            start,
+            clamped,
+            relaxed: false,
+            v_max,
+            hint,
+            ts,
+            outcome: ReplanOutcome::FinalApproach,
+        };
+        if self.near_leg_end(step, measured) {
+            return replan;
         }
-        let mut request = PlanRequest::new(start, self.goal, limits, ts);
+        let mut request = PlanRequest::new(start, self.leg_goal(leg), limits, ts);
         request.kf_hint = hint;
         // With a hint, an infeasible request need not walk far beyond it.
-        let settings = match hint {
-            Some(h) => self
-                .settings
-                .max_steps((2 * h + 200).min(self.settings.max_steps)),
-            None => self
-                .settings
-                .max_steps((self.timeout / ts).ceil() as usize + 100),
-        };
-        let mut relaxed = false;
+        let settings = self
+            .settings
+            .max_steps((2 * h + 200).min(self.settings.max_steps));
         let outcome = match plan(&request, &settings) {
-            Ok(p) => self.adopt(step, measured, p, 0),
+            Ok(p) => self.adopt(step, measured, p, 0, leg),
             Err(e) => {
-                // What the failed attempt cost counts with the replan.
-                let spent = e.lp_solves();
-                // The margin is a preference: a state that needs the full
-                // limits to reach the goal gets them, and where no horizon
-                // meets even those, the least-violation plan.
-                relaxed = true;
-                let full = self.full_limits_capped(v_max);
-                let (start, _) = self.clamp(measured, &full);
-                let retry = PlanRequest {
-                    start,
-                    limits: full,
-                    ..request
-                };
-                match plan_least_violation(&retry, &settings) {
-                    Ok(p) => self.adopt(step, measured, p, spent),
-                    Err(e) => self.failed(e),
-                }
+                replan.relaxed = true;
+                self.retry(step, measured, request, &settings, e, leg)
             }
+        };
+        replan.outcome = outcome;
+        replan
+    }
+
+    /// The first replan: the road plan from `measured` to the goal.
+    fn replan_road(&mut self, step: u64, measured: State) -> Replan {
+        let v_max = self.caps.at(measured.s).min(self.limits.v_max);
+        let capped = Limits {
+            v_max,
+            ..self.limits
+        };
+        let (start, clamped) = self.clamp(measured, &capped);
+        let request = PlanRequest::new(start, self.goal, self.limits, self.ts);
+        let settings = self
+            .settings
+            .max_steps((self.timeout / self.ts).ceil() as usize + 100);
+        let mut relaxed = false;
+        let road = plan_road(&request, &self.caps, &settings).or_else(|_| {
+            // The margin is a preference, as for every replan.
+            relaxed = true;
+            let full = self.full_limits_capped(self.full_limits.v_max);
+            let (start, _) = self.clamp(measured, &full);
+            let retry = PlanRequest::new(start, self.goal, full, self.ts);
+            plan_road(&retry, &self.caps, &settings)
+        });
+        let outcome = match road {
+            Ok(road) => self.adopt_road(step, measured, road),
+            Err(e) => self.failed(e),
         };
         Replan {
             step,
@@ -451,9 +485,56 @@ impl Supervisor {
             clamped,
             relaxed,
             v_max,
-            hint,
-            ts,
+            hint: None,
+            ts: self.ts,
             outcome,
+        }
+    }
+
+    /// Makes `road` the road plan, its first leg the active head.
+    fn adopt_road(&mut self, step: u64, measured: State, road: RoadPlan) -> ReplanOutcome {
+        let mut after = 0.0;
+        let mut tail: Vec<f64> = road
+            .legs
+            .iter()
+            .rev()
+            .map(|l| {
+                let t = after;
+                after += l.plan.tf();
+                t
+            })
+            .collect();
+        tail.reverse();
+        self.tail = tail;
+        let head = road.legs[0].plan.clone();
+        let spent = road.lp_solves() - head.lp_solves();
+        self.road = Some(road);
+        self.adopt(step, measured, head, spent, 0)
+    }
+
+    /// After a head found no horizon under the planning margin: the full
+    /// limits, else the least-violation plan (see the module docs).
+    fn retry(
+        &mut self,
+        step: u64,
+        measured: State,
+        request: PlanRequest,
+        settings: &PlannerSettings,
+        e: PlanError,
+        leg: usize,
+    ) -> ReplanOutcome {
+        // What the failed attempt cost counts with the replan.
+        let spent = e.lp_solves();
+        let full = self.full_limits_capped(request.limits.v_max);
+        let (start, _) = self.clamp(measured, &full);
+        let retry = PlanRequest {
+            start,
+            limits: full,
+            ..request
+        };
+        match plan_least_violation(&retry, settings) {
+            Ok(p) => self.adopt(step, measured, p, spent, leg),
+            Err(e) => self.failed(e),
         }
     }
 
@@ -487,14 +568,23 @@ impl Supervisor {
             || stop < l.v_min - mv
     }
 
-    /// Makes `p` the active plan from step `step`; its outcome, with the
-    /// `spent` LPs of a failed attempt before it.
-    fn adopt(&mut self, step: u64, measured: State, p: Plan, spent: usize) -> ReplanOutcome {
+    /// Makes `p` the active head of leg `leg` from step `step`; its
+    /// outcome, with the `spent` LPs of a failed attempt before it. Its
+    /// `tf` is the time to goal: the head and the legs after it.
+    fn adopt(
+        &mut self,
+        step: u64,
+        measured: State,
+        p: Plan,
+        spent: usize,
+        leg: usize,
+    ) -> ReplanOutcome {
         let lp_solves = p.lp_solves() + spent;
+        let time_after = self.tail[leg];
         let outcome = match p.degradation {
             Some(degradation) => ReplanOutcome::Degraded {
                 kf_star: p.kf_star,
-                tf: p.tf(),
+                tf: p.tf() + time_after,
                 lp_solves,
                 degradation,
             },
@@ -502,7 +592,7 @@ impl Supervisor {
                 let outside = self.outside_world_limits(measured);
                 ReplanOutcome::Planned {
                     kf_star: p.kf_star,
-                    tf: p.tf(),
+                    tf: p.tf() + time_after,
                     lp_solves,
                     recovery: p.recovery.clone().filter(|_| outside),
                     slowdown: p.recovery.is_some() && !outside,
@@ -514,6 +604,8 @@ impl Supervisor {
         self.active = Some(ActivePlan {
             plan: p,
             start_step: step,
+            leg,
+            time_after,
         });
         outcome
     }
@@ -532,9 +624,6 @@ impl Supervisor {
 
     /// The reference state and jerk at physics step `step`.
     pub fn reference(&self, step: u64) -> Option<(State, f64)> {
-        self.active.as_ref().map(|a| {
-            let t = (step.saturating_sub(a.start_step)) as f64 * self.dt;
-            a.plan.evaluate(t)
-        })
+        self.active.as_ref().map(|a| self.evaluate(a, step))
     }
 }

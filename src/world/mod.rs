@@ -3,6 +3,7 @@
 
 pub mod envelope;
 mod overrides;
+pub mod road;
 pub mod spec;
 pub mod topp;
 mod validate;

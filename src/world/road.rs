@@ -1,0 +1,102 @@
+//! The route's speed cap as the planner takes it: the world's continuous
+//! cap ([`World::speed_cap`]: `v_max`, the lateral-acceleration cap and the
+//! speed zones) rounded down into pieces of constant cap
+//! ([`CapProfile`]).
+//!
+//! # Rounding
+//! The cap is sampled every [`CAP_SPACING`] m; a cell between two samples
+//! takes the lower of its ends, less [`CAP_SAFETY`] for the curvature
+//! between them. Each cell's cap is rounded down to a level of the
+//! geometric ladder `v_max (1 − ρ)^k`, `ρ` = [`LEVEL_RATIO`], and runs of
+//! one level form a piece. A piece shorter than [`MIN_PIECE`] joins its
+//! lower neighbour, taking the lower cap, since each cap change is crossed
+//! at zero acceleration and a short piece only adds such crossings. Every
+//! piece's cap is therefore below the true cap over all of it; the ladder
+//! keeps the pieces few, at a cost of at most `ρ` of the speed where the
+//! cap binds.
+
+use super::World;
+use crate::mtc::CapProfile;
+
+/// Sampling of the continuous cap, m.
+pub const CAP_SPACING: f64 = 0.01;
+/// Share of the cap kept back for the curvature between two samples.
+pub const CAP_SAFETY: f64 = 0.002;
+/// Ratio of consecutive cap levels.
+pub const LEVEL_RATIO: f64 = 0.01;
+/// Shortest piece, in seconds at its cap.
+pub const MIN_PIECE_TIME: f64 = 0.75;
+
+/// The rounded cap profile of `world` from its start to its goal.
+pub fn cap_profile(world: &World) -> CapProfile {
+    cap_profile_with(world, LEVEL_RATIO, MIN_PIECE_TIME)
+}
+
+/// [`cap_profile`] with the ladder's ratio `ratio` and the shortest
+/// piece `min_time` (s at its cap).
+pub fn cap_profile_with(world: &World, ratio: f64, min_time: f64) -> CapProfile {
+    let v_max = world.spec.limits.v_max;
+    let (s0, s1) = (world.start_s, world.goal_s);
+    let cells = (((s1 - s0) / CAP_SPACING).ceil() as usize).max(1);
+    let ds = (s1 - s0) / cells as f64;
+    let at = |i: usize| world.speed_cap(s0 + ds * i as f64);
+    // (start, end, level, lowest cap)
+    let mut runs: Vec<(f64, f64, f64, f64)> = Vec::new();
+    let mut left = at(0);
+    for i in 0..cells {
+        let right = at(i + 1);
+        let cap = left.min(right) * (1.0 - CAP_SAFETY);
+        let level = level_of(cap, v_max, ratio);
+        let s = s0 + ds * i as f64;
+        match runs.last_mut() {
+            Some(run) if run.2 == level => {
+                run.1 = s + ds;
+                run.3 = run.3.min(cap);
+            }
+            _ => runs.push((s, s + ds, level, cap)),
+        }
+        left = right;
+    }
+    let mut runs: Vec<(f64, f64, f64)> = runs
+        .into_iter()
+        .map(|r| (r.0, r.1, if r.2.is_finite() { r.3 } else { r.2 }))
+        .collect();
+    merge_short(&mut runs, |cap| min_time * cap.min(v_max));
+    let steps: Vec<(f64, f64)> = runs.iter().map(|r| (r.0, r.2)).collect();
+    CapProfile::from_steps(&steps).expect("rounded caps are positive and ordered")
+}
+
+/// The ladder level at or below `cap`; `+inf` at or above `v_max`.
+fn level_of(cap: f64, v_max: f64, ratio: f64) -> f64 {
+    if cap >= v_max {
+        return f64::INFINITY;
+    }
+    let q = 1.0 - ratio;
+    let k = ((cap / v_max).ln() / q.ln()).ceil();
+    v_max * q.powf(k)
+}
+
+/// Joins every run `(start, end, cap)` shorter than `min_length(cap)` (m)
+/// to its lower neighbour.
+fn merge_short(runs: &mut Vec<(f64, f64, f64)>, min_length: impl Fn(f64) -> f64) {
+    while runs.len() > 1 {
+        let short = |r: &(f64, f64, f64)| r.1 - r.0 < min_length(r.2);
+        let Some(i) = runs.iter().position(short) else {
+            return;
+        };
+        let lower_left = i > 0 && (i + 1 == runs.len() || runs[i - 1].2 <= runs[i + 1].2);
+        let j = if lower_left { i - 1 } else { i + 1 };
+        let (a, b) = (i.min(j), i.max(j));
+        runs[a] = (runs[a].0, runs[b].1, runs[a].2.min(runs[b].2));
+        runs.remove(b);
+        // Neighbours of one level join too.
+        if a + 1 < runs.len() && runs[a + 1].2 == runs[a].2 {
+            runs[a].1 = runs[a + 1].1;
+            runs.remove(a + 1);
+        }
+        if a > 0 && runs[a - 1].2 == runs[a].2 {
+            runs[a - 1].1 = runs[a].1;
+            runs.remove(a);
+        }
+    }
+}
