@@ -126,13 +126,18 @@ pub fn summary_text(file: &str, s: &RunSummary) -> String {
     );
     let _ = writeln!(
         out,
-        "  replans            {} ({} recoveries, {} degraded, {} failures, {} cap slowdowns, {} skipped on the final approach)",
+        "  replans            {} ({} recoveries, {} degraded, {} failures, {} cap slowdowns, {} skipped near a leg's end)",
         s.replans,
         s.recoveries,
         s.degraded_plans,
         s.planner_failures,
         s.slowdowns,
         s.final_approach_skips
+    );
+    let _ = writeln!(
+        out,
+        "  speed cap          true |v| {:+.2} % of cap(s) at most",
+        100.0 * s.speed_cap_excess
     );
     let t = &s.timing;
     let _ = writeln!(

@@ -187,6 +187,10 @@ impl<'a> Judge<'a> {
             in_contact: self.in_contact,
             judged: self.judged(sample.step),
         };
+        if record.judged {
+            let excess = truth.v_forward.abs() / self.world.speed_cap(s_true) - 1.0;
+            self.summary.speed_cap_excess = self.summary.speed_cap_excess.max(excess);
+        }
         self.summary.add_step(&record);
         record
     }

@@ -51,7 +51,9 @@ pub use summary::{
 use crate::estimate::{Actuation, Estimate};
 use crate::mtc::State;
 use crate::sim::{Reading, Sensors, Sim};
-use crate::steer::{track, CommandShaper, Supervisor, TrackingCommand, TrackingErrors};
+use crate::steer::{
+    track, CommandShaper, ReplanOutcome, Supervisor, TrackingCommand, TrackingErrors,
+};
 use crate::world::World;
 
 /// Window of the finite differences that give acceleration and jerk, steps.
@@ -150,7 +152,10 @@ fn supervise(
         let [_, sigma_v, sigma_a] = estimate.std();
         let replan = supervisor.replan(step, start, State::new(0.0, sigma_v, sigma_a));
         let solve_time = t0.elapsed();
-        timing.add_solve(solve_time);
+        // A skipped replan solved nothing: it stays out of the solve times.
+        if !matches!(replan.outcome, ReplanOutcome::FinalApproach) {
+            timing.add_solve(solve_time);
+        }
         summary.count_replan(&replan);
         recorder.replan(&ReplanRecord {
             t,

@@ -259,11 +259,17 @@ pub struct RunSummary {
     /// Replans that found no horizon within every limit and used the
     /// least-violation plan.
     pub degraded_plans: u32,
-    /// Replans that brake to a speed cap ahead (a curve's lateral cap or a
-    /// speed zone) below the current speed.
+    /// Replans that brake to their leg's speed cap (a curve's lateral cap
+    /// or a speed zone) from a state inside the world's limits.
     pub slowdowns: u32,
-    /// Replans skipped on the final approach.
+    /// Replans skipped near the end of their leg (the goal or a change of
+    /// the speed cap).
     pub final_approach_skips: u32,
+    /// The largest true `|v| / cap(s) − 1` over the judged steps, with
+    /// `cap` the world's speed cap at the true arc length
+    /// ([`World::speed_cap`]): 0.02 is 2 % over the cap, negative is
+    /// always below it.
+    pub speed_cap_excess: f64,
     /// LP solves per replan: mean.
     pub lp_solves_mean: f64,
     /// LP solves per replan: largest.
@@ -335,6 +341,7 @@ impl RunSummary {
             degraded_plans: 0,
             slowdowns: 0,
             final_approach_skips: 0,
+            speed_cap_excess: -1.0,
             lp_solves_mean: 0.0,
             lp_solves_max: 0,
             replans_without_lp: 0,

@@ -333,8 +333,8 @@ impl Supervisor {
 
     /// Whether `measured` is too close to the end of its leg to replan:
     /// nearer than `min_replan_distance`, or with less time left in the
-    /// leg than the change from its cap to its end velocity takes (see
-    /// the module docs).
+    /// leg than the change from its cap to its end velocity takes plus the
+    /// [`grid_absorption`](Self::grid_absorption) (see the module docs).
     fn near_leg_end(&self, step: u64, measured: State) -> bool {
         let (Some(active), Some(leg)) = (&self.active, self.leg_at(measured.s)) else {
             return false;
@@ -343,8 +343,19 @@ impl Supervisor {
         let l = &self.full_limits;
         let end_v = self.leg_goal(leg).v;
         let approach = (piece.v_cap - end_v).max(0.0) / l.a_max + l.a_max / l.j_max;
+        let approach = approach + self.grid_absorption(piece.v_cap);
         piece.s_end - measured.s < self.min_replan_distance
             || self.left_in_leg(active, step, leg) < approach
+    }
+
+    /// The time (s) a plan at up to `v` (m/s) needs to shift its arrival
+    /// by two sampling periods: a dip in velocity of duration `T` with
+    /// four jerk bangs of `T/4` loses `J T³ / 32` of distance, and a head
+    /// must end on its boundary state at a sample, from a measured state
+    /// up to a period's distance off the plan. With less time than this
+    /// left in its leg, a replan could not absorb that and would degrade.
+    fn grid_absorption(&self, v: f64) -> f64 {
+        (32.0 * 2.0 * v * self.ts / self.limits.j_max).cbrt()
     }
 
     /// The reference of `active` at step `step`: its head, then the road
