@@ -312,3 +312,85 @@ fn step_gap_says_kf_star_minus_one_is_not_proved() {
     );
     assert!(table.contains("  LP solves          0 "), "{table}");
 }
+
+const ROAD: [&str; 14] = [
+    "plan",
+    "--start",
+    "0,0,0",
+    "--goal",
+    "7,0,0",
+    "--v-max",
+    "0.8",
+    "--v-min",
+    "0",
+    "--a-max",
+    "0.45",
+    "--j-max",
+    "0.9",
+    "--continuous-limit",
+];
+
+#[test]
+fn cap_file_plans_under_the_cap_and_reports_its_legs() {
+    let dir = scratch_dir("cap_file");
+    std::fs::create_dir_all(&dir).unwrap();
+    let caps = dir.join("caps.csv");
+    std::fs::write(&caps, "s,v_cap\n0,0.8\n3,0.3  # a tight bend\n4.2,0.8\n").unwrap();
+    let mut args = ROAD.to_vec();
+    args.extend([
+        "--ts",
+        "0.02",
+        "--format",
+        "json",
+        "--cap-file",
+        caps.to_str().unwrap(),
+    ]);
+    let o = itersteer(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let doc: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(doc["format"], "itersteer.road/1");
+    let legs = doc["legs"].as_array().unwrap();
+    assert_eq!(legs.len(), 3);
+    assert_eq!(legs[1]["v_cap"], 0.3);
+    assert!(doc["cap_excess"].as_f64().unwrap() <= 1e-9);
+    // Every sample of the profile keeps the cap of its arc length.
+    let (s, v) = (
+        doc["profile"]["s"].as_array().unwrap(),
+        doc["profile"]["v"].as_array().unwrap(),
+    );
+    for (s, v) in s.iter().zip(v) {
+        let (s, v) = (s.as_f64().unwrap(), v.as_f64().unwrap());
+        let cap = if (3.0..4.2).contains(&s) { 0.3 } else { 0.8 };
+        assert!(v <= cap + 1e-9, "v {v} at s {s}");
+    }
+    let steps: u64 = legs.iter().map(|l| l["steps"].as_u64().unwrap()).sum();
+    assert_eq!(doc["steps"].as_u64().unwrap(), steps);
+}
+
+#[test]
+fn malformed_cap_files_are_refused_with_their_line() {
+    let dir = scratch_dir("bad_cap_file");
+    std::fs::create_dir_all(&dir).unwrap();
+    let caps = dir.join("caps.csv");
+    let refuse = |text: &str| {
+        std::fs::write(&caps, text).unwrap();
+        let mut args = ROAD.to_vec();
+        args.extend(["--ts", "0.02", "--cap-file", caps.to_str().unwrap()]);
+        let o = itersteer(&args);
+        assert_eq!(o.status.code(), Some(1));
+        stderr(&o).replace(caps.to_str().unwrap(), "FILE")
+    };
+    assert_eq!(
+        refuse("0,0.8\n3,x\n"),
+        "error: FILE line 2: expected two numbers `s,v_cap`, found `3,x`\n"
+    );
+    assert_eq!(
+        refuse("# caps\n0,0.8\n3,-1\n"),
+        "error: FILE line 3: invalid caps[1].v_cap = -1: must be a positive speed\n"
+    );
+    assert_eq!(
+        refuse("s,v_cap\n2,0.5\n1,0.4\n"),
+        "error: FILE line 3: invalid caps[1].s = 1: must be above the previous step's s = 2\n"
+    );
+    assert_eq!(refuse("s,v_cap\n"), "error: FILE: no `s,v_cap` rows\n");
+}

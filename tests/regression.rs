@@ -43,7 +43,7 @@ fn assert_all_as_expected(results: &[CaseResult]) {
 #[test]
 fn every_shipped_world_does_what_it_documents() {
     let files = world_files(Path::new("worlds")).unwrap();
-    assert_eq!(files.len(), 12);
+    assert_eq!(files.len(), 14);
     let results = run_sweep(&files, &[], None);
     assert_all_as_expected(&results);
     for r in &results {

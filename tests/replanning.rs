@@ -7,7 +7,7 @@ use std::path::Path;
 use itersteer::mtc::{
     plan, plan_least_violation, GivenUp, Limits, PlanError, PlanRequest, PlannerSettings, State,
 };
-use itersteer::scenario::{run, Event, MemoryRecorder, RunOptions, RunSummary};
+use itersteer::scenario::{run, Event, MemoryRecorder, Outcome, RunOptions, RunSummary};
 use itersteer::steer::ReplanOutcome;
 use itersteer::world::{Override, World};
 
@@ -184,13 +184,24 @@ fn nominal_runs_need_no_recovery() {
 }
 
 #[test]
-fn curve_slowdowns_are_not_recoveries() {
-    // The S-curve brakes for its bends when their lateral cap enters the
-    // look-ahead window: slowdowns, counted apart.
+fn road_aware_first_plan_tells_the_arrival_and_needs_no_slowdown() {
+    // The first plan knows every bend of the S-curve: the run neither
+    // brakes for a cap it did not plan for nor arrives later than 3 % after
+    // the first plan's tf, and the true speed keeps the cap at every step.
     let w = world("worlds/s_curve.toml", &[]);
     let (summary, _) = run_recorded(&w, 1);
-    assert!(summary.slowdowns > 0);
+    assert_eq!(summary.slowdowns, 0);
     assert_eq!(summary.recoveries, 0);
+    let tf = summary.first_plan_tf.unwrap();
+    let Some(Outcome::GoalReached { time }) = summary.outcome else {
+        panic!("{:?}", summary.outcome)
+    };
+    assert!((time / tf - 1.0).abs() <= 0.03, "{time} against {tf}");
+    assert!(
+        summary.speed_cap_excess <= 0.02,
+        "{}",
+        summary.speed_cap_excess
+    );
 }
 
 #[test]

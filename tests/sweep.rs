@@ -279,11 +279,7 @@ fn failed_run_keeps_its_mcap_and_carries_its_checks_in_junit() {
         "sweep",
         "worlds/paper_example_2.toml",
         "--set",
-        "criteria.max_time_over_first_plan=0.0,0.5",
-        "--set",
-        "supervisor.replan_period=0.05",
-        "--set",
-        "supervisor.horizon_sampling=adaptive",
+        "criteria.max_cross_track_error=0.000001,0.5",
         "--quiet",
         "--out",
         p(&out),
@@ -319,10 +315,10 @@ fn failed_run_keeps_its_mcap_and_carries_its_checks_in_junit() {
             assert_eq!(case["mcap"], p(&mcap));
         }
     }
-    // With the adaptive sampling the run takes a little longer than its
-    // first, coarse plan (about 0.3 %), so the zero margin fails and the 50 % one passes; one failure makes the exit 3.
+    // No run tracks its path within a micrometre, and every one within
+    // half a metre; one failure makes the exit 3.
     assert_eq!(cases[0]["verdict"], "FAIL");
-    assert_eq!(cases[0]["failed_checks"][0], "max_time_over_first_plan");
+    assert_eq!(cases[0]["failed_checks"][0], "max_cross_track_error");
     assert_eq!(cases[1]["verdict"], "PASS");
     assert_eq!(o.status.code(), Some(3));
 }

@@ -11,8 +11,8 @@ use clap::{Args, ValueEnum};
 use serde::Serialize;
 
 use itersteer::mtc::{
-    self, paper_example, Extremes, Formulation, Limits, Method, Minimality, Plan, PlanRequest,
-    PlannerSettings, Proof, RecoveryPolicy, State,
+    self, paper_example, CapProfile, Extremes, Formulation, Limits, Method, Minimality, Plan,
+    PlanRequest, PlannerSettings, Proof, RecoveryPolicy, State,
 };
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -106,6 +106,12 @@ pub struct PlanArgs {
     /// Write the output to this file (atomically) instead of stdout.
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
+    /// Plan under a speed cap along the path: a CSV of `s,v_cap` rows (m,
+    /// m/s; a header line and `#` comments allowed), each cap holding from
+    /// its `s` to the next row's. The plan is one MTC leg per piece of
+    /// constant cap (see `mtc::road`).
+    #[arg(long, value_name = "FILE.csv")]
+    cap_file: Option<PathBuf>,
     /// Draw the plan like the paper's figures (jerk and acceleration;
     /// velocity and position; limits dashed) into FILE.svg or FILE.png.
     #[arg(long, value_name = "FILE.svg|FILE.png")]
@@ -413,9 +419,200 @@ fn csv(plan: &Plan) -> String {
     out
 }
 
+/// The cap profile of a `s,v_cap` CSV file; errors name the file and line.
+fn read_caps(file: &std::path::Path) -> Result<CapProfile> {
+    let text = std::fs::read_to_string(file)
+        .map_err(|e| anyhow!("cannot read {}: {e}", file.display()))?;
+    let mut steps = Vec::new();
+    let mut lines = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        let line = line.split('#').next().unwrap_or("").trim();
+        if line.is_empty() || (steps.is_empty() && line.starts_with(|c: char| c.is_alphabetic())) {
+            continue;
+        }
+        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        let number = |k: usize| fields.get(k).and_then(|f| f.parse::<f64>().ok());
+        match (fields.len(), number(0), number(1)) {
+            (2, Some(s), Some(v)) => {
+                steps.push((s, v));
+                lines.push(n + 1);
+            }
+            _ => bail!(
+                "{} line {}: expected two numbers `s,v_cap`, found `{line}`",
+                file.display(),
+                n + 1
+            ),
+        }
+    }
+    if steps.is_empty() {
+        bail!("{}: no `s,v_cap` rows", file.display());
+    }
+    CapProfile::from_steps(&steps).map_err(|e| match e {
+        mtc::PlanError::InvalidCap { index, .. } => {
+            anyhow!("{} line {}: {e}", file.display(), lines[index])
+        }
+        e => e.into(),
+    })
+}
+
+/// `plan --cap-file`: the road plan, as a table of its legs, a CSV with the
+/// cap, or JSON.
+fn run_road(
+    args: &PlanArgs,
+    request: &PlanRequest,
+    settings: &PlannerSettings,
+    caps: &CapProfile,
+) -> Result<String> {
+    let plot_format = args.plot.as_deref().map(report::Format::of).transpose()?;
+    let started = Instant::now();
+    let road = mtc::plan_road(request, caps, settings)?;
+    let seconds = started.elapsed().as_secs_f64();
+    let joined = joined(&road);
+    if let (Some(path), Some(format)) = (&args.plot, plot_format) {
+        let figure = PlanFigure {
+            plan: &joined,
+            limits: request.limits,
+            t_end: None,
+            title: format!(
+                "MTC road plan, {} legs (Ts = {} s)",
+                road.legs.len(),
+                request.ts
+            ),
+            cap: Some(caps),
+        };
+        let bytes = report::render(&figure, format)?;
+        itersteer::record::output::write_atomically(path, &bytes)?;
+        eprintln!("wrote {}", path.display());
+    }
+    let legs: Vec<LegReport> = road
+        .legs
+        .iter()
+        .map(|l| LegReport {
+            s_start: l.piece.s_start,
+            s_end: l.piece.s_end,
+            v_cap: printable(l.piece.v_cap),
+            steps: l.plan.steps(),
+            tf: l.plan.tf(),
+            lp_solves: l.plan.lp_solves(),
+            end: l.plan.trajectory.end(),
+        })
+        .collect();
+    Ok(match args.format {
+        Format::Table => road_table(&road, &legs, caps, seconds),
+        Format::Csv => {
+            eprint!("{}", road_table(&road, &legs, caps, seconds));
+            let mut out = String::from("t,s,v,a,j,cap\n");
+            let p = profile(&joined);
+            for k in 0..p.t.len() {
+                let cap = printable(caps.at(p.s[k]).min(request.limits.v_max));
+                let _ = writeln!(
+                    out,
+                    "{},{},{},{},{},{cap}",
+                    p.t[k], p.s[k], p.v[k], p.a[k], p.j[k]
+                );
+            }
+            out
+        }
+        Format::Json => {
+            let report = RoadReport {
+                format: "itersteer.road/1",
+                itersteer_version: env!("CARGO_PKG_VERSION"),
+                request,
+                settings,
+                steps: road.steps(),
+                tf: road.tf(),
+                lp_solves: road.lp_solves(),
+                cap_excess: road.cap_excess(caps),
+                solve_time_s: seconds,
+                legs,
+                profile: profile(&joined),
+            };
+            let mut text = serde_json::to_string_pretty(&report)?;
+            text.push('\n');
+            text
+        }
+    })
+}
+
+/// The road plan as one plan, for the figure and the profile: the first
+/// leg's verdicts and search, the whole motion.
+fn joined(road: &mtc::RoadPlan) -> Plan {
+    let first = &road.legs[0].plan;
+    Plan {
+        trajectory: road.trajectory(),
+        kf_star: road.steps(),
+        ..first.clone()
+    }
+}
+
+/// One leg in the road report.
+#[derive(Serialize)]
+struct LegReport {
+    s_start: f64,
+    s_end: f64,
+    v_cap: f64,
+    steps: usize,
+    tf: f64,
+    lp_solves: usize,
+    end: State,
+}
+
+/// The JSON document of `plan --cap-file`.
+#[derive(Serialize)]
+struct RoadReport<'a> {
+    format: &'static str,
+    itersteer_version: &'static str,
+    request: &'a PlanRequest,
+    settings: &'a PlannerSettings,
+    steps: usize,
+    tf: f64,
+    lp_solves: usize,
+    /// The largest `v_k − cap(s_k)` over the samples, m/s.
+    cap_excess: f64,
+    solve_time_s: f64,
+    legs: Vec<LegReport>,
+    profile: Profile,
+}
+
+fn road_table(road: &mtc::RoadPlan, legs: &[LegReport], caps: &CapProfile, seconds: f64) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "road plan        {} legs, {} steps, tf = {:.4} s, {} LP solves, {:.3} ms",
+        legs.len(),
+        road.steps(),
+        road.tf(),
+        road.lp_solves(),
+        seconds * 1e3
+    );
+    let _ = writeln!(
+        out,
+        "largest v - cap  {:.3e} m/s over every sample",
+        road.cap_excess(caps)
+    );
+    let _ = writeln!(
+        out,
+        "{:>10} {:>10} {:>8} {:>7} {:>9} {:>4} {:>10}",
+        "s from", "s to", "v_cap", "steps", "tf", "LPs", "end v"
+    );
+    for l in legs {
+        let _ = writeln!(
+            out,
+            "{:>10.3} {:>10.3} {:>8.4} {:>7} {:>9.3} {:>4} {:>10.4}",
+            l.s_start, l.s_end, l.v_cap, l.steps, l.tf, l.lp_solves, l.end.v
+        );
+    }
+    out
+}
+
 pub fn run(args: PlanArgs) -> Result<()> {
     let request = build_request(&args)?;
     let settings = build_settings(&args);
+    if let Some(file) = &args.cap_file {
+        let caps = read_caps(file)?;
+        let text = run_road(&args, &request, &settings, &caps)?;
+        return emit(&args, &text);
+    }
     // Refuse a plot name without a format before planning.
     let plot_format = args.plot.as_deref().map(report::Format::of).transpose()?;
     let started = Instant::now();
@@ -430,6 +627,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
                 Some(n) => format!("MTC plan, paper example {n} (Ts = {} s)", request.ts),
                 None => format!("MTC plan (Ts = {} s)", request.ts),
             },
+            cap: None,
         };
         let bytes = report::render(&figure, format)?;
         itersteer::record::output::write_atomically(path, &bytes)?;
@@ -472,6 +670,11 @@ pub fn run(args: PlanArgs) -> Result<()> {
             text
         }
     };
+    emit(&args, &text)
+}
+
+/// Writes `text` to `--out` (atomically) or stdout.
+fn emit(args: &PlanArgs, text: &str) -> Result<()> {
     match &args.out {
         Some(path) => {
             itersteer::record::output::write_atomically(path, text.as_bytes())?;

@@ -8,7 +8,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::{Figure, FigureError, FONT};
-use crate::mtc::{Limits, Plan};
+use crate::mtc::{CapProfile, Limits, Plan, State};
 
 /// Figure size, pixels.
 pub const SIZE: (u32, u32) = (900, 720);
@@ -19,6 +19,7 @@ const JERK: RGBColor = RGBColor(120, 120, 120);
 const ACCELERATION: RGBColor = RGBColor(200, 40, 40);
 const VELOCITY: RGBColor = RGBColor(30, 90, 200);
 const POSITION: RGBColor = RGBColor(20, 140, 60);
+const CAP: RGBColor = RGBColor(230, 140, 0);
 
 /// What to draw: the plan, its limits, and the time axis's end (s); `None`
 /// ends it at `tf` rounded up to half a second.
@@ -31,6 +32,9 @@ pub struct PlanFigure<'a> {
     pub t_end: Option<f64>,
     /// Title.
     pub title: String,
+    /// A speed cap along the path the plan keeps, drawn against time as
+    /// `cap(s(t))`, when it has one.
+    pub cap: Option<&'a CapProfile>,
 }
 
 /// The time span of the paper's figure of example `n` (1, 2, 3), s.
@@ -278,6 +282,20 @@ impl PlanFigure<'_> {
             .map_err(e)?
             .label("v_max")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], VELOCITY.stroke_width(1)));
+        if let Some(caps) = self.cap {
+            let cap_of = |x: &State| caps.at(x.s).min(l.v_max);
+            chart
+                .draw_series(LineSeries::new(
+                    states
+                        .iter()
+                        .enumerate()
+                        .map(|(k, x)| (k as f64 * ts, cap_of(x))),
+                    CAP.stroke_width(2),
+                ))
+                .map_err(e)?
+                .label("cap(s(t))")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], CAP.stroke_width(2)));
+        }
         // The largest velocity between samples, marked and labelled.
         let peak = curve
             .iter()
