@@ -8,7 +8,7 @@ use itersteer::mtc::{
     plan, plan_least_violation, GivenUp, Limits, PlanError, PlanRequest, PlannerSettings, State,
 };
 use itersteer::scenario::{run, Event, MemoryRecorder, Outcome, RunOptions, RunSummary};
-use itersteer::steer::ReplanOutcome;
+use itersteer::steer::{ReplanOutcome, Supervisor};
 use itersteer::world::{Override, World};
 
 fn world(file: &str, overrides: &[&str]) -> World {
@@ -22,24 +22,16 @@ fn run_recorded(world: &World, seed: u64) -> (RunSummary, MemoryRecorder) {
     (summary, rec)
 }
 
-/// The realistic robot at the corner of the supported envelope with 50 ms
-/// replans and the adaptive sampling: noise puts some measured states where
-/// no horizon of the coarse sampling meets every limit (at the world's `Ts`
-/// over the whole horizon, the default, every replan of these seeds finds
-/// one).
-const ENVELOPE_CORNER: [&str; 11] = [
-    "supervisor.horizon_sampling=\"adaptive\"",
-    "disturbances[0].position_std=0.05",
-    "disturbances[0].heading_std=0.05",
-    "disturbances[0].velocity_std=0.05",
-    "disturbances[0].acceleration_std=0.2",
-    "disturbances[0].delay=0.05",
-    "supervisor.replan_period=0.05",
-    "disturbances[0].pose_rate=5",
-    "disturbances[0].encoder_ticks=256",
-    "disturbances[0].velocity_bias=0.02",
-    "disturbances[0].acceleration_bias=0.1",
-];
+/// A supervisor of paper example 1 after its first plan, and a state
+/// `distance` m before the goal at `v` m/s: with more than a second of the
+/// first plan left, no replan there is skipped.
+fn supervisor_at(distance: f64, v: f64) -> (Supervisor, State) {
+    let w = world("worlds/paper_example_1.toml", &[]);
+    let mut sup = Supervisor::new(&w);
+    let first = sup.replan(0, State::at_rest(w.start_s), State::new(0.0, 0.0, 0.0));
+    assert!(matches!(first.outcome, ReplanOutcome::Planned { .. }));
+    (sup, State::new(w.goal_s - distance, v, 0.0))
+}
 
 /// 0.3 m before a goal at rest at full speed: no plan stops in time
 /// within 2 000 steps.
@@ -78,69 +70,36 @@ fn least_violation_plan_gives_up_the_goal_before_a_limit() {
 }
 
 #[test]
-fn least_violation_plan_is_used_and_reported_in_closed_loop() {
-    let w = world("worlds/realistic_robot.toml", &ENVELOPE_CORNER);
-    let (summary, rec) = run_recorded(&w, 2);
-    assert!(summary.degraded_plans > 0, "no degraded plan");
-    assert_eq!(summary.planner_failures, 0);
-    let events = rec
-        .events
-        .iter()
-        .filter(|e| matches!(e, Event::DegradedPlan { .. }))
-        .count();
-    assert_eq!(events as u32, summary.degraded_plans);
-    // Each degraded replan became the active plan.
-    let degraded: Vec<_> = rec
-        .replans
-        .iter()
-        .filter(|(r, _)| matches!(r.outcome, ReplanOutcome::Degraded { .. }))
-        .collect();
-    assert_eq!(degraded.len() as u32, summary.degraded_plans);
-    assert!(degraded
-        .iter()
-        .all(|(_, p)| p.as_ref().is_some_and(|p| p.degradation.is_some())));
-    let check = summary
-        .checks
-        .iter()
-        .find(|c| c.name == "max_degraded_plans")
-        .unwrap();
-    assert!(!check.passed);
-    assert_eq!(check.actual, summary.degraded_plans.to_string());
-    // The limits still hold.
-    assert!(
-        summary.velocity.true_max <= 0.8 * 1.02,
-        "{}",
-        summary.velocity.true_max
-    );
+fn least_violation_plan_is_used_and_reported_by_the_supervisor() {
+    // 0.3 m before the goal at v_max: neither a head nor a new road plan
+    // stops there within the limits, so the least-violation plan is taken,
+    // becomes the active plan and says what it gives up.
+    let (mut sup, x) = supervisor_at(0.3, 0.65);
+    let r = sup.replan(1000, x, State::new(0.0, 0.0, 0.0));
+    let ReplanOutcome::Degraded { degradation, .. } = r.outcome else {
+        panic!("{:?}", r.outcome);
+    };
+    assert!(r.relaxed);
+    assert_eq!(degradation.constraint, GivenUp::GoalPosition);
+    assert!(degradation.amount > 0.0, "{degradation:?}");
+    let active = sup.active().unwrap();
+    assert_eq!(active.start_step, 1000);
+    assert_eq!(active.plan.degradation, Some(degradation));
 }
 
 #[test]
 fn a_failure_episode_is_counted_once() {
-    // After a degraded or failed replan the next replan waits for the
-    // replan period: no deviation-triggered replans back to back.
-    let w = world("worlds/realistic_robot.toml", &ENVELOPE_CORNER);
+    // After a degraded replan, a state off the plan triggers no replan
+    // until the next replan period.
+    let (mut sup, x) = supervisor_at(0.3, 0.65);
+    let r = sup.replan(1000, x, State::new(0.0, 0.0, 0.0));
+    assert!(matches!(r.outcome, ReplanOutcome::Degraded { .. }));
+    let w = world("worlds/paper_example_1.toml", &[]);
     let period = (w.spec.supervisor.replan_period / w.spec.sim.dt).round() as u64;
-    let mut episodes = 0;
-    for seed in [2, 8, 10] {
-        let (_, rec) = run_recorded(&w, seed);
-        for pair in rec.replans.windows(2) {
-            let (first, next) = (&pair[0].0, &pair[1].0);
-            if matches!(
-                first.outcome,
-                ReplanOutcome::Degraded { .. } | ReplanOutcome::Failed { .. }
-            ) {
-                episodes += 1;
-                assert_eq!(
-                    next.step % period,
-                    0,
-                    "seed {seed}: replan at step {} after {}",
-                    next.step,
-                    first.step
-                );
-            }
-        }
+    let off = State::new(x.s, x.v + 0.3, 0.0);
+    for step in 1001..1000 + period {
+        assert_eq!(sup.due(step, off), step % period == 0, "step {step}");
     }
-    assert!(episodes > 0);
 }
 
 #[test]
@@ -281,21 +240,22 @@ fn a_failed_search_reports_the_lps_it_solved() {
 
 #[test]
 fn a_relaxed_replan_counts_the_lps_of_its_failed_attempt() {
-    // Paper example 1 near its goal: a replan with the planning margin
-    // finds no horizon, the retry with the full limits a certificate.
-    let w = world("worlds/paper_example_1.toml", &[]);
-    let (summary, rec) = run_recorded(&w, 1);
-    let relaxed: Vec<_> = rec.replans.iter().filter(|(r, _)| r.relaxed).collect();
-    assert!(!relaxed.is_empty(), "no relaxed replan");
-    for (r, plan) in relaxed {
-        let ReplanOutcome::Planned { lp_solves, .. } = r.outcome else {
-            panic!("{:?}", r.outcome);
-        };
-        let retry = plan.as_ref().unwrap().lp_solves();
-        assert!(
-            lp_solves > retry,
-            "{lp_solves} LPs against {retry} of the retry"
-        );
-    }
-    assert!(summary.lp_solves_max >= 1);
+    // Nearer and nearer the goal at 0.4 m/s: first states that stop within
+    // the planning margin, then one that stops only with the full limits.
+    // Its LPs include those that showed the margin infeasible.
+    let relaxed = (0..60).map(|k| 0.45 - 0.005 * k as f64).find_map(|d| {
+        let (mut sup, x) = supervisor_at(d, 0.4);
+        let r = sup.replan(1000, x, State::new(0.0, 0.0, 0.0));
+        let planned = matches!(r.outcome, ReplanOutcome::Planned { .. });
+        (r.relaxed && planned).then(|| (r, sup.active().unwrap().plan.clone()))
+    });
+    let (r, plan) = relaxed.expect("no state needs the full limits");
+    let ReplanOutcome::Planned { lp_solves, .. } = r.outcome else {
+        unreachable!()
+    };
+    assert!(
+        lp_solves > plan.lp_solves(),
+        "{lp_solves} LPs against {} of the retry",
+        plan.lp_solves()
+    );
 }

@@ -277,7 +277,7 @@ fn failed_run_keeps_its_mcap_and_carries_its_checks_in_junit() {
     assert_eq!(o.status.code(), Some(1));
     let o = itersteer(&[
         "sweep",
-        "worlds/paper_example_2.toml",
+        "worlds/low_friction_curve.toml",
         "--set",
         "criteria.max_cross_track_error=0.000001,0.5",
         "--quiet",

@@ -351,9 +351,15 @@ pub const LEG_EXTRA_STEPS: usize = 50;
 
 /// `settings` with `max_steps` bounded for one leg (see [`LEG_EXTRA_STEPS`]).
 fn leg_settings(leg: &PlanRequest, settings: &PlannerSettings) -> PlannerSettings {
-    let bound = min_time(leg.start, leg.goal, &leg.limits).unwrap_or(0.0);
-    let steps = 2 * (bound / leg.ts).ceil() as usize + LEG_EXTRA_STEPS;
-    settings.max_steps(settings.max_steps.min(steps))
+    // A start outside the limits has no continuous-time bound: its
+    // recovery comes first, and the leg keeps the caller's bound.
+    match min_time(leg.start, leg.goal, &leg.limits) {
+        Some(bound) => {
+            let steps = 2 * (bound / leg.ts).ceil() as usize + LEG_EXTRA_STEPS;
+            settings.max_steps(settings.max_steps.min(steps))
+        }
+        None => *settings,
+    }
 }
 
 /// Joins piece `i` to its lower neighbour, under the lower cap.

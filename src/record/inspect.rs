@@ -111,6 +111,10 @@ impl Inspection {
 
 /// Inspects the bytes of an MCAP file.
 pub fn inspect(bytes: &[u8]) -> Result<Inspection, InspectError> {
+    guarded(|| inspect_unguarded(bytes))
+}
+
+fn inspect_unguarded(bytes: &[u8]) -> Result<Inspection, InspectError> {
     if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
         return Err(InspectError::NotMcap);
     }
@@ -261,6 +265,37 @@ fn by_scanning(bytes: &[u8]) -> Result<Inspection, InspectError> {
 /// Reads every message (decompressing every chunk and checking its CRC)
 /// and compares the counts with what [`inspect`] found.
 pub fn verify(bytes: &[u8], inspection: &Inspection) -> Result<(), InspectError> {
+    guarded(|| verify_messages(bytes, inspection))
+}
+
+/// Runs `read`, turning a panic of the `mcap` reader into
+/// [`InspectError::Corrupt`]. Its streaming readers size their buffers by
+/// the record lengths they decompress, without the file-length limit its
+/// linear reader has, so a corrupt length inside a chunk aborts with a
+/// capacity overflow; a recording that does that is corrupt, and the
+/// message says so instead of a panic. The panic hook is silenced for the
+/// call (the CLI reads on one thread).
+pub(crate) fn guarded<T, E: From<InspectError>>(
+    read: impl FnOnce() -> Result<T, E>,
+) -> Result<T, E> {
+    let hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(|_| {}));
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(read));
+    std::panic::set_hook(hook);
+    result.unwrap_or_else(|_| {
+        Err(InspectError::Corrupt(
+            "a record inside a chunk claims a length no file can hold".into(),
+        )
+        .into())
+    })
+}
+
+fn verify_messages(bytes: &[u8], inspection: &Inspection) -> Result<(), InspectError> {
+    if let Some(summary) = mcap::Summary::read(bytes)? {
+        for index in &summary.chunk_indexes {
+            check_chunk_header(bytes, index)?;
+        }
+    }
     let mut counts: BTreeMap<String, u64> = BTreeMap::new();
     for message in mcap::MessageStream::new(bytes)? {
         *counts.entry(message?.channel.topic.clone()).or_default() += 1;
@@ -273,6 +308,45 @@ pub fn verify(bytes: &[u8], inspection: &Inspection) -> Result<(), InspectError>
                 c.topic, c.messages
             )));
         }
+    }
+    Ok(())
+}
+
+/// The chunk record's own sizes against its index: a corrupt header would
+/// otherwise make the reader reserve whatever size it claims (the `mcap`
+/// crate aborts on a capacity overflow there).
+fn check_chunk_header(bytes: &[u8], index: &mcap::records::ChunkIndex) -> Result<(), InspectError> {
+    let at = index.chunk_start_offset as usize;
+    let u64_at = |k: usize| {
+        bytes
+            .get(at + k..at + k + 8)
+            .map(|b| u64::from_le_bytes(b.try_into().expect("eight bytes")))
+    };
+    let u32_at = |k: usize| {
+        bytes
+            .get(at + k..at + k + 4)
+            .map(|b| u32::from_le_bytes(b.try_into().expect("four bytes")) as usize)
+    };
+    // opcode, record length, start and end time, uncompressed size, CRC,
+    // compression name, records length.
+    let uncompressed = u64_at(1 + 8 + 16);
+    let name_length = u32_at(1 + 8 + 16 + 8 + 4);
+    let compressed = name_length.and_then(|n| u64_at(1 + 8 + 16 + 8 + 4 + 4 + n));
+    let corrupt = |what: String| InspectError::Corrupt(format!("chunk at byte {at}: {what}"));
+    if bytes.get(at) != Some(&0x06) {
+        return Err(corrupt("no chunk record where its index points".into()));
+    }
+    if uncompressed != Some(index.uncompressed_size) {
+        return Err(corrupt(format!(
+            "its header gives an uncompressed size of {uncompressed:?} bytes, its index {}",
+            index.uncompressed_size
+        )));
+    }
+    if compressed != Some(index.compressed_size) {
+        return Err(corrupt(format!(
+            "its header gives a compressed size of {compressed:?} bytes, its index {}",
+            index.compressed_size
+        )));
     }
     Ok(())
 }

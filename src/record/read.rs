@@ -210,6 +210,10 @@ fn scene(update: &DynamicMessage) -> Scene {
 
 /// Reads a finished recording.
 pub fn read(bytes: &[u8]) -> Result<RunLog, ReadError> {
+    inspect::guarded(|| read_unguarded(bytes))
+}
+
+fn read_unguarded(bytes: &[u8]) -> Result<RunLog, ReadError> {
     let info = inspect::inspect(bytes)?;
     let mut log = RunLog {
         metadata: info.metadata,

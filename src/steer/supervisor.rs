@@ -486,7 +486,7 @@ impl Supervisor {
             plan_road(&retry, &self.caps, &settings)
         });
         let outcome = match road {
-            Ok(road) => self.adopt_road(step, measured, road),
+            Ok(road) => self.adopt_road(step, measured, road, 0),
             Err(e) => self.failed(e),
         };
         Replan {
@@ -503,7 +503,13 @@ impl Supervisor {
     }
 
     /// Makes `road` the road plan, its first leg the active head.
-    fn adopt_road(&mut self, step: u64, measured: State, road: RoadPlan) -> ReplanOutcome {
+    fn adopt_road(
+        &mut self,
+        step: u64,
+        measured: State,
+        road: RoadPlan,
+        spent: usize,
+    ) -> ReplanOutcome {
         let mut after = 0.0;
         let mut tail: Vec<f64> = road
             .legs
@@ -518,7 +524,7 @@ impl Supervisor {
         tail.reverse();
         self.tail = tail;
         let head = road.legs[0].plan.clone();
-        let spent = road.lp_solves() - head.lp_solves();
+        let spent = spent + road.lp_solves() - head.lp_solves();
         self.road = Some(road);
         self.adopt(step, measured, head, spent, 0)
     }
@@ -543,9 +549,34 @@ impl Supervisor {
             limits: full,
             ..request
         };
-        match plan_least_violation(&retry, settings) {
-            Ok(p) => self.adopt(step, measured, p, spent, leg),
-            Err(e) => self.failed(e),
+        let result = plan_least_violation(&retry, settings);
+        if let Ok(p) = &result {
+            if p.degradation.is_none() {
+                return self.adopt(step, measured, result.unwrap(), spent, leg);
+            }
+        }
+        // No head ends on the boundary state within the limits (a push
+        // that carried the robot fast towards its leg's end): a new road
+        // plan from where it is, whose first leg ends wherever the sweep
+        // allows. Only where that fails too, the least-violation head.
+        let spent = spent
+            + result
+                .as_ref()
+                .map_or_else(PlanError::lp_solves, Plan::lp_solves);
+        let (start, _) = self.clamp(measured, &self.full_limits_capped(self.full_limits.v_max));
+        let request = PlanRequest::new(
+            start,
+            self.goal,
+            self.full_limits_capped(self.full_limits.v_max),
+            self.ts,
+        );
+        let road_settings = self
+            .settings
+            .max_steps((self.timeout / self.ts).ceil() as usize + 100);
+        match (plan_road(&request, &self.caps, &road_settings), result) {
+            (Ok(road), _) => self.adopt_road(step, measured, road, spent),
+            (Err(_), Ok(p)) => self.adopt(step, measured, p, spent, leg),
+            (Err(_), Err(e)) => self.failed(e),
         }
     }
 
