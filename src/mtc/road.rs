@@ -25,6 +25,9 @@
 //! piece joins its lower neighbour (under the lower cap) and the sweep runs
 //! again, down to a single piece, which is the plain MTC plan.
 //!
+//! A piece longer than [`MAX_LEG_TIME`] at its cap is split into equal
+//! legs, so that replanning one leg costs the same on any route.
+//!
 //! # What it guarantees
 //! - **Caps**: every sample of leg `i` has `v_k ≤ cap_i`, verified like
 //!   every other limit (and, with the planner's continuous velocity limit,
@@ -325,7 +328,7 @@ pub fn plan_road(
             format!("exceeds the cap {goal_cap} m/s at the goal"),
         ));
     }
-    let mut pieces = caps.pieces(start.s, goal.s, request.limits.v_max);
+    let mut pieces = split_long(caps.pieces(start.s, goal.s, request.limits.v_max));
     loop {
         let w = schedule(
             start,
@@ -360,6 +363,34 @@ fn leg_settings(leg: &PlanRequest, settings: &PlannerSettings) -> PlannerSetting
         }
         None => *settings,
     }
+}
+
+/// Longest leg, in seconds at its piece's cap: a longer piece is split
+/// into equal ones, so that a replan of one leg (the supervisor's head)
+/// costs the same however long the straight it is on.
+pub const MAX_LEG_TIME: f64 = 10.0;
+
+/// `pieces` with every piece longer than [`MAX_LEG_TIME`] at its cap split.
+fn split_long(pieces: Vec<Piece>) -> Vec<Piece> {
+    let mut out = Vec::with_capacity(pieces.len());
+    for p in pieces {
+        let parts = (p.length() / (p.v_cap * MAX_LEG_TIME)).ceil().max(1.0) as usize;
+        let step = p.length() / parts as f64;
+        out.extend((0..parts).map(|k| Piece {
+            s_start: if k == 0 {
+                p.s_start
+            } else {
+                p.s_start + step * k as f64
+            },
+            s_end: if k + 1 == parts {
+                p.s_end
+            } else {
+                p.s_start + step * (k + 1) as f64
+            },
+            v_cap: p.v_cap,
+        }));
+    }
+    out
 }
 
 /// Joins piece `i` to its lower neighbour, under the lower cap.
