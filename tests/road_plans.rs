@@ -138,8 +138,9 @@ fn boundary_velocities_are_the_largest_the_sweep_admits() {
 proptest! {
     #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
     /// Random staircases of caps: every sample keeps its cap, the legs
-    /// chain, the plan reaches the goal, and it is no faster than the
-    /// slowest cap allows nor slower than the lowest cap's plain plan.
+    /// chain, the plan reaches the goal, and it is no slower than the
+    /// plain plan under the lowest cap (but for one `Ts` per split of a
+    /// long piece).
     #[test]
     fn road_plans_keep_every_cap_and_chain_their_legs(
         steps in prop::collection::vec((0.5f64..4.0, 0.15f64..0.8), 1..6),
@@ -164,7 +165,11 @@ proptest! {
         let lowest = steps.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
         let slow = PlanRequest { limits: Limits { v_max: lowest, ..limits() }, ..r };
         let slow = plan(&slow, &settings()).unwrap();
-        prop_assert!(road.tf() <= slow.tf() + 1e-9, "{} > {}", road.tf(), slow.tf());
+        // Each split of a piece longer than MAX_LEG_TIME adds a crossing at
+        // the cap, which a sample must meet: at most one Ts each.
+        let splits = road.legs.len() - caps.pieces(0.0, s, 0.8).len();
+        let allowance = splits as f64 * r.ts;
+        prop_assert!(road.tf() <= slow.tf() + allowance + 1e-9, "{} > {} + {allowance}", road.tf(), slow.tf());
     }
 }
 

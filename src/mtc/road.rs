@@ -40,7 +40,11 @@
 //!   plans that cross each cap change at rest in acceleration. A cap
 //!   change that the velocity reaches with a plateau is crossed like that
 //!   by the true optimum as well; elsewhere the restriction costs time,
-//!   which the no-jerk time-optimal bound measures.
+//!   which the no-jerk time-optimal bound measures. A road plan is never
+//!   slower than the plain MTC plan under the lowest cap, but for one
+//!   sampling period per split of a long piece (a crossing at the cap that
+//!   a sample must meet); `tests/road_plans.rs` checks both on random
+//!   staircases of caps.
 //! - **A safe end at every boundary**: from each boundary state the
 //!   remaining legs reach the goal within every cap. A receding horizon
 //!   that ends on a boundary state therefore always has a continuation
