@@ -482,3 +482,32 @@ fn run_stopped_from_outside_ends_interrupted_with_its_file_finished() {
     assert_eq!(i.metadata["summary"]["stopped"], "interrupted");
     assert_eq!(i.metadata["summary"]["verdict"], "INTERRUPTED");
 }
+
+#[test]
+fn every_recorded_plan_runs_to_the_goal() {
+    // The S-curve's road plan has seven legs; a replan plans only the head
+    // of its leg, and the recording shows the whole active plan: the head
+    // and the legs it runs on into, ending at the goal.
+    let (_, bytes) = record("worlds/s_curve.toml", "plans_to_goal.mcap");
+    let goal_s = itersteer::world::World::load("worlds/s_curve.toml")
+        .unwrap()
+        .goal_s;
+    let profiles: Vec<_> = decode_all(&bytes)
+        .into_iter()
+        .filter(|(t, _, _)| t == "/plan/profile")
+        .collect();
+    assert!(profiles.len() > 10);
+    let arrival = |m: &DynamicMessage| f64_field(m, "t_start") + f64_field(m, "tf");
+    let first = arrival(&profiles[0].2);
+    for (_, _, m) in &profiles {
+        let s = m.get_field_by_name("s").unwrap();
+        let last = s.as_list().unwrap().last().unwrap().as_f64().unwrap();
+        assert!(
+            (last - goal_s).abs() < 1e-3,
+            "a plan ends at s = {last}, the goal at {goal_s}"
+        );
+        // Every plan arrives when the first said, within 3 %.
+        let at = arrival(m);
+        assert!((at / first - 1.0).abs() < 0.03, "{at} against {first}");
+    }
+}

@@ -254,7 +254,14 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
         if let (ReplanOutcome::Planned { .. } | ReplanOutcome::Degraded { .. }, Some(plan)) =
             (&rp.outcome, r.plan)
         {
-            self.writer.write_plan(r.t, plan);
+            // The whole active plan to the goal: the head and the legs it
+            // runs on into.
+            let mut to_goal = plan.clone();
+            for leg in r.tail {
+                to_goal.trajectory.append(leg.plan.trajectory.clone());
+                to_goal.kf_star += leg.plan.steps();
+            }
+            self.writer.write_plan(r.t, &to_goal);
         }
     }
 

@@ -161,6 +161,7 @@ fn supervise(
             t,
             replan: &replan,
             plan: supervisor.active().map(|a| &a.plan),
+            tail: supervisor.tail(),
             solve_time,
         });
         if let Some(event) = Event::of_replan(t, &replan.outcome) {

@@ -5,7 +5,7 @@ use std::time::Duration;
 
 use super::Outcome;
 use crate::estimate::Estimate;
-use crate::mtc::{GivenUp, Plan, State};
+use crate::mtc::{GivenUp, Leg, Plan, State};
 use crate::sim::{Reading, TrueState};
 use crate::steer::{Replan, ReplanOutcome, TrackingCommand, TrackingErrors};
 
@@ -52,8 +52,11 @@ pub struct ReplanRecord<'a> {
     pub t: f64,
     /// What the supervisor did.
     pub replan: &'a Replan,
-    /// The plan active after it.
+    /// The plan active after it: its head, to the end of its leg.
     pub plan: Option<&'a Plan>,
+    /// The road plan's legs after the head, which the active plan runs on
+    /// into (see the supervisor); empty without a road plan.
+    pub tail: &'a [Leg],
     /// Wall-clock solve time: nondeterministic, keep it apart.
     pub solve_time: Duration,
 }

@@ -77,7 +77,7 @@
 //!   the active plan runs on into the next leg.
 
 use crate::mtc::{
-    plan, plan_least_violation, plan_road, CapProfile, Degradation, Limits, Plan, PlanError,
+    plan, plan_least_violation, plan_road, CapProfile, Degradation, Leg, Limits, Plan, PlanError,
     PlanRequest, PlannerSettings, Recovery, RoadPlan, State,
 };
 use crate::world::{road, HorizonSampling, World};
@@ -307,6 +307,15 @@ impl Supervisor {
     /// The road plan of the first replan.
     pub fn road(&self) -> Option<&RoadPlan> {
         self.road.as_ref()
+    }
+
+    /// The road plan's legs after the active head: what the active plan
+    /// runs on into. Empty without a plan.
+    pub fn tail(&self) -> &[Leg] {
+        match (&self.road, &self.active) {
+            (Some(road), Some(active)) => &road.legs[(active.leg + 1).min(road.legs.len())..],
+            _ => &[],
+        }
     }
 
     /// The road plan's leg that `s` (m) lies in.
