@@ -85,6 +85,22 @@ fn closed_loop(c: &mut Criterion) {
         b.iter(|| run(&adaptive, RunOptions::default(), &mut NullRecorder))
     });
     long.finish();
+
+    // Plans that know the road: the 120 m zigzag and the 567 m route, whose
+    // replans plan one leg each.
+    let mut routes = c.benchmark_group("closed_loop_route");
+    routes
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(40));
+    for name in ["zigzag_route", "long_route"] {
+        let path = format!("{}/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+        let world = World::load(std::path::Path::new(&path)).unwrap();
+        print_speed(name, &run(&world, RunOptions::default(), &mut NullRecorder));
+        routes.bench_with_input(BenchmarkId::new("run", name), &world, |b, w| {
+            b.iter(|| run(w, RunOptions::default(), &mut NullRecorder))
+        });
+    }
+    routes.finish();
 }
 
 /// One physics step of each estimator on the realistic robot's readings:
