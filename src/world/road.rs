@@ -8,12 +8,13 @@
 //! takes the lower of its ends, less [`CAP_SAFETY`] for the curvature
 //! between them. Each cell's cap is rounded down to a level of the
 //! geometric ladder `v_max (1 − ρ)^k`, `ρ` = [`LEVEL_RATIO`], and runs of
-//! one level form a piece. A piece shorter than [`MIN_PIECE`] joins its
-//! lower neighbour, taking the lower cap, since each cap change is crossed
-//! at zero acceleration and a short piece only adds such crossings. Every
+//! one level form a piece, whose cap is the lowest of its cells. A piece
+//! shorter than [`MIN_PIECE_TIME`] seconds at its cap joins its lower
+//! neighbour, taking the lower cap: each cap change is crossed at zero
+//! acceleration, and a short piece only adds such crossings (and, being
+//! too short to absorb the sampling grid, legs the planner refuses). Every
 //! piece's cap is therefore below the true cap over all of it; the ladder
-//! keeps the pieces few, at a cost of at most `ρ` of the speed where the
-//! cap binds.
+//! keeps the pieces few.
 
 use super::World;
 use crate::mtc::CapProfile;
