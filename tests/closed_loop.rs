@@ -74,14 +74,19 @@ fn check_principle_of_optimality(name: &str) {
         {
             continue;
         }
+        // The time to goal (the head and the road plan's legs after it).
+        let to_goal = |r: &itersteer::steer::Replan| match r.outcome {
+            ReplanOutcome::Planned { tf, .. } | ReplanOutcome::Degraded { tf, .. } => tf,
+            _ => unreachable!("a replan with a plan"),
+        };
         let elapsed = (r1.step - r0.step) as f64 * w.spec.sim.dt;
-        let shrink = p0.tf() - p1.tf();
+        let shrink = to_goal(r0) - to_goal(r1);
         assert!(
             (shrink - elapsed).abs() <= 2.0 * r1.ts + 1e-9,
-            "{name} at step {}: tf {} -> {} after {elapsed} s",
+            "{name} at step {}: time to goal {} -> {} after {elapsed} s",
             r1.step,
-            p0.tf(),
-            p1.tf()
+            to_goal(r0),
+            to_goal(r1)
         );
         compared += 1;
     }
