@@ -110,14 +110,6 @@ impl CapProfile {
         })
     }
 
-    /// No cap anywhere.
-    pub fn none() -> CapProfile {
-        CapProfile {
-            starts: Vec::new(),
-            caps: Vec::new(),
-        }
-    }
-
     /// The steps `(s, v_cap)`.
     pub fn steps(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
         self.starts.iter().copied().zip(self.caps.iter().copied())

@@ -102,8 +102,6 @@ pub struct ActivePlan {
     pub start_step: u64,
     /// The road plan's leg the head ends.
     pub leg: usize,
-    /// The duration of the legs after it, s.
-    pub time_after: f64,
 }
 
 /// Largest number of steps a replan's horizon is sampled with; beyond it
@@ -337,7 +335,7 @@ impl Supervisor {
     /// The time `active` has left in leg `leg` at step `step`, s.
     fn left_in_leg(&self, active: &ActivePlan, step: u64, leg: usize) -> f64 {
         let elapsed = step.saturating_sub(active.start_step) as f64 * self.dt;
-        active.plan.tf() + active.time_after - elapsed - self.tail[leg]
+        active.plan.tf() + self.tail[active.leg] - elapsed - self.tail[leg]
     }
 
     /// Whether `measured` is too close to the end of its leg to replan:
@@ -476,23 +474,13 @@ impl Supervisor {
     /// The first replan: the road plan from `measured` to the goal.
     fn replan_road(&mut self, step: u64, measured: State) -> Replan {
         let v_max = self.caps.at(measured.s).min(self.limits.v_max);
-        let capped = Limits {
-            v_max,
-            ..self.limits
-        };
-        let (start, clamped) = self.clamp(measured, &capped);
-        let request = PlanRequest::new(start, self.goal, self.limits, self.ts);
-        let settings = self
-            .settings
-            .max_steps((self.timeout / self.ts).ceil() as usize + 100);
+        let (start, clamped, road) = self.road_from(measured, self.limits);
         let mut relaxed = false;
-        let road = plan_road(&request, &self.caps, &settings).or_else(|_| {
+        let road = road.or_else(|_| {
             // The margin is a preference, as for every replan.
             relaxed = true;
             let full = self.full_limits_capped(self.full_limits.v_max);
-            let (start, _) = self.clamp(measured, &full);
-            let retry = PlanRequest::new(start, self.goal, full, self.ts);
-            plan_road(&retry, &self.caps, &settings)
+            self.road_from(measured, full).2
         });
         let outcome = match road {
             Ok(road) => self.adopt_road(step, measured, road, 0),
@@ -509,6 +497,26 @@ impl Supervisor {
             ts: self.ts,
             outcome,
         }
+    }
+
+    /// The road plan from `measured` to the goal under `limits`: the state
+    /// it starts from (clamped onto the cap there), whether that moved, and
+    /// the plan.
+    fn road_from(
+        &self,
+        measured: State,
+        limits: Limits,
+    ) -> (State, bool, Result<RoadPlan, PlanError>) {
+        let capped = Limits {
+            v_max: self.caps.at(measured.s).min(limits.v_max),
+            ..limits
+        };
+        let (start, clamped) = self.clamp(measured, &capped);
+        let request = PlanRequest::new(start, self.goal, limits, self.ts);
+        let settings = self
+            .settings
+            .max_steps((self.timeout / self.ts).ceil() as usize + 100);
+        (start, clamped, plan_road(&request, &self.caps, &settings))
     }
 
     /// Makes `road` the road plan, its first leg the active head.
@@ -559,11 +567,10 @@ impl Supervisor {
             ..request
         };
         let result = plan_least_violation(&retry, settings);
-        if let Ok(p) = &result {
-            if p.degradation.is_none() {
-                return self.adopt(step, measured, result.unwrap(), spent, leg);
-            }
-        }
+        let result = match result {
+            Ok(p) if p.degradation.is_none() => return self.adopt(step, measured, p, spent, leg),
+            other => other,
+        };
         // No head ends on the boundary state within the limits (a push
         // that carried the robot fast towards its leg's end): a new road
         // plan from where it is, whose first leg ends wherever the sweep
@@ -572,17 +579,8 @@ impl Supervisor {
             + result
                 .as_ref()
                 .map_or_else(PlanError::lp_solves, Plan::lp_solves);
-        let (start, _) = self.clamp(measured, &self.full_limits_capped(self.full_limits.v_max));
-        let request = PlanRequest::new(
-            start,
-            self.goal,
-            self.full_limits_capped(self.full_limits.v_max),
-            self.ts,
-        );
-        let road_settings = self
-            .settings
-            .max_steps((self.timeout / self.ts).ceil() as usize + 100);
-        match (plan_road(&request, &self.caps, &road_settings), result) {
+        let full = self.full_limits_capped(self.full_limits.v_max);
+        match (self.road_from(measured, full).2, result) {
             (Ok(road), _) => self.adopt_road(step, measured, road, spent),
             (Err(_), Ok(p)) => self.adopt(step, measured, p, spent, leg),
             (Err(_), Err(e)) => self.failed(e),
@@ -656,7 +654,6 @@ impl Supervisor {
             plan: p,
             start_step: step,
             leg,
-            time_after,
         });
         outcome
     }
