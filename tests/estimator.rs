@@ -172,3 +172,67 @@ fn delay_is_compensated_by_prediction() {
     assert!(e.rms_s < 0.01, "{}", e.rms_s);
     assert!(s.passed, "{:?}", s.failed_checks);
 }
+
+/// A pose `lateral(s)` m to the left of the path at `s` and parallel to the
+/// offset curve, with that curve's `ds/dt` per m/s of forward speed.
+fn offset_pose(w: &World, s: f64, lateral: impl Fn(f64) -> f64) -> (itersteer::path::Pose, f64) {
+    let (d, h) = (lateral(s), 1e-6);
+    let slope = (lateral(s + h) - lateral(s - h)) / (2.0 * h);
+    let along = 1.0 - w.path.curvature(s) * d;
+    let (p, n) = (w.path.point(s), w.path.normal(s));
+    let pose = itersteer::path::Pose {
+        x: p.x + d * n.x,
+        y: p.y + d * n.y,
+        theta: w.path.heading(s) + slope.atan2(along),
+    };
+    (pose, 1.0 / along.hypot(slope))
+}
+
+#[test]
+fn kalman_velocity_is_the_forward_speed_when_off_the_path_in_a_bend() {
+    // A robot that drifts to 9 cm left of the path over the first metre and
+    // stays there at a constant 0.6 m/s forward: in the left bend its
+    // projection gains arc length faster than it drives, in the right bend
+    // slower. The filter's v is the forward speed that the odometry
+    // measures and the limits bound, not that path rate.
+    let w = world("worlds/s_curve.toml", &[]);
+    let (v, dt) = (0.6, w.spec.sim.dt);
+    let lateral = |s: f64| {
+        let x = ((s - w.start_s) / 1.0).clamp(0.0, 1.0);
+        0.09 * x * x * (3.0 - 2.0 * x)
+    };
+    let mut kalman = Kalman::starting_at(&w, w.start_s, v, 0.0);
+    let mut s = w.start_s;
+    let (mut fastest, mut slowest, mut worst): (f64, f64, f64) = (1.0, 1.0, 0.0);
+    for step in 0..((w.goal_s - 1.0 - s) / (v * dt)) as u64 {
+        let (pose, rate) = offset_pose(&w, s, lateral);
+        let next = s + rate * v * dt;
+        let omega =
+            itersteer::path::wrap_angle(offset_pose(&w, next, lateral).0.theta - pose.theta) / dt;
+        let reading = itersteer::sim::Reading {
+            taken: step,
+            pose: Some(pose),
+            odometry: Some(v),
+            accelerometer: Some(0.0),
+            gyro: Some(omega),
+        };
+        let e = kalman.estimate(&reading);
+        kalman.actuated(Actuation { v, a: 0.0, omega });
+        if s > w.start_s + 1.5 {
+            (fastest, slowest) = (fastest.max(rate), slowest.min(rate));
+            worst = worst.max((e.v - v).abs() / v);
+        }
+        s = next;
+    }
+    assert!(
+        fastest > 1.03 && slowest < 0.97,
+        "rates {slowest} .. {fastest}"
+    );
+    assert!(
+        worst < 0.002,
+        "v off the forward speed by {:.2} % where the path rate is {:+.2} % .. {:+.2} %",
+        100.0 * worst,
+        100.0 * (slowest - 1.0),
+        100.0 * (fastest - 1.0)
+    );
+}

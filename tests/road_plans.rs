@@ -194,14 +194,7 @@ fn long_routes_arrive_when_their_first_plan_says_and_near_the_no_jerk_bound() {
             (time / tf - 1.0).abs() <= 0.03,
             "{file}: {time} against {tf}"
         );
-        if !file.contains("long_route") {
-            // On the long route the estimate's speed *along the path* runs
-            // up to 6 % over v_max at the exit of the last bend, where the
-            // robot tracks 9 cm inside it at full speed (its forward speed
-            // stays within the limit): a known frame mismatch of the
-            // recovery test, left open (see the README).
-            assert_eq!(summary.recoveries, 0, "{file}");
-        }
+        assert_eq!(summary.recoveries, 0, "{file}");
         assert_eq!(summary.degraded_plans, 0, "{file}");
         assert!(
             summary.speed_cap_excess <= 0.02,

@@ -366,8 +366,68 @@ fn speed_zone_fields_are_validated() {
     );
     assert_eq!(
         refused_zone("s_start = 4.0\ns_end = 6.0\nv_max = 0.3\nspeed = 1.0"),
-        "bad.toml:48:1: in [[speed_zones]]: unknown field `speed`, expected one of `s_start`, `s_end`, `v_max`"
+        "bad.toml:48:1: in [[speed_zones]]: unknown field `speed`, expected one of `s_start`, `s_end`, `polygon`, `v_max`"
     );
+}
+
+#[test]
+fn polygon_speed_zone_fields_are_validated() {
+    let polygon = |points: &str| format!("polygon = {points}\nv_max = 0.3");
+    assert_eq!(
+        refused_zone(&polygon("[[1.0, -1.0], [2.0, -1.0]]")),
+        "bad.toml:45: speed_zones[0].polygon = 2 points: a zone needs at least 3"
+    );
+    assert_eq!(
+        refused_zone(&polygon("[[1.0, -1.0], [2.0, nan], [2.0, 1.0]]")),
+        "bad.toml:45: speed_zones[0].polygon[1] = NaN: must be a finite number"
+    );
+    assert_eq!(
+        refused_zone(&polygon("[[1.0, 0.0], [2.0, 0.0], [3.0, 0.0]]")),
+        "bad.toml:45: speed_zones[0].polygon = 3 points: encloses no area"
+    );
+    assert_eq!(
+        refused_zone(&polygon("[[1.0, -3.0], [2.0, -3.0], [2.0, -2.0], [1.0, -2.0]]")),
+        "bad.toml:45: speed_zones[0].polygon = 4 points: never meets the route between the start and the goal"
+    );
+    assert_eq!(
+        refused_zone("s_start = 1.0\npolygon = [[1.0, -1.0], [2.0, -1.0], [2.0, 1.0]]\nv_max = 0.3"),
+        "bad.toml:45: speed_zones[0].s_start = 1: a zone is a stretch (s_start, s_end) or a polygon, not both"
+    );
+    assert_eq!(
+        refused_zone("s_start = 1.0\nv_max = 0.3"),
+        "bad.toml:44: speed_zones[0].s_end = (missing): a stretch zone needs both s_start and s_end"
+    );
+    assert_eq!(
+        refused_zone("v_max = 0.3"),
+        "bad.toml:44: speed_zones[0].polygon = (missing): a zone needs s_start and s_end, or a polygon"
+    );
+}
+
+#[test]
+fn a_polygon_speed_zone_caps_where_the_path_lies_inside_it() {
+    // A band across the first straight, 1 ≤ x ≤ 1.5.
+    let text = format!(
+        "{BASE}\n[[speed_zones]]\npolygon = [[1.0, -1.0], [1.5, -1.0], [1.5, 1.0], [1.0, 1.0]]\nv_max = 0.3\n"
+    );
+    let world = World::parse(&text, "zoned.toml").unwrap();
+    let plain = World::parse(BASE, "base.toml").unwrap();
+    assert_eq!(world.speed_zones.len(), 1);
+    let stretch = world.speed_zones[0];
+    assert_eq!((stretch.zone, stretch.v_max), (0, 0.3));
+    // The stretch's ends are where the path crosses the band's edges.
+    assert!(
+        (world.path.point(stretch.s_start).x - 1.0).abs() < 1e-5,
+        "{stretch:?}"
+    );
+    assert!(
+        (world.path.point(stretch.s_end).x - 1.5).abs() < 1e-5,
+        "{stretch:?}"
+    );
+    let mid = 0.5 * (stretch.s_start + stretch.s_end);
+    assert_eq!(world.speed_cap(mid), 0.3f64.min(plain.speed_cap(mid)));
+    for s in [stretch.s_start - 0.01, stretch.s_end + 0.01, 5.0] {
+        assert_eq!(world.speed_cap(s), plain.speed_cap(s), "s = {s}");
+    }
 }
 
 /// The base world with a 0.3 m/s zone over `4 ≤ s ≤ 6` m.

@@ -73,8 +73,8 @@ fn text(world: &World, s: &WorldSummary) -> String {
     for z in &s.speed_zones {
         let _ = writeln!(
             out,
-            "  speed zone         {:.3} m/s on s = {:.2} .. {:.2} m",
-            z.v_max, z.s_start, z.s_end
+            "  speed zone         {:.3} m/s on s = {:.2} .. {:.2} m (speed_zones[{}])",
+            z.v_max, z.s_start, z.s_end, z.zone
         );
     }
     match s.min_clearance {

@@ -8,10 +8,15 @@
 //! the model's input, never the estimate fed back:
 //!
 //! ```text
-//! s' = s + v dt + a dt²/2 + u dt³/6,   v' = v + a dt + u dt²/2,   a' = a + u dt
+//! s' = s + g (v dt + a dt²/2 + u dt³/6),   v' = v + a dt + u dt²/2,   a' = a + u dt
 //! ```
 //!
-//! with the biases constant. What the command does not explain (the drive's
+//! with the biases constant. `g = cos θₑ / (1 − κ d)` ([`path_rate`]) is
+//! the arc length gained per metre of forward travel at the pose filter's
+//! pose, `d` its lateral offset and `θₑ` its heading error: a robot 9 cm
+//! inside a 2 m bend gains 4.7 % more arc length than it drives, and with
+//! `g = 1` that excess would show up in `v`, which is the forward speed
+//! that the odometry measures and the limits bound. What the command does not explain (the drive's
 //! speed feedback, friction, a push) is white jerk of density
 //! `q = acceleration_walk²` (`[estimator]`, default 0.1 m/s²/√s), giving the
 //! usual `Q = q [dt⁵/20 dt⁴/8 dt³/6; dt⁴/8 dt³/3 dt²/2; dt³/6 dt²/2 dt]`; the
@@ -32,8 +37,8 @@
 //! Readings arrive `d` steps after they were taken. The filter runs at the
 //! time of the readings, `d` steps behind, and keeps the last `d` commands;
 //! the estimate for now is the filter's state predicted through them
-//! (`x_now = Fᵈ x + Σ F^(d−1−i) B u_i`, `P_now = Fᵈ P Fᵈᵀ + Q_d` with the
-//! powers precomputed).
+//! (`x_now = Fᵈ x + Σ F^(d−1−i) B u_i`, `P_now = Fᵈ P Fᵈᵀ + Q_d`, at the
+//! latest path rate).
 //!
 //! # Pose
 //! A four-state EKF `(x, y, θ, b_g)` dead-reckons on the odometry velocity
@@ -83,8 +88,6 @@ pub struct Kalman<'a> {
     f: Mat5,
     b: Vec5,
     q: Mat5,
-    /// `Fⁿ` and `Q_n` for `n = 0..=d`.
-    powers: Vec<(Mat5, Mat5)>,
     inputs: VecDeque<Input>,
     delay: usize,
     last_a: f64,
@@ -113,40 +116,8 @@ impl<'a> Kalman<'a> {
         let m = SensorModel::of(world);
         let dt = m.dt;
         let walk = world.spec.estimator.acceleration_walk;
-        let f = Mat5::from_row_slice(&[
-            1.0,
-            dt,
-            dt * dt / 2.0,
-            0.0,
-            0.0, //
-            0.0,
-            1.0,
-            dt,
-            0.0,
-            0.0, //
-            0.0,
-            0.0,
-            1.0,
-            0.0,
-            0.0, //
-            0.0,
-            0.0,
-            0.0,
-            1.0,
-            0.0, //
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-            1.0,
-        ]);
-        let b = Vec5::new(dt.powi(3) / 6.0, dt * dt / 2.0, dt, 0.0, 0.0);
+        let (f, b) = transition(dt, 1.0);
         let q = process_noise(dt, walk * walk, &m);
-        let mut powers = vec![(Mat5::identity(), Mat5::zeros())];
-        for n in 0..m.delay_steps {
-            let (fp, qp) = powers[n];
-            powers.push((f * fp, f * qp * f.transpose() + q));
-        }
         let prior = Vec5::new(
             START_STD,
             START_STD,
@@ -162,7 +133,6 @@ impl<'a> Kalman<'a> {
             f,
             b,
             q,
-            powers,
             inputs: VecDeque::with_capacity(m.delay_steps + 1),
             delay: m.delay_steps,
             last_a: world.spec.start.a,
@@ -220,16 +190,48 @@ impl<'a> Kalman<'a> {
         innovation
     }
 
-    /// The filter's state carried from the readings' time to now.
+    /// The filter's state carried from the readings' time to now, at the
+    /// latest path rate.
     fn now(&self) -> (Vec5, Mat5) {
-        let mut x = self.x;
+        let (mut x, mut p) = (self.x, self.p);
         for input in &self.inputs {
             x = self.f * x + self.b * input.jerk;
+            p = self.f * p * self.f.transpose() + self.q;
         }
-        let (fd, qd) = &self.powers[self.inputs.len()];
-        (x, fd * self.p * fd.transpose() + qd)
+        (x, p)
+    }
+
+    /// Sets the transition to the path rate at the pose filter's pose.
+    fn follow_path_rate(&mut self) {
+        let rate = path_rate(self.path, self.pose.pose(), self.x[0]);
+        (self.f, self.b) = transition(self.dt, rate);
     }
 }
+
+/// The transition `F` and the jerk input `B` over `dt` when the arc length
+/// grows at `rate` m per m of forward travel.
+fn transition(dt: f64, rate: f64) -> (Mat5, Vec5) {
+    let mut f = Mat5::identity();
+    f[(0, 1)] = rate * dt;
+    f[(0, 2)] = rate * dt * dt / 2.0;
+    f[(1, 2)] = dt;
+    let b = Vec5::new(rate * dt.powi(3) / 6.0, dt * dt / 2.0, dt, 0.0, 0.0);
+    (f, b)
+}
+
+/// `ds/dt` per m/s of forward speed at `pose`: `cos θₑ / (1 − κ d)`, with
+/// `d` the lateral offset (left positive) and `θₑ` the heading error at
+/// the projection nearest `hint`; within [`PATH_RATE_RANGE`].
+pub fn path_rate(path: &Path, pose: Pose, hint: f64) -> f64 {
+    let p = path.project_pose(pose, Some(hint));
+    let inside = 1.0 - path.curvature(p.s) * p.lateral;
+    let (lo, hi) = PATH_RATE_RANGE;
+    (p.heading_error.cos() / inside.max(1.0 / hi)).clamp(lo, hi)
+}
+
+/// The path rate's range: a pose far off the path (past the centre of
+/// curvature, or across it) must not stall or run away the arc length.
+pub const PATH_RATE_RANGE: (f64, f64) = (0.5, 2.0);
 
 fn process_noise(dt: f64, q: f64, m: &SensorModel) -> Mat5 {
     let mut qm = Mat5::zeros();
@@ -252,6 +254,7 @@ impl Estimator for Kalman<'_> {
     fn estimate(&mut self, reading: &Reading) -> Estimate {
         if self.inputs.len() > self.delay {
             if let Some(input) = self.inputs.pop_front() {
+                self.follow_path_rate();
                 self.x = self.f * self.x + self.b * input.jerk;
                 self.p = self.f * self.p * self.f.transpose() + self.q;
                 let v = reading.odometry.unwrap_or(self.x[1]) - self.x[3];

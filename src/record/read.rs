@@ -40,10 +40,23 @@ pub struct Scene {
     pub discs: Vec<([f64; 2], f64)>,
     /// Friction zones: outline and friction coefficient.
     pub zones: Vec<(Polygon, String)>,
+    /// Speed zones.
+    pub speed_zones: Vec<SpeedZoneShape>,
     /// The fixed path, m.
     pub path: Vec<[f64; 2]>,
     /// The goal, m.
     pub goal: Option<[f64; 2]>,
+}
+
+/// A speed zone as `/scene` draws it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SpeedZoneShape {
+    /// Its label, `≤ v_max m/s`.
+    pub label: String,
+    /// A polygon zone's outline, m.
+    pub area: Option<Polygon>,
+    /// A stretch zone's bands along the path, m.
+    pub bands: Vec<Vec<[f64; 2]>>,
 }
 
 /// One sample of `/state`.
@@ -193,6 +206,17 @@ fn scene(update: &DynamicMessage) -> Scene {
                 .map(|t| text(t, "text"))
                 .unwrap_or_default();
             scene.zones.push((outline, label));
+        } else if id.starts_with("speed_zone/") {
+            let lines: Vec<Vec<[f64; 2]>> = list(&e, "lines").iter().map(points).collect();
+            let filled = !list(&e, "triangles").is_empty();
+            scene.speed_zones.push(SpeedZoneShape {
+                label: list(&e, "texts")
+                    .first()
+                    .map(|t| text(t, "text"))
+                    .unwrap_or_default(),
+                area: filled.then(|| lines.first().cloned().unwrap_or_default()),
+                bands: if filled { Vec::new() } else { lines },
+            });
         } else if id == "path" {
             scene.path = list(&e, "lines").first().map(points).unwrap_or_default();
         } else if id == "goal" {

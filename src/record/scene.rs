@@ -3,7 +3,9 @@
 //!
 //! Obstacles are drawn [`OBSTACLE_HEIGHT`] tall so a 3D view shows them;
 //! friction zones are filled polygons on the ground with their coefficient
-//! as a label. Entity ids are stable (`obstacle/3`, `friction_zone/0`,
+//! as a label; speed zones are purple, a polygon filled on the ground or a
+//! stretch as a wide band along the path, labelled with their limit.
+//! Entity ids are stable (`obstacle/3`, `friction_zone/0`, `speed_zone/1`,
 //! `path`, `goal`), so each republication replaces the last one.
 
 use foxglove::messages::{
@@ -31,6 +33,14 @@ const ZONE_COLOR: Color = Color {
     b: 1.0,
     a: 0.35,
 };
+const SPEED_ZONE_COLOR: Color = Color {
+    r: 0.6,
+    g: 0.3,
+    b: 0.8,
+    a: 0.35,
+};
+/// Width of a stretch speed zone's band along the path, m.
+const SPEED_BAND_WIDTH: f64 = 0.15;
 const PATH_COLOR: Color = Color {
     r: 0.1,
     g: 0.8,
@@ -182,43 +192,17 @@ pub fn scene(world: &World) -> SceneUpdate {
         _ => None,
     });
     for (i, (polygon, friction)) in zones.enumerate() {
-        let n = polygon.len() as f64;
-        let centre = polygon
-            .iter()
-            .fold([0.0, 0.0], |c, p| [c[0] + p[0] / n, c[1] + p[1] / n]);
-        entities.push(SceneEntity {
-            triangles: vec![TriangleListPrimitive {
-                pose: Some(pose(0.0, 0.0, 0.0)),
-                points: fill(polygon).into_iter().map(|p| point(p, 0.001)).collect(),
-                color: Some(ZONE_COLOR),
-                ..Default::default()
-            }],
-            lines: vec![LinePrimitive {
-                r#type: foxglove::messages::line_primitive::Type::LineLoop as i32,
-                pose: Some(pose(0.0, 0.0, 0.0)),
-                thickness: 0.02,
-                scale_invariant: false,
-                points: polygon.iter().map(|p| point(*p, 0.002)).collect(),
-                color: Some(ZONE_COLOR),
-                ..Default::default()
-            }],
-            texts: vec![TextPrimitive {
-                pose: Some(raised(centre[0], centre[1], 0.05, 0.0)),
-                billboard: true,
-                font_size: 14.0,
-                scale_invariant: true,
-                color: Some(Color {
-                    a: 1.0,
-                    ..ZONE_COLOR
-                }),
-                text: format!("μ = {friction}"),
-            }],
-            ..entity(
+        entities.push(filled_zone(
+            polygon,
+            ZONE_COLOR,
+            format!("μ = {friction}"),
+            entity(
                 format!("friction_zone/{i}"),
                 &[("friction", friction.to_string())],
-            )
-        });
+            ),
+        ));
     }
+    entities.extend(speed_zones(world));
     entities.push(SceneEntity {
         lines: vec![LinePrimitive {
             r#type: foxglove::messages::line_primitive::Type::LineStrip as i32,
@@ -256,6 +240,103 @@ pub fn scene(world: &World) -> SceneUpdate {
         deletions: Vec::new(),
         entities,
     }
+}
+
+/// `base` with `polygon` filled and outlined in `color` on the ground and
+/// `label` over its centre.
+fn filled_zone(
+    polygon: &[[f64; 2]],
+    color: Color,
+    label: String,
+    base: SceneEntity,
+) -> SceneEntity {
+    let n = polygon.len() as f64;
+    let centre = polygon
+        .iter()
+        .fold([0.0, 0.0], |c, p| [c[0] + p[0] / n, c[1] + p[1] / n]);
+    SceneEntity {
+        triangles: vec![TriangleListPrimitive {
+            pose: Some(pose(0.0, 0.0, 0.0)),
+            points: fill(polygon).into_iter().map(|p| point(p, 0.001)).collect(),
+            color: Some(color),
+            ..Default::default()
+        }],
+        lines: vec![outline(
+            foxglove::messages::line_primitive::Type::LineLoop,
+            polygon.iter().map(|p| point(*p, 0.002)).collect(),
+            0.02,
+            color,
+        )],
+        texts: vec![label_at(centre, label, color)],
+        ..base
+    }
+}
+
+fn outline(
+    kind: foxglove::messages::line_primitive::Type,
+    points: Vec<Point3>,
+    thickness: f64,
+    color: Color,
+) -> LinePrimitive {
+    LinePrimitive {
+        r#type: kind as i32,
+        pose: Some(pose(0.0, 0.0, 0.0)),
+        thickness,
+        scale_invariant: false,
+        points,
+        color: Some(color),
+        ..Default::default()
+    }
+}
+
+fn label_at(at: [f64; 2], text: String, color: Color) -> TextPrimitive {
+    TextPrimitive {
+        pose: Some(raised(at[0], at[1], 0.05, 0.0)),
+        billboard: true,
+        font_size: 14.0,
+        scale_invariant: true,
+        color: Some(Color { a: 1.0, ..color }),
+        text,
+    }
+}
+
+/// `speed_zone/k`: a polygon zone filled on the ground, a stretch zone as a
+/// wide band along its stretch of the path; both labelled `≤ v_max m/s`.
+fn speed_zones(world: &World) -> impl Iterator<Item = SceneEntity> + '_ {
+    world.spec.speed_zones.iter().enumerate().map(|(k, z)| {
+        let base = entity(format!("speed_zone/{k}"), &[("v_max", z.v_max.to_string())]);
+        let label = format!("≤ {} m/s", z.v_max);
+        if let Some(polygon) = &z.polygon {
+            return filled_zone(polygon, SPEED_ZONE_COLOR, label, base);
+        }
+        let stretches = world.speed_zones.iter().filter(|st| st.zone == k);
+        let lines: Vec<LinePrimitive> = stretches
+            .map(|st| {
+                let n = (((st.s_end - st.s_start) / PATH_LINE_SPACING).ceil() as usize).max(1);
+                let points = (0..=n)
+                    .map(|i| {
+                        world
+                            .path
+                            .point(st.s_start + (st.s_end - st.s_start) * i as f64 / n as f64)
+                    })
+                    .map(|p| point([p.x, p.y], 0.002))
+                    .collect();
+                outline(
+                    foxglove::messages::line_primitive::Type::LineStrip,
+                    points,
+                    SPEED_BAND_WIDTH,
+                    SPEED_ZONE_COLOR,
+                )
+            })
+            .collect();
+        let middle = z.s_start.zip(z.s_end).map_or(0.0, |(a, b)| 0.5 * (a + b));
+        let at = world.path.point(middle);
+        SceneEntity {
+            texts: vec![label_at([at.x, at.y], label, SPEED_ZONE_COLOR)],
+            lines,
+            ..base
+        }
+    })
 }
 
 #[cfg(test)]

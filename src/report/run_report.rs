@@ -13,7 +13,7 @@ use plotters::prelude::*;
 
 use super::plan_figure::{fraction, quiet_corner, tick_label};
 use super::{Figure, FigureError, FONT};
-use crate::record::read::{EstimateSample, RunLog};
+use crate::record::read::{EstimateSample, RunLog, SpeedZoneShape};
 
 /// Width of every figure, pixels.
 pub const WIDTH: u32 = 900;
@@ -25,6 +25,7 @@ pub const REPLAN_LINE: RGBColor = RGBColor(255, 160, 64);
 const PATH: RGBColor = RGBColor(20, 140, 60);
 const OBSTACLE: RGBColor = RGBColor(120, 120, 130);
 const ZONE: RGBColor = RGBColor(60, 130, 230);
+const SPEED_ZONE: RGBColor = RGBColor(150, 80, 200);
 const MEASURED: RGBColor = RGBColor(150, 170, 220);
 const TRUE: RGBColor = RGBColor(20, 60, 170);
 const REFERENCE: RGBColor = RGBColor(0, 0, 0);
@@ -120,6 +121,7 @@ impl TopView<'_> {
                 .draw_series([Text::new(format!("friction zone {label}"), c, (FONT, 12))])
                 .map_err(err)?;
         }
+        speed_zones(&mut chart, &s.speed_zones)?;
         let discs = s.discs.iter().map(|(c, r)| {
             (0..48)
                 .map(|k| {
@@ -203,6 +205,46 @@ type TimeChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Ranged
 
 /// The series legend of `chart` at `position`, in a `size`-pixel font on a
 /// light box.
+/// Speed zones: a polygon filled, a stretch as a wide band along the path;
+/// each labelled with its limit.
+fn speed_zones<'a, DB: DrawingBackend + 'a>(
+    chart: &mut TimeChart<'a, DB>,
+    zones: &[SpeedZoneShape],
+) -> Result<(), FigureError> {
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| FigureError::Draw(e.to_string());
+    for (k, zone) in zones.iter().enumerate() {
+        let mut anchor = None;
+        if let Some(area) = &zone.area {
+            let outline: Vec<(f64, f64)> = area.iter().map(|p| (p[0], p[1])).collect();
+            anchor = outline.first().copied();
+            chart
+                .draw_series([Polygon::new(outline, SPEED_ZONE.mix(0.3).filled())])
+                .map_err(err)?;
+        }
+        for band in &zone.bands {
+            anchor = anchor.or(band.get(band.len() / 2).map(|p| (p[0], p[1])));
+            chart
+                .draw_series(LineSeries::new(
+                    band.iter().map(|p| (p[0], p[1])),
+                    SPEED_ZONE.mix(0.5).stroke_width(9),
+                ))
+                .map_err(err)?;
+        }
+        if let Some(at) = anchor {
+            let text = format!("speed zone {}", zone.label);
+            let series = chart
+                .draw_series([Text::new(text, at, (FONT, 12))])
+                .map_err(err)?;
+            if k == 0 {
+                series.label("speed zones").legend(|(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 15, y + 5)], SPEED_ZONE.mix(0.5).filled())
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
 fn legend<'a, DB: DrawingBackend + 'a>(
     chart: &mut TimeChart<'a, DB>,
     position: SeriesLabelPosition,

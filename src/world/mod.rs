@@ -7,6 +7,7 @@ pub mod road;
 pub mod spec;
 pub mod topp;
 mod validate;
+pub mod zones;
 
 use std::path::Path as FsPath;
 
@@ -96,9 +97,26 @@ pub struct World {
     pub goal_s: f64,
     /// Yaw inertia, given or derived, kg·m².
     pub yaw_inertia: f64,
+    /// The speed zones as stretches of the route, in order of the zones
+    /// and, within a polygon zone, of arc length.
+    pub speed_zones: Vec<ZoneStretch>,
     /// [`World::no_jerk_bound`], computed on first use: every seed of a
     /// sweep's variant shares it.
     pub(crate) no_jerk_bound: std::sync::OnceLock<f64>,
+}
+
+/// A stretch of the route under one speed zone: all of a stretch zone, or
+/// one pass of the path through a polygon zone.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct ZoneStretch {
+    /// The zone's index in `speed_zones`.
+    pub zone: usize,
+    /// Where the stretch starts, m of arc length along the route.
+    pub s_start: f64,
+    /// Where it ends, m.
+    pub s_end: f64,
+    /// The zone's speed limit, m/s.
+    pub v_max: f64,
 }
 
 /// What `itersteer check` prints.
@@ -118,8 +136,8 @@ pub struct WorldSummary {
     pub a_lat_max: f64,
     /// Where that cap is below `v_max`.
     pub speed_caps: Vec<SpeedCapStretch>,
-    /// The world's speed zones.
-    pub speed_zones: Vec<SpeedZoneSpec>,
+    /// The world's speed zones as stretches of the route.
+    pub speed_zones: Vec<ZoneStretch>,
     /// The speed the wheels reach, m/s.
     pub wheel_speed_cap: f64,
     /// Smallest clearance between the path and an obstacle, m, with its `s`
@@ -212,8 +230,7 @@ impl World {
     pub fn speed_cap(&self, s: f64) -> f64 {
         let kappa = self.path.curvature(s).abs();
         let lateral = (self.a_lat_max() / kappa).sqrt();
-        self.spec
-            .speed_zones
+        self.speed_zones
             .iter()
             .filter(|z| (z.s_start..=z.s_end).contains(&s))
             .fold(self.spec.limits.v_max.min(lateral), |cap, z| {
@@ -249,7 +266,7 @@ impl World {
             speed_caps: self
                 .path
                 .speed_cap_stretches(self.a_lat_max(), limits.v_max, 0.01),
-            speed_zones: self.spec.speed_zones.clone(),
+            speed_zones: self.speed_zones.clone(),
             wheel_speed_cap: self.wheel_speed_cap(),
             min_clearance: validate::min_clearance(&self.path, &self.spec.obstacles),
             half_width: self.spec.robot.footprint.half_width(),

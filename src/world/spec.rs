@@ -58,16 +58,26 @@ impl WorldSpec {
     }
 }
 
-/// A stretch of the route with its own speed limit: `s_start ≤ s ≤ s_end`
-/// along the route (arc length from the path's first waypoint, laps
-/// counted on a closed path), `v ≤ v_max` there.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+/// A part of the route with its own speed limit, `v ≤ v_max` there. It is
+/// given either as a stretch of arc length, `s_start ≤ s ≤ s_end` (m from
+/// the path's first waypoint, laps counted on a closed path), or as a
+/// `polygon` of ground: the zone then covers every `s` whose path point
+/// lies inside it (see [`crate::world::ZoneStretch`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SpeedZoneSpec {
-    /// Where the zone starts, m of arc length (≥ 0).
-    pub s_start: f64,
+    /// Where the zone starts, m of arc length (≥ 0); with `s_end`, and
+    /// not with `polygon`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub s_start: Option<f64>,
     /// Where it ends, m (above `s_start`, at most the goal's arc length).
-    pub s_end: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub s_end: Option<f64>,
+    /// The zone's outline in the world frame, m (at least 3 vertices,
+    /// enclosing some area and meeting the route); instead of `s_start`
+    /// and `s_end`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub polygon: Option<Vec<[f64; 2]>>,
     /// The speed limit in it, m/s (positive, at most `limits.v_max`).
     pub v_max: f64,
 }

@@ -5,8 +5,8 @@ use parry2d::math::{Pose as ParryPose, Vector as ParryVector};
 use parry2d::shape::{Ball, Cuboid, Polyline, Shape};
 
 use super::{
-    line_column, DisturbanceSpec, Footprint, ObstacleSpec, SensorKind, SensorSpec, World,
-    WorldError, WorldSpec, CHECK_NAMES, MAX_ENCODER_TICKS,
+    line_column, zones, DisturbanceSpec, Footprint, ObstacleSpec, SensorKind, SensorSpec, World,
+    WorldError, WorldSpec, ZoneStretch, CHECK_NAMES, MAX_ENCODER_TICKS,
 };
 use crate::path::{Path, PathError, Pose};
 
@@ -511,7 +511,7 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
         }
     }
 
-    speed_zones(&c, &spec, goal_s)?;
+    let speed_zones = speed_zones(&c, &spec, &path, (start_proj.s, goal_s))?;
     Ok(World {
         file: file.to_string(),
         source: text.to_string(),
@@ -521,33 +521,31 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
         yaw_inertia,
         path,
         spec,
+        speed_zones,
         no_jerk_bound: std::sync::OnceLock::new(),
     })
 }
 
-/// Each speed zone lies on the route, in order of its ends, below `v_max`.
-fn speed_zones(c: &Checker, spec: &WorldSpec, goal_s: f64) -> Result<(), WorldError> {
+/// Each speed zone is a stretch on the route or a polygon that meets it,
+/// below `v_max`; the zones as stretches of the route.
+fn speed_zones(
+    c: &Checker,
+    spec: &WorldSpec,
+    path: &Path,
+    (start_s, goal_s): (f64, f64),
+) -> Result<Vec<ZoneStretch>, WorldError> {
+    let mut stretches = Vec::new();
     for (k, z) in spec.speed_zones.iter().enumerate() {
         let f = |name: &str| format!("speed_zones[{k}].{name}");
-        c.finite(&f("s_start"), z.s_start)?;
-        c.finite(&f("s_end"), z.s_end)?;
-        if z.s_start < 0.0 {
-            return Err(c.error(&f("s_start"), z.s_start, "must not be negative"));
-        }
-        if z.s_end <= z.s_start {
-            return Err(c.error(
-                &f("s_end"),
-                z.s_end,
-                format!("must be above s_start = {}", z.s_start),
-            ));
-        }
-        if z.s_end > goal_s {
-            return Err(c.error(
-                &f("s_end"),
-                z.s_end,
-                format!("is beyond the goal at s = {goal_s:.3} m"),
-            ));
-        }
+        let found = match (&z.polygon, z.s_start, z.s_end) {
+            (None, Some(s0), Some(s1)) => vec![zone_stretch(c, k, s0, s1, goal_s)?],
+            (Some(polygon), None, None) => zone_polygon(c, k, polygon, path, (start_s, goal_s))?,
+            (Some(_), Some(s0), _) => return Err(c.error(&f("s_start"), s0, NOT_BOTH)),
+            (Some(_), None, Some(s1)) => return Err(c.error(&f("s_end"), s1, NOT_BOTH)),
+            (None, Some(_), None) => return Err(c.error(&f("s_end"), "(missing)", STRETCH)),
+            (None, None, Some(_)) => return Err(c.error(&f("s_start"), "(missing)", STRETCH)),
+            (None, None, None) => return Err(c.error(&f("polygon"), "(missing)", EITHER)),
+        };
         c.positive(&f("v_max"), z.v_max)?;
         if z.v_max > spec.limits.v_max {
             return Err(c.error(
@@ -559,9 +557,85 @@ fn speed_zones(c: &Checker, spec: &WorldSpec, goal_s: f64) -> Result<(), WorldEr
                 ),
             ));
         }
+        stretches.extend(found.into_iter().map(|(s_start, s_end)| ZoneStretch {
+            zone: k,
+            s_start,
+            s_end,
+            v_max: z.v_max,
+        }));
     }
-    Ok(())
+    Ok(stretches)
 }
+
+const NOT_BOTH: &str = "a zone is a stretch (s_start, s_end) or a polygon, not both";
+const STRETCH: &str = "a stretch zone needs both s_start and s_end";
+const EITHER: &str = "a zone needs s_start and s_end, or a polygon";
+
+/// A stretch zone: `0 ≤ s_start < s_end ≤ goal_s`.
+fn zone_stretch(
+    c: &Checker,
+    k: usize,
+    s_start: f64,
+    s_end: f64,
+    goal_s: f64,
+) -> Result<(f64, f64), WorldError> {
+    let f = |name: &str| format!("speed_zones[{k}].{name}");
+    c.finite(&f("s_start"), s_start)?;
+    c.finite(&f("s_end"), s_end)?;
+    if s_start < 0.0 {
+        return Err(c.error(&f("s_start"), s_start, "must not be negative"));
+    }
+    if s_end <= s_start {
+        return Err(c.error(
+            &f("s_end"),
+            s_end,
+            format!("must be above s_start = {s_start}"),
+        ));
+    }
+    if s_end > goal_s {
+        return Err(c.error(
+            &f("s_end"),
+            s_end,
+            format!("is beyond the goal at s = {goal_s:.3} m"),
+        ));
+    }
+    Ok((s_start, s_end))
+}
+
+/// A polygon zone: at least 3 vertices in the world, some area, and a
+/// route that passes through it between start and goal.
+fn zone_polygon(
+    c: &Checker,
+    k: usize,
+    polygon: &[[f64; 2]],
+    path: &Path,
+    (start_s, goal_s): (f64, f64),
+) -> Result<Vec<(f64, f64)>, WorldError> {
+    let field = format!("speed_zones[{k}].polygon");
+    let points = format!("{} points", polygon.len());
+    if polygon.len() < 3 {
+        return Err(c.error(&field, points, "a zone needs at least 3"));
+    }
+    for (i, p) in polygon.iter().enumerate() {
+        c.coordinate(&format!("{field}[{i}]"), p[0])?;
+        c.coordinate(&format!("{field}[{i}]"), p[1])?;
+    }
+    if zones::area(polygon) < MIN_ZONE_AREA {
+        return Err(c.error(&field, points, "encloses no area"));
+    }
+    let found = zones::polygon_stretches(polygon, path, start_s, goal_s);
+    if found.is_empty() {
+        return Err(c.error(
+            &field,
+            points,
+            "never meets the route between the start and the goal",
+        ));
+    }
+    Ok(found)
+}
+
+/// Smallest area of a polygon zone, m².
+const MIN_ZONE_AREA: f64 = 1e-6;
 
 fn describe(o: &ObstacleSpec) -> String {
     match o {
