@@ -7,6 +7,7 @@ use common::svg_texts;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use itersteer::report::run_report::MAX_REPLAN_MARKS;
 use prost_reflect::{DescriptorPool, DynamicMessage};
 
 fn itersteer(args: &[&str]) -> Output {
@@ -83,6 +84,7 @@ fn report_svg(mcap: &Path, name: &str) -> String {
 fn report_draws_every_panel_and_one_marker_per_replan_for_every_shipped_world() {
     let worlds = itersteer::scenario::sweep::world_files(Path::new("worlds")).unwrap();
     assert_eq!(worlds.len(), 14);
+    let mut beyond_cap = 0;
     for world in &worlds {
         let name = world.file_stem().unwrap().to_str().unwrap();
         let mcap = record(p(world), &format!("{name}.mcap"), &[]);
@@ -118,22 +120,46 @@ fn report_draws_every_panel_and_one_marker_per_replan_for_every_shipped_world() 
             assert!(has(label), "{name}: no {label:?}");
         }
         let (outcomes, _) = replans(&mcap);
-        let planned = outcomes.iter().filter(|o| *o == "planned").count();
-        assert!(planned > 0);
-        assert!(has(&format!("replans ({planned})")), "{name}: {t:?}");
-        // One marker per replan in the top view, plus the legend's.
+        let count = |what: &str| outcomes.iter().filter(|o| *o == what).count();
+        let (degraded, total) = (count("degraded"), count("planned") + count("degraded"));
+        assert!(total > 0);
+        // Every replan is marked, or on a long run only the degraded ones.
+        let (marked, label) = if total <= MAX_REPLAN_MARKS {
+            (total, format!("replans ({total})"))
+        } else {
+            beyond_cap += 1;
+            (
+                degraded,
+                format!("degraded replans ({degraded} of {total} replans)"),
+            )
+        };
+        assert!(has(&label), "{name}: no {label:?} in {t:?}");
+        // One marker per marked replan in the top view, plus the legend's.
         assert_eq!(
             svg.matches("stroke=\"#FF8C00\"").count(),
-            planned + 1,
+            marked + 1,
             "{name}: replan markers"
         );
-        // One vertical line per replan in each of the three profile panels.
+        // One vertical line per marked replan in each profile panel.
         assert_eq!(
             svg.matches("opacity=\"0.6\" stroke=\"#FFA040\"").count(),
-            3 * planned,
+            3 * marked,
             "{name}: replan lines"
         );
+        if name == "long_route" {
+            for zone in [
+                "speed zones",
+                "speed zone ≤ 0.4 m/s",
+                "speed zone ≤ 0.25 m/s",
+            ] {
+                assert!(has(zone), "{name}: no {zone:?}");
+            }
+        }
     }
+    assert!(
+        beyond_cap > 0,
+        "no shipped world has more than {MAX_REPLAN_MARKS} replans"
+    );
 }
 
 #[test]

@@ -13,7 +13,7 @@ use plotters::prelude::*;
 
 use super::plan_figure::{fraction, quiet_corner, tick_label};
 use super::{Figure, FigureError, FONT};
-use crate::record::read::{EstimateSample, RunLog, SpeedZoneShape};
+use crate::record::read::{EstimateSample, ReplanSample, RunLog, SpeedZoneShape};
 
 /// Width of every figure, pixels.
 pub const WIDTH: u32 = 900;
@@ -181,14 +181,14 @@ impl TopView<'_> {
             let i = log.poses.partition_point(|p| p.0 < t - 1e-9);
             log.poses[i.min(log.poses.len() - 1)]
         };
-        let planned: Vec<f64> = log.planned().map(|r| r.t).collect();
+        let (marked, label) = replan_marks(log);
         chart
-            .draw_series(planned.iter().map(|&t| {
+            .draw_series(marked.iter().map(|&t| {
                 let p = pose_at(t);
                 Circle::new((p.1, p.2), 4, REPLAN_MARKER.stroke_width(1))
             }))
             .map_err(err)?
-            .label(format!("replans ({})", planned.len()))
+            .label(label)
             .legend(|(x, y)| Circle::new((x + 10, y), 4, REPLAN_MARKER.stroke_width(1)));
         if let Some(g) = s.goal {
             chart
@@ -197,8 +197,37 @@ impl TopView<'_> {
                 .label("goal")
                 .legend(|(x, y)| Cross::new((x + 10, y), 5, LIMIT.stroke_width(2)));
         }
-        legend(&mut chart, SeriesLabelPosition::MiddleRight, 12)
+        let corner = quiet_corner(
+            s.path
+                .iter()
+                .map(|p| (fraction(p[0], &x), fraction(p[1], &y))),
+        );
+        legend(&mut chart, corner, 12)
     }
+}
+
+/// Replans marked one by one in the figures, at most; a run with more
+/// marks only its degraded ones, so that its figures stay readable.
+pub const MAX_REPLAN_MARKS: usize = 200;
+
+/// The times of the replans to mark and the legend's words for them.
+fn replan_marks(log: &RunLog) -> (Vec<f64>, String) {
+    let planned: Vec<&ReplanSample> = log.planned().collect();
+    if planned.len() <= MAX_REPLAN_MARKS {
+        let label = format!("replans ({})", planned.len());
+        return (planned.iter().map(|r| r.t).collect(), label);
+    }
+    let degraded: Vec<f64> = planned
+        .iter()
+        .filter(|r| r.outcome == "degraded")
+        .map(|r| r.t)
+        .collect();
+    let label = format!(
+        "degraded replans ({} of {} replans)",
+        degraded.len(),
+        planned.len()
+    );
+    (degraded, label)
 }
 
 type TimeChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
@@ -300,7 +329,7 @@ impl Profiles<'_> {
         let log = self.0;
         let t = t_range(log);
         let panels = root.split_evenly((3, 1));
-        let replans: Vec<f64> = log.planned().map(|r| r.t).collect();
+        let (replans, replan_label) = replan_marks(log);
         for (i, (area, (name, unit))) in panels
             .iter()
             .zip([("v", "m/s"), ("a", "m/s²"), ("j", "m/s³")])
@@ -334,7 +363,7 @@ impl Profiles<'_> {
                     )
                 }))
                 .map_err(err)?
-                .label("replan")
+                .label(replan_label.clone())
                 .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], REPLAN_LINE));
             // The measured values, clipped to the panel (noise can spike).
             let clip = |v: f64| v.clamp(y.start, y.end);
