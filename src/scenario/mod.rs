@@ -51,9 +51,11 @@ pub use summary::{
 use crate::estimate::{Actuation, Estimate};
 use crate::mtc::State;
 use crate::sim::{Reading, Sensors, Sim};
+use crate::steer::controller::SHAPER_GAIN;
 use crate::steer::{
     track, CommandShaper, ReplanOutcome, Supervisor, TrackingCommand, TrackingErrors,
 };
+use crate::world::road::{BrakingCeiling, CEILING_BRAKING};
 use crate::world::World;
 
 /// Window of the finite differences that give acceleration and jerk, steps.
@@ -83,6 +85,7 @@ struct Control<'a> {
     world: &'a World,
     shaper: CommandShaper,
     v_bounds: (f64, f64),
+    ceiling: BrakingCeiling,
 }
 
 impl<'a> Control<'a> {
@@ -96,6 +99,7 @@ impl<'a> Control<'a> {
                 limits.v_min - V_COMMAND_SLACK,
                 limits.v_max + V_COMMAND_SLACK,
             ),
+            ceiling: BrakingCeiling::of(world),
         }
     }
 
@@ -124,6 +128,16 @@ impl<'a> Control<'a> {
             robot.wheel_radius,
         );
         let dt = self.world.spec.sim.dt;
+        // Also looked up ahead by what the shaper needs to start braking:
+        // its jerk ramp into the ceiling's deceleration and its own lag.
+        let limits = self.world.limits();
+        let ramp = CEILING_BRAKING * limits.a_min.abs() / limits.j_max + 1.0 / SHAPER_GAIN;
+        let lead = self.shaper.velocity().max(0.0) * ramp;
+        let ceiling = self
+            .ceiling
+            .at(estimate.s)
+            .min(self.ceiling.at(estimate.s + lead));
+        self.shaper.set_ceiling(ceiling);
         let command = self.shaper.shape(
             command,
             reference.a,

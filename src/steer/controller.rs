@@ -102,6 +102,7 @@ pub struct CommandShaper {
     a: f64,
     gain: f64,
     limits: Limits,
+    ceiling: f64,
 }
 
 /// Gain of the shaped velocity towards the controller's, 1/s.
@@ -116,7 +117,18 @@ impl CommandShaper {
             a,
             gain: SHAPER_GAIN,
             limits,
+            ceiling: limits.v_max,
         }
+    }
+
+    /// Sets the speed cap where the robot is (m/s; `v_max` until set, and
+    /// never above it). The velocity target is held at or below it and the
+    /// governor keeps the velocity from crossing it: the plan keeps the cap
+    /// in *path* speed, but the robot off the path's outside of a bend must
+    /// drive faster than the path speed to keep up, and the cap bounds its
+    /// forward speed.
+    pub fn set_ceiling(&mut self, v: f64) {
+        self.ceiling = v.min(self.limits.v_max);
     }
 
     /// The shaped (commanded) acceleration now, m/s².
@@ -130,11 +142,11 @@ impl CommandShaper {
     }
 
     /// The acceleration bounds at velocity `v`: the limits and the governor
-    /// of the type docs, m/s².
+    /// of the type docs under the ceiling ([`CommandShaper::set_ceiling`]), m/s².
     fn acceleration_bounds(&self, v: f64) -> (f64, f64) {
         let l = &self.limits;
         let two_j = 2.0 * l.j_max;
-        let hi = l.a_max.min((two_j * (l.v_max - v).max(0.0)).sqrt());
+        let hi = l.a_max.min((two_j * (self.ceiling - v).max(0.0)).sqrt());
         let lo = l.a_min.max(-(two_j * (v - l.v_min).max(0.0)).sqrt());
         (lo.min(hi), hi)
     }
@@ -150,7 +162,8 @@ impl CommandShaper {
         wheel_radius: f64,
     ) -> TrackingCommand {
         let (lo, hi) = self.acceleration_bounds(self.v);
-        let wanted = (a_ff + self.gain * (command.v - self.v)).clamp(lo, hi);
+        let target = command.v.min(self.ceiling);
+        let wanted = (a_ff + self.gain * (target - self.v)).clamp(lo, hi);
         let step = self.limits.j_max * dt;
         self.a += (wanted - self.a).clamp(-step, step);
         command.v = self.v;

@@ -101,3 +101,51 @@ fn merge_short(runs: &mut Vec<(f64, f64, f64)>, min_length: impl Fn(f64) -> f64)
         }
     }
 }
+
+/// Deceleration that [`BrakingCeiling`] assumes, as a share of `|a_min|`:
+/// the rest is left for the jerk limit's ramp into it.
+pub const CEILING_BRAKING: f64 = 0.5;
+
+/// The highest forward speed at each arc length from which the robot can
+/// still brake to the cap ahead at [`CEILING_BRAKING`]` · |a_min|`: the
+/// backward pass of [`super::topp`] over the world's continuous cap
+/// ([`World::speed_cap`]) on a [`CAP_SPACING`] grid. The command shaper
+/// keeps the forward speed under it, where the plan keeps only the path
+/// speed under the cap.
+#[derive(Clone, Debug)]
+pub struct BrakingCeiling {
+    s_start: f64,
+    ds: f64,
+    speed: Vec<f64>,
+}
+
+impl BrakingCeiling {
+    /// The ceiling of `world` from its start to its goal.
+    pub fn of(world: &World) -> Self {
+        let (s0, s1) = (world.start_s, world.goal_s);
+        let cells = (((s1 - s0) / CAP_SPACING).ceil() as usize).max(1);
+        let ds = (s1 - s0) / cells as f64;
+        let brake = 2.0 * CEILING_BRAKING * world.limits().a_min.abs() * ds;
+        let mut squared: Vec<f64> = (0..=cells)
+            .map(|i| world.speed_cap(s0 + ds * i as f64).powi(2))
+            .collect();
+        for i in (0..cells).rev() {
+            squared[i] = squared[i].min(squared[i + 1] + brake);
+        }
+        BrakingCeiling {
+            s_start: s0,
+            ds,
+            speed: squared.into_iter().map(f64::sqrt).collect(),
+        }
+    }
+
+    /// The ceiling at arc length `s` (m), m/s: interpolated on the grid,
+    /// its end values beyond it.
+    pub fn at(&self, s: f64) -> f64 {
+        let x = ((s - self.s_start) / self.ds).max(0.0);
+        let i = (x.floor() as usize).min(self.speed.len() - 1);
+        let j = (i + 1).min(self.speed.len() - 1);
+        let f = (x - i as f64).clamp(0.0, 1.0);
+        self.speed[i] + f * (self.speed[j] - self.speed[i])
+    }
+}
