@@ -37,8 +37,10 @@
 //! Readings arrive `d` steps after they were taken. The filter runs at the
 //! time of the readings, `d` steps behind, and keeps the last `d` commands;
 //! the estimate for now is the filter's state predicted through them
-//! (`x_now = Fᵈ x + Σ F^(d−1−i) B u_i`, `P_now = Fᵈ P Fᵈᵀ + Q_d`, at the
-//! latest path rate).
+//! (`x_now = Fᵈ x + Σ F^(d−1−i) B u_i`, `P_now = Fᵈ P Fᵈᵀ + Q_d`, the
+//! powers precomputed and refreshed when the path rate moves by more than
+//! [`POWERS_RATE_TOLERANCE`]; the rate itself is evaluated every
+//! [`PATH_RATE_STEPS`] steps).
 //!
 //! # Pose
 //! A four-state EKF `(x, y, θ, b_g)` dead-reckons on the odometry velocity
@@ -90,6 +92,11 @@ pub struct Kalman<'a> {
     q: Mat5,
     inputs: VecDeque<Input>,
     delay: usize,
+    /// `Fⁿ` and `Q_n` for `n = 0..=d` at the path rate `powers_rate`.
+    powers: Vec<(Mat5, Mat5)>,
+    powers_rate: f64,
+    /// Steps since the path rate was last evaluated.
+    rate_age: usize,
     last_a: f64,
     r_s: f64,
     r_v: f64,
@@ -134,6 +141,9 @@ impl<'a> Kalman<'a> {
             b,
             q,
             inputs: VecDeque::with_capacity(m.delay_steps + 1),
+            powers: powers(f, q, m.delay_steps),
+            powers_rate: 1.0,
+            rate_age: 0,
             delay: m.delay_steps,
             last_a: world.spec.start.a,
             r_s: var(m.position_std),
@@ -190,22 +200,52 @@ impl<'a> Kalman<'a> {
         innovation
     }
 
-    /// The filter's state carried from the readings' time to now, at the
-    /// latest path rate.
+    /// The filter's state carried from the readings' time to now: the mean
+    /// through the kept commands at the latest path rate, the covariance
+    /// with the powers of `F` at a rate within [`POWERS_RATE_TOLERANCE`]
+    /// of it.
     fn now(&self) -> (Vec5, Mat5) {
-        let (mut x, mut p) = (self.x, self.p);
+        let mut x = self.x;
         for input in &self.inputs {
             x = self.f * x + self.b * input.jerk;
-            p = self.f * p * self.f.transpose() + self.q;
         }
-        (x, p)
+        let (fd, qd) = &self.powers[self.inputs.len()];
+        (x, fd * self.p * fd.transpose() + qd)
     }
 
-    /// Sets the transition to the path rate at the pose filter's pose.
+    /// Sets the transition to the path rate at the pose filter's pose,
+    /// evaluated every [`PATH_RATE_STEPS`] steps.
     fn follow_path_rate(&mut self) {
+        if self.rate_age > 0 && self.rate_age < PATH_RATE_STEPS {
+            self.rate_age += 1;
+            return;
+        }
+        self.rate_age = 1;
         let rate = path_rate(self.path, self.pose.pose(), self.x[0]);
         (self.f, self.b) = transition(self.dt, rate);
+        if (rate - self.powers_rate).abs() > POWERS_RATE_TOLERANCE {
+            self.powers = powers(self.f, self.q, self.delay);
+            self.powers_rate = rate;
+        }
     }
+}
+
+/// Steps between evaluations of the path rate: it changes with the
+/// curvature and the offset, over centimetres, not over one step's
+/// millimetre, and a projection costs as much as the rest of the filter.
+pub const PATH_RATE_STEPS: usize = 10;
+/// Change of the path rate that recomputes the powers of `F` behind the
+/// covariance carried through the delay.
+pub const POWERS_RATE_TOLERANCE: f64 = 1e-3;
+
+/// `Fⁿ` and `Q_n = F Q_{n−1} Fᵀ + Q` for `n = 0..=delay`.
+fn powers(f: Mat5, q: Mat5, delay: usize) -> Vec<(Mat5, Mat5)> {
+    let mut out = vec![(Mat5::identity(), Mat5::zeros())];
+    for n in 0..delay {
+        let (fp, qp) = out[n];
+        out.push((f * fp, f * qp * f.transpose() + q));
+    }
+    out
 }
 
 /// The transition `F` and the jerk input `B` over `dt` when the arc length
