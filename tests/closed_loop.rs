@@ -184,7 +184,7 @@ fn wall_across_the_path_ends_in_a_collision_verdict() {
     let check = summary
         .checks
         .iter()
-        .find(|c| c.name == "no_collision")
+        .find(|c| c.name.name() == "no_collision")
         .unwrap();
     assert!(!check.passed);
     assert!(rec

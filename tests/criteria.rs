@@ -3,7 +3,7 @@
 //! do not decide the verdict.
 
 use itersteer::scenario::{run, NullRecorder, RunOptions, RunSummary};
-use itersteer::world::{World, CHECK_NAMES};
+use itersteer::world::{Check, World, CHECK_NAMES};
 
 const BASE: &str = include_str!("fixtures/base_world.toml");
 
@@ -28,10 +28,10 @@ fn every_criterion_is_a_named_check_in_the_documented_order() {
         "max_rms_cross_track_error = 0.05\nmax_heading_error = 0.2\nmax_time_over_limit = 0.5\nmax_recoveries = 20\nmax_time_over_first_plan = 0.5",
     );
     let s = run_world(&world);
-    let names: Vec<&str> = s.checks.iter().map(|c| c.name.as_str()).collect();
+    let names: Vec<&str> = s.checks.iter().map(|c| c.name.name()).collect();
     assert_eq!(names, CHECK_NAMES);
     assert!(s.passed, "{:#?}", s.checks);
-    let get = |name: &str| s.checks.iter().find(|c| c.name == name).unwrap();
+    let get = |name: &str| s.checks.iter().find(|c| c.name.name() == name).unwrap();
     assert_eq!(
         get("max_rms_cross_track_error").actual,
         format!("{:.4} m", s.cross_track_rms)
@@ -65,7 +65,7 @@ fn every_criterion_is_a_named_check_in_the_documented_order() {
 #[test]
 fn unset_criteria_are_not_checked() {
     let s = run_world(&with_criteria(""));
-    let names: Vec<&str> = s.checks.iter().map(|c| c.name.as_str()).collect();
+    let names: Vec<&str> = s.checks.iter().map(|c| c.name.name()).collect();
     assert_eq!(
         names,
         [
@@ -89,7 +89,7 @@ fn failed_check_fails_the_run_unless_it_is_optional() {
     let rms = strict
         .checks
         .iter()
-        .find(|c| c.name == "max_rms_cross_track_error")
+        .find(|c| c.name.name() == "max_rms_cross_track_error")
         .unwrap();
     assert!(!rms.passed && !rms.optional);
 
@@ -100,7 +100,7 @@ fn failed_check_fails_the_run_unless_it_is_optional() {
     let rms = lenient
         .checks
         .iter()
-        .find(|c| c.name == "max_rms_cross_track_error")
+        .find(|c| c.name.name() == "max_rms_cross_track_error")
         .unwrap();
     assert!(!rms.passed && rms.optional);
 }
@@ -113,7 +113,7 @@ fn time_to_goal_is_judged_against_the_first_plan() {
     let c = s
         .checks
         .iter()
-        .find(|c| c.name == "max_time_over_first_plan")
+        .find(|c| c.name.name() == "max_time_over_first_plan")
         .unwrap();
     let tf = s.first_plan_tf.unwrap();
     let time = s.duration;
@@ -168,6 +168,6 @@ fn run_failing_exactly_its_expected_checks_is_as_expected() {
         "max_rms_cross_track_error = 1e-6\nexpected_failures = [\"max_rms_cross_track_error\"]",
     ));
     assert!(!s.passed);
-    assert_eq!(s.failed_checks, ["max_rms_cross_track_error"]);
+    assert_eq!(s.failed_checks, [Check::MaxRmsCrossTrackError]);
     assert!(s.as_expected);
 }

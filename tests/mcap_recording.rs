@@ -477,7 +477,7 @@ fn run_stopped_from_outside_ends_interrupted_with_its_file_finished() {
         panic!("{:?}", summary.outcome);
     };
     assert!((time - 2.0).abs() < 1e-9, "{time}");
-    assert_eq!(summary.verdict(), "INTERRUPTED");
+    assert_eq!(summary.verdict(), itersteer::scenario::Verdict::Interrupted);
     let i = inspect(&path);
     assert_eq!(i.metadata["summary"]["stopped"], "interrupted");
     assert_eq!(i.metadata["summary"]["verdict"], "INTERRUPTED");

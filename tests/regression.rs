@@ -7,6 +7,9 @@ use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
 
+use itersteer::scenario::Verdict;
+use itersteer::world::Check;
+
 use itersteer::scenario::sweep::{
     parse_seeds, parse_set, run_case, world_files, CaseResult, RecordPolicy, Sweep,
 };
@@ -50,10 +53,15 @@ fn every_shipped_world_does_what_it_documents() {
         let world = itersteer::world::World::load(Path::new(&r.case.world_file)).unwrap();
         let expected = &world.spec.criteria.expected_failures;
         if expected.is_empty() {
-            assert_eq!(r.verdict, "PASS", "{}", r.case.id);
+            assert_eq!(r.verdict, Verdict::Pass, "{}", r.case.id);
         } else {
-            assert_eq!(r.verdict, "EXPECTED_FAIL", "{}", r.case.id);
-            assert_eq!(&r.failed_checks, expected, "{}", r.case.id);
+            assert_eq!(r.verdict, Verdict::ExpectedFail, "{}", r.case.id);
+            assert_eq!(
+                Check::list(&r.failed_checks),
+                expected.join(", "),
+                "{}",
+                r.case.id
+            );
         }
     }
     let wall = results
@@ -103,7 +111,7 @@ fn world_expecting_failures_that_do_not_come_is_not_as_expected() {
         &["criteria.expected_failures=[\"no_collision\"]"],
         None,
     );
-    assert_eq!(results[0].verdict, "UNEXPECTED_PASS");
+    assert_eq!(results[0].verdict, Verdict::UnexpectedPass);
     assert!(!results[0].ok);
 }
 

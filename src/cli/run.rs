@@ -172,7 +172,7 @@ pub fn summary_text(file: &str, s: &RunSummary) -> String {
         let _ = writeln!(
             out,
             "  failed checks      {}{}",
-            s.failed_checks.join(", "),
+            itersteer::world::Check::list(&s.failed_checks),
             if s.as_expected {
                 " — as the world expects (criteria.expected_failures)"
             } else {

@@ -107,6 +107,68 @@ pub enum Proof {
     Lp,
 }
 
+/// How the LP of a probe ended: Clarabel's status, or no LP at all. JSON
+/// and text use Clarabel's names (`"Solved"`, `"PrimalInfeasible"`, …) and
+/// `"none"`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum LpStatus {
+    /// No LP was solved: a certificate or a bound decided the horizon.
+    #[serde(rename = "none")]
+    NotSolved,
+    /// The solver did not run to an end.
+    Unsolved,
+    /// A solution.
+    Solved,
+    /// A certificate of primal infeasibility.
+    PrimalInfeasible,
+    /// A certificate of dual infeasibility.
+    DualInfeasible,
+    /// A solution at reduced accuracy.
+    AlmostSolved,
+    /// Primal infeasibility at reduced accuracy.
+    AlmostPrimalInfeasible,
+    /// Dual infeasibility at reduced accuracy.
+    AlmostDualInfeasible,
+    /// The iteration limit.
+    MaxIterations,
+    /// The time limit.
+    MaxTime,
+    /// A numerical error.
+    NumericalError,
+    /// No progress.
+    InsufficientProgress,
+    /// Stopped by a callback.
+    CallbackTerminated,
+}
+
+impl From<SolverStatus> for LpStatus {
+    fn from(status: SolverStatus) -> LpStatus {
+        match status {
+            SolverStatus::Unsolved => LpStatus::Unsolved,
+            SolverStatus::Solved => LpStatus::Solved,
+            SolverStatus::PrimalInfeasible => LpStatus::PrimalInfeasible,
+            SolverStatus::DualInfeasible => LpStatus::DualInfeasible,
+            SolverStatus::AlmostSolved => LpStatus::AlmostSolved,
+            SolverStatus::AlmostPrimalInfeasible => LpStatus::AlmostPrimalInfeasible,
+            SolverStatus::AlmostDualInfeasible => LpStatus::AlmostDualInfeasible,
+            SolverStatus::MaxIterations => LpStatus::MaxIterations,
+            SolverStatus::MaxTime => LpStatus::MaxTime,
+            SolverStatus::NumericalError => LpStatus::NumericalError,
+            SolverStatus::InsufficientProgress => LpStatus::InsufficientProgress,
+            SolverStatus::CallbackTerminated => LpStatus::CallbackTerminated,
+        }
+    }
+}
+
+impl std::fmt::Display for LpStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            LpStatus::NotSolved => f.write_str("none"),
+            other => write!(f, "{other:?}"),
+        }
+    }
+}
+
 /// What one feasibility test did, for statistics.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct LpProbe {
@@ -120,8 +182,9 @@ pub struct LpProbe {
     pub violation: f64,
     /// Interior-point iterations, over all attempts.
     pub iterations: u32,
-    /// Clarabel's final status, as text (`"none"` when no LP was needed).
-    pub status: String,
+    /// Clarabel's final status ([`LpStatus::NotSolved`] when no LP was
+    /// needed).
+    pub status: LpStatus,
     /// Whether the solve was retried with more conservative settings.
     pub retried: bool,
 }
@@ -154,7 +217,7 @@ pub fn test_horizon(
             feasible: verdict.is_feasible(),
             violation,
             iterations: 0,
-            status: "none".into(),
+            status: LpStatus::NotSolved,
             retried: false,
         };
         return Ok((verdict, probe));
@@ -205,7 +268,7 @@ pub fn test_horizon(
                 feasible: verdict.is_feasible(),
                 violation: verdict.violation(),
                 iterations,
-                status: format!("{:?}", solved.status),
+                status: solved.status.into(),
                 retried,
             };
             return Ok((verdict, probe));
@@ -675,7 +738,7 @@ pub fn smoothest(
         feasible: false,
         violation: f64::INFINITY,
         iterations: solved.iterations,
-        status: format!("{:?}", solved.status),
+        status: solved.status.into(),
         retried: false,
     };
     let usable = matches!(

@@ -46,7 +46,7 @@ pub mod trajectory;
 
 pub use error::PlanError;
 pub use input::{paper_example, Limits, PlanRequest, State};
-pub use lp::{Feasibility, LpProbe, Proof, SampledProblem};
+pub use lp::{Feasibility, LpProbe, LpStatus, Proof, SampledProblem};
 pub use outside_limits::{ConditionViolation, LimitExcess, Proposition1, Recovery};
 pub use planner::{
     feasibility, plan, plan_least_violation, validate, Degradation, GivenUp, GuessSource,

@@ -63,7 +63,7 @@ use serde::Serialize;
 use super::certificate::{certify, Certificate};
 use super::continuous::min_time;
 use super::lp::{
-    smoothest, test_horizon, Feasibility, LpProbe, Proof, SampledProblem, GOAL_WEIGHT,
+    smoothest, test_horizon, Feasibility, LpProbe, LpStatus, Proof, SampledProblem, GOAL_WEIGHT,
 };
 use super::outside_limits::{
     proposition1, recover, start_violations, Proposition1, Recovery, RecoveryBounds,
@@ -127,7 +127,7 @@ impl SearchStats {
         self.probes
             .iter()
             .chain(&self.smoothing)
-            .filter(|p| p.by == Proof::Lp && p.status != "none")
+            .filter(|p| p.by == Proof::Lp && p.status != LpStatus::NotSolved)
             .count()
     }
     /// Number of horizons proved feasible by a certificate.
@@ -544,7 +544,7 @@ fn certified_probe(kf: usize, violation: f64) -> LpProbe {
         feasible: true,
         violation,
         iterations: 0,
-        status: "none".into(),
+        status: LpStatus::NotSolved,
         retried: false,
     }
 }

@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 use std::io::{Seek, Write};
 
-use super::{Event, Recorder, ReplanRecord, RunSummary, StepRecord};
+use super::{Event, Recorder, ReplanRecord, RunSummary, StepRecord, Verdict};
 use crate::record::messages::{
     EstimatorState, LimitCheck, LimitChecks, PlannerStats, PlannerTiming, RobotState,
     TrackingErrors,
@@ -64,7 +64,8 @@ impl<W: Write + Seek> McapRecorder<W> {
         if self.writer.settings().solve_times {
             entries.insert("timing".into(), summary.timing.to_json().to_string());
         }
-        self.writer.finish(stopped, summary.verdict(), entries)
+        self.writer
+            .finish(stopped, summary.verdict().name(), entries)
     }
 
     /// Finishes the file of a run that failed part-way with `reason`: what
@@ -74,7 +75,8 @@ impl<W: Write + Seek> McapRecorder<W> {
         self.writer
             .log(t, LogLevel::Error, "run", format!("run aborted: {reason}"));
         let stopped = format!("error: {reason}");
-        self.writer.finish(&stopped, "ERROR", BTreeMap::new())
+        self.writer
+            .finish(&stopped, Verdict::Error.name(), BTreeMap::new())
     }
 }
 
@@ -239,7 +241,7 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
             }
             (ReplanOutcome::Failed { error }, _) => {
                 stats.outcome = "failed".into();
-                stats.error = error.clone();
+                stats.error = error.to_string();
             }
         }
         self.writer.write(Topic::PlannerStats, r.t, &stats);

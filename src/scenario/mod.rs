@@ -45,7 +45,8 @@ pub use judge::{Differ, Judge, Sample};
 pub use recorder::{Event, MemoryRecorder, NullRecorder, Recorder, ReplanRecord, StepRecord, Tee};
 pub use recording::{run_to_file, RecordingError};
 pub use summary::{
-    nees2, CheckResult, EstimationStats, LimitStat, Outcome, RunSummary, Timing, PUSH_EXCLUSION,
+    nees2, CheckResult, EstimationStats, LimitStat, Outcome, RunSummary, Timing, Verdict,
+    PUSH_EXCLUSION,
 };
 
 use crate::estimate::{Actuation, Estimate};

@@ -5,7 +5,7 @@ use std::time::Duration;
 
 use super::Outcome;
 use crate::estimate::Estimate;
-use crate::mtc::{GivenUp, Leg, Plan, State};
+use crate::mtc::{GivenUp, Leg, Plan, PlanError, State};
 use crate::sim::{Reading, TrueState};
 use crate::steer::{Replan, ReplanOutcome, TrackingCommand, TrackingErrors};
 
@@ -88,8 +88,8 @@ pub enum Event {
     PlannerFailure {
         /// Simulated time, s.
         t: f64,
-        /// The planner's message.
-        error: String,
+        /// The planner's error.
+        error: PlanError,
     },
     /// The robot touched an obstacle.
     Collision {

@@ -14,6 +14,8 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use super::sweep::{CaseMetrics, CaseResult, Shard};
+use super::Verdict;
+use crate::world::Check;
 
 /// The JSON format's name and version.
 pub const FORMAT: &str = "itersteer.sweep/1";
@@ -157,11 +159,11 @@ impl SweepReport {
         for c in &self.cases {
             by_world.entry(c.world.as_str()).or_default().push(c);
         }
-        let count = |cases: &[&CaseResult], verdict: &str| {
+        let count = |cases: &[&CaseResult], verdict: Verdict| {
             cases
                 .iter()
                 .filter(|c| {
-                    c.verdict == verdict || (verdict == "FAIL" && !c.ok && c.error.is_none())
+                    c.verdict == verdict || (verdict == Verdict::Fail && !c.ok && c.error.is_none())
                 })
                 .count()
                 .to_string()
@@ -172,15 +174,15 @@ impl SweepReport {
         let mut root = BytesStart::new("testsuites");
         root.push_attribute(("name", "itersteer sweep"));
         root.push_attribute(("tests", all.len().to_string().as_str()));
-        root.push_attribute(("failures", count(&all, "FAIL").as_str()));
-        root.push_attribute(("errors", count(&all, "ERROR").as_str()));
+        root.push_attribute(("failures", count(&all, Verdict::Fail).as_str()));
+        root.push_attribute(("errors", count(&all, Verdict::Error).as_str()));
         let _ = w.write_event(Event::Start(root));
         for (world, cases) in &by_world {
             let mut suite = BytesStart::new("testsuite");
             suite.push_attribute(("name", *world));
             suite.push_attribute(("tests", cases.len().to_string().as_str()));
-            suite.push_attribute(("failures", count(cases, "FAIL").as_str()));
-            suite.push_attribute(("errors", count(cases, "ERROR").as_str()));
+            suite.push_attribute(("failures", count(cases, Verdict::Fail).as_str()));
+            suite.push_attribute(("errors", count(cases, Verdict::Error).as_str()));
             let _ = w.write_event(Event::Start(suite));
             for c in cases {
                 let mut case = BytesStart::new("testcase");
@@ -193,12 +195,12 @@ impl SweepReport {
                     e.push_attribute(("type", "run"));
                     let _ = w.write_event(Event::Empty(e));
                 } else if !c.ok {
-                    let message = if c.verdict == "INTERRUPTED" {
+                    let message = if c.verdict == Verdict::Interrupted {
                         "interrupted".to_string()
                     } else if c.failed_checks.is_empty() {
                         "passed, but the world expects failures".to_string()
                     } else {
-                        format!("failed checks: {}", c.failed_checks.join(", "))
+                        format!("failed checks: {}", Check::list(&c.failed_checks))
                     };
                     let mut f = BytesStart::new("failure");
                     f.push_attribute(("message", message.as_str()));
@@ -302,7 +304,7 @@ impl SweepReport {
                     .unwrap_or_else(|| if c.failed_checks.is_empty() {
                         c.outcome.clone()
                     } else {
-                        format!("failed {}", c.failed_checks.join(", "))
+                        format!("failed {}", Check::list(&c.failed_checks))
                     }),
                 c.mcap
                     .as_ref()

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{seconds, StepRecord};
 use crate::steer::{Replan, ReplanOutcome};
-use crate::world::World;
+use crate::world::{Check, World};
 
 /// Time after an impulse disturbance left out of the limit statistics, s.
 pub const PUSH_EXCLUSION: f64 = 0.5;
@@ -149,7 +149,7 @@ pub fn nees2(covariance: [[f64; 3]; 3], ds: f64, dv: f64) -> f64 {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CheckResult {
     /// The criterion.
-    pub name: String,
+    pub name: Check,
     /// What it asks, as text.
     pub expected: String,
     /// What the run did.
@@ -283,7 +283,7 @@ pub struct RunSummary {
     /// Whether every criterion holds.
     pub passed: bool,
     /// The non-optional checks that failed.
-    pub failed_checks: Vec<String>,
+    pub failed_checks: Vec<Check>,
     /// Whether the run did what the world expects: every check passed, or
     /// exactly the world's `expected_failures` failed.
     pub as_expected: bool,
@@ -299,14 +299,54 @@ pub struct RunSummary {
     lp_solves_total: usize,
 }
 
+/// What a run, or a sweep's case, came to. Its name ([`Verdict::name`],
+/// `Display`, serde) is the stable one of the text, JSON, JUnit and MCAP
+/// outputs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "SCREAMING_SNAKE_CASE")]
+pub enum Verdict {
+    /// Every check that decides the verdict holds.
+    Pass,
+    /// A check failed.
+    Fail,
+    /// Exactly the world's `expected_failures` failed (sweeps).
+    ExpectedFail,
+    /// The world expects failures and none came (sweeps).
+    UnexpectedPass,
+    /// Stopped from outside before it could be judged.
+    Interrupted,
+    /// The run could not finish: an error, not a verdict on the supervisor.
+    Error,
+}
+
+impl Verdict {
+    /// The stable name, e.g. `EXPECTED_FAIL`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Verdict::Pass => "PASS",
+            Verdict::Fail => "FAIL",
+            Verdict::ExpectedFail => "EXPECTED_FAIL",
+            Verdict::UnexpectedPass => "UNEXPECTED_PASS",
+            Verdict::Interrupted => "INTERRUPTED",
+            Verdict::Error => "ERROR",
+        }
+    }
+}
+
+impl std::fmt::Display for Verdict {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 impl RunSummary {
-    /// `PASS`, `FAIL`, or `INTERRUPTED` for a run stopped from outside
-    /// before it could be judged.
-    pub fn verdict(&self) -> &'static str {
+    /// [`Verdict::Pass`], [`Verdict::Fail`], or [`Verdict::Interrupted`]
+    /// for a run stopped from outside before it could be judged.
+    pub fn verdict(&self) -> Verdict {
         match self.outcome {
-            Some(Outcome::Interrupted { .. }) => "INTERRUPTED",
-            _ if self.passed => "PASS",
-            _ => "FAIL",
+            Some(Outcome::Interrupted { .. }) => Verdict::Interrupted,
+            _ if self.passed => Verdict::Pass,
+            _ => Verdict::Fail,
         }
     }
 
@@ -428,18 +468,18 @@ impl RunSummary {
 
         let c = &world.spec.criteria;
         let mut checks = Vec::new();
-        let mut check = |name: &str, expected: String, actual: String, passed: bool| {
+        let mut check = |name: Check, expected: String, actual: String, passed: bool| {
             checks.push(CheckResult {
-                name: name.into(),
+                name,
                 expected,
                 actual,
                 passed,
-                optional: c.optional.iter().any(|o| o == name),
+                optional: c.optional.iter().any(|o| o == name.name()),
             })
         };
         if c.reach_goal {
             check(
-                "reach_goal",
+                Check::ReachGoal,
                 format!(
                     "goal reached within {} m before {} s",
                     world.spec.goal.tolerance, world.spec.goal.timeout
@@ -449,14 +489,14 @@ impl RunSummary {
             );
         }
         check(
-            "max_cross_track_error",
+            Check::MaxCrossTrackError,
             format!("<= {} m", c.max_cross_track_error),
             format!("{:.4} m", self.cross_track_max),
             self.cross_track_max <= c.max_cross_track_error,
         );
         if let Some(bound) = c.max_rms_cross_track_error {
             check(
-                "max_rms_cross_track_error",
+                Check::MaxRmsCrossTrackError,
                 format!("<= {bound} m"),
                 format!("{:.4} m", self.cross_track_rms),
                 self.cross_track_rms <= bound,
@@ -464,16 +504,16 @@ impl RunSummary {
         }
         if let Some(bound) = c.max_heading_error {
             check(
-                "max_heading_error",
+                Check::MaxHeadingError,
                 format!("<= {bound} rad"),
                 format!("{:.4} rad", self.heading_error_max),
                 self.heading_error_max <= bound,
             );
         }
         for (name, s) in [
-            ("velocity_limit", &self.velocity),
-            ("acceleration_limit", &self.acceleration),
-            ("jerk_limit", &self.jerk),
+            (Check::VelocityLimit, &self.velocity),
+            (Check::AccelerationLimit, &self.acceleration),
+            (Check::JerkLimit, &self.jerk),
         ] {
             let bound = s.limit * (1.0 + c.limit_tolerance);
             check(
@@ -503,7 +543,7 @@ impl RunSummary {
             .max_by(|x, y| x.1.total_cmp(&y.1))
             .unwrap_or(("v", 0.0));
             check(
-                "max_time_over_limit",
+                Check::MaxTimeOverLimit,
                 format!("<= {:.2} % of the time above a limit", bound * 100.0),
                 format!("{:.2} % ({name})", worst * 100.0),
                 worst <= bound,
@@ -511,27 +551,27 @@ impl RunSummary {
         }
         if c.no_collision {
             check(
-                "no_collision",
+                Check::NoCollision,
                 "no contact".into(),
                 format!("{} steps in contact", self.contact_steps),
                 self.contact_steps == 0 && !matches!(outcome, Outcome::Collision { .. }),
             );
         }
         check(
-            "max_planner_failures",
+            Check::MaxPlannerFailures,
             format!("<= {}", c.max_planner_failures),
             self.planner_failures.to_string(),
             self.planner_failures <= c.max_planner_failures,
         );
         check(
-            "max_degraded_plans",
+            Check::MaxDegradedPlans,
             format!("<= {}", c.max_degraded_plans),
             self.degraded_plans.to_string(),
             self.degraded_plans <= c.max_degraded_plans,
         );
         if let Some(bound) = c.max_recoveries {
             check(
-                "max_recoveries",
+                Check::MaxRecoveries,
                 format!("<= {bound}"),
                 self.recoveries.to_string(),
                 self.recoveries <= bound,
@@ -557,15 +597,19 @@ impl RunSummary {
                     false,
                 ),
             };
-            check("max_time_over_first_plan", expected, actual, passed);
+            check(Check::MaxTimeOverFirstPlan, expected, actual, passed);
         }
         self.passed = checks.iter().all(|c| c.passed || c.optional);
         self.failed_checks = checks
             .iter()
             .filter(|c| !c.passed && !c.optional)
-            .map(|c| c.name.clone())
+            .map(|c| c.name)
             .collect();
-        let mut expected = c.expected_failures.clone();
+        let mut expected: Vec<Check> = c
+            .expected_failures
+            .iter()
+            .filter_map(|name| name.parse().ok())
+            .collect();
         expected.sort();
         let mut failed = self.failed_checks.clone();
         failed.sort();

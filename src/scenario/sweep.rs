@@ -12,9 +12,9 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use super::{run_to_file, CheckResult, NullRecorder, RunOptions, RunSummary};
+use super::{run_to_file, CheckResult, NullRecorder, RunOptions, RunSummary, Verdict};
 use crate::record::RecordSettings;
-use crate::world::{Override, World, WorldError};
+use crate::world::{Check, Override, World, WorldError};
 
 /// Why a sweep could not be set up.
 #[derive(Debug, Error)]
@@ -328,10 +328,8 @@ pub struct CaseResult {
     pub case: Case,
     /// The world's name.
     pub world: String,
-    /// `PASS`, `FAIL`, `EXPECTED_FAIL` (exactly the world's
-    /// `expected_failures` failed), `UNEXPECTED_PASS` (the world expects
-    /// failures and none came), `INTERRUPTED` or `ERROR`.
-    pub verdict: String,
+    /// What it came to ([`Verdict`]).
+    pub verdict: Verdict,
     /// Whether it did what the world expects (PASS or EXPECTED_FAIL).
     pub ok: bool,
     /// How it ended, e.g. `goal reached at 18.669 s`.
@@ -341,7 +339,7 @@ pub struct CaseResult {
     /// Every check.
     pub checks: Vec<CheckResult>,
     /// The non-optional checks that failed.
-    pub failed_checks: Vec<String>,
+    pub failed_checks: Vec<Check>,
     /// Worst figures.
     pub metrics: CaseMetrics,
     /// The error, for `ERROR`.
@@ -350,12 +348,12 @@ pub struct CaseResult {
     pub mcap: Option<String>,
 }
 
-fn verdict_of(s: &RunSummary) -> &'static str {
+fn verdict_of(s: &RunSummary) -> Verdict {
     match (s.passed, s.as_expected) {
-        (true, true) => "PASS",
-        (true, false) => "UNEXPECTED_PASS",
-        (false, true) => "EXPECTED_FAIL",
-        (false, false) => "FAIL",
+        (true, true) => Verdict::Pass,
+        (true, false) => Verdict::UnexpectedPass,
+        (false, true) => Verdict::ExpectedFail,
+        (false, false) => Verdict::Fail,
     }
 }
 
@@ -399,7 +397,7 @@ pub fn run_case(
     let mut r = CaseResult {
         case: case.clone(),
         world: world.spec.name.clone(),
-        verdict: "ERROR".into(),
+        verdict: Verdict::Error,
         ok: false,
         outcome: String::new(),
         duration: 0.0,
@@ -411,7 +409,7 @@ pub fn run_case(
     };
     match result {
         Ok(s) => {
-            r.verdict = verdict_of(&s).into();
+            r.verdict = verdict_of(&s);
             r.ok = s.as_expected;
             r.outcome = s.outcome.map_or("not run".into(), |o| o.describe());
             r.duration = s.duration;
@@ -419,7 +417,7 @@ pub fn run_case(
             r.failed_checks = s.failed_checks.clone();
             r.checks = s.checks;
             if let Some(super::Outcome::Interrupted { .. }) = s.outcome {
-                r.verdict = "INTERRUPTED".into();
+                r.verdict = Verdict::Interrupted;
                 r.ok = false;
             }
         }

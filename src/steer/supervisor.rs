@@ -153,8 +153,8 @@ pub enum ReplanOutcome {
     FinalApproach,
     /// The planner failed; the previous plan stays active.
     Failed {
-        /// The planner's message.
-        error: String,
+        /// The planner's error.
+        error: PlanError,
     },
 }
 
@@ -660,9 +660,7 @@ impl Supervisor {
 
     fn failed(&mut self, e: PlanError) -> ReplanOutcome {
         self.holding = true;
-        ReplanOutcome::Failed {
-            error: e.to_string(),
-        }
+        ReplanOutcome::Failed { error: e }
     }
 
     /// The active plan.

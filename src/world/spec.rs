@@ -627,22 +627,112 @@ pub struct CriteriaSpec {
     pub expected_failures: Vec<String>,
 }
 
+/// A check of a run against the world's `[criteria]`. Its name
+/// ([`Check::name`], `Display`, `FromStr`, serde) is the stable one that
+/// world files, JSON, JUnit and MCAP metadata use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Check {
+    /// The goal is reached within its tolerance before the time-out.
+    ReachGoal,
+    /// The largest cross-track error.
+    MaxCrossTrackError,
+    /// The RMS cross-track error.
+    MaxRmsCrossTrackError,
+    /// The largest heading error.
+    MaxHeadingError,
+    /// The true speed against `v_max`.
+    VelocityLimit,
+    /// The true acceleration against its limits.
+    AccelerationLimit,
+    /// The true jerk against `j_max`.
+    JerkLimit,
+    /// The share of the run above a limit.
+    MaxTimeOverLimit,
+    /// No contact with an obstacle.
+    NoCollision,
+    /// Planner failures.
+    MaxPlannerFailures,
+    /// Degraded (least-violation) plans.
+    MaxDegradedPlans,
+    /// Recoveries from states outside the limits.
+    MaxRecoveries,
+    /// The time to goal against the first plan's `tf`.
+    MaxTimeOverFirstPlan,
+}
+
+impl Check {
+    /// Every check, in the order they are reported.
+    pub const ALL: [Check; 13] = [
+        Check::ReachGoal,
+        Check::MaxCrossTrackError,
+        Check::MaxRmsCrossTrackError,
+        Check::MaxHeadingError,
+        Check::VelocityLimit,
+        Check::AccelerationLimit,
+        Check::JerkLimit,
+        Check::MaxTimeOverLimit,
+        Check::NoCollision,
+        Check::MaxPlannerFailures,
+        Check::MaxDegradedPlans,
+        Check::MaxRecoveries,
+        Check::MaxTimeOverFirstPlan,
+    ];
+
+    /// The names of `checks`, joined by `, `.
+    pub fn list(checks: &[Check]) -> String {
+        let names: Vec<&str> = checks.iter().map(|c| c.name()).collect();
+        names.join(", ")
+    }
+
+    /// The check's stable name, e.g. `max_cross_track_error`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Check::ReachGoal => "reach_goal",
+            Check::MaxCrossTrackError => "max_cross_track_error",
+            Check::MaxRmsCrossTrackError => "max_rms_cross_track_error",
+            Check::MaxHeadingError => "max_heading_error",
+            Check::VelocityLimit => "velocity_limit",
+            Check::AccelerationLimit => "acceleration_limit",
+            Check::JerkLimit => "jerk_limit",
+            Check::MaxTimeOverLimit => "max_time_over_limit",
+            Check::NoCollision => "no_collision",
+            Check::MaxPlannerFailures => "max_planner_failures",
+            Check::MaxDegradedPlans => "max_degraded_plans",
+            Check::MaxRecoveries => "max_recoveries",
+            Check::MaxTimeOverFirstPlan => "max_time_over_first_plan",
+        }
+    }
+}
+
+impl std::fmt::Display for Check {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Check {
+    type Err = String;
+
+    /// The check of that name; the error lists the names.
+    fn from_str(name: &str) -> Result<Check, String> {
+        Check::ALL
+            .into_iter()
+            .find(|c| c.name() == name)
+            .ok_or_else(|| format!("is not a check; expected one of {}", CHECK_NAMES.join(", ")))
+    }
+}
+
 /// The names of every check, in the order they are reported.
-pub const CHECK_NAMES: [&str; 13] = [
-    "reach_goal",
-    "max_cross_track_error",
-    "max_rms_cross_track_error",
-    "max_heading_error",
-    "velocity_limit",
-    "acceleration_limit",
-    "jerk_limit",
-    "max_time_over_limit",
-    "no_collision",
-    "max_planner_failures",
-    "max_degraded_plans",
-    "max_recoveries",
-    "max_time_over_first_plan",
-];
+pub const CHECK_NAMES: [&str; 13] = {
+    let mut names = [""; 13];
+    let mut i = 0;
+    while i < names.len() {
+        names[i] = Check::ALL[i].name();
+        i += 1;
+    }
+    names
+};
 
 fn yes() -> bool {
     true

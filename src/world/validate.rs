@@ -5,8 +5,8 @@ use parry2d::math::{Pose as ParryPose, Vector as ParryVector};
 use parry2d::shape::{Ball, Cuboid, Polyline, Shape};
 
 use super::{
-    line_column, zones, DisturbanceSpec, Footprint, ObstacleSpec, SensorKind, SensorSpec, World,
-    WorldError, WorldSpec, ZoneStretch, CHECK_NAMES, MAX_ENCODER_TICKS,
+    line_column, zones, Check, DisturbanceSpec, Footprint, ObstacleSpec, SensorKind, SensorSpec,
+    World, WorldError, WorldSpec, ZoneStretch, MAX_ENCODER_TICKS,
 };
 use crate::path::{Path, PathError, Pose};
 
@@ -502,12 +502,8 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
                 .map(|(i, n)| (format!("criteria.expected_failures[{i}]"), n)),
         );
     for (field, name) in named {
-        if !CHECK_NAMES.contains(&name.as_str()) {
-            return Err(c.error(
-                &field,
-                format!("\"{name}\""),
-                format!("is not a check; expected one of {}", CHECK_NAMES.join(", ")),
-            ));
+        if let Err(reason) = name.parse::<Check>() {
+            return Err(c.error(&field, format!("\"{name}\""), reason));
         }
     }
 
