@@ -8,7 +8,7 @@ use super::{
     line_column, zones, Check, DisturbanceSpec, Footprint, ObstacleSpec, SensorKind, SensorSpec,
     World, WorldError, WorldSpec, ZoneStretch, MAX_ENCODER_TICKS,
 };
-use crate::path::{Path, PathError, Pose};
+use crate::path::{Path, PathError, Pose, PoseProjection};
 
 /// Largest coordinate magnitude accepted, m: keeps the f32 collision
 /// geometry accurate to well under a millimetre.
@@ -151,8 +151,32 @@ fn fmt_point(p: [f64; 2]) -> String {
 
 pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World, WorldError> {
     let c = Checker::new(text, file);
+    let yaw_inertia = robot(&c, &spec)?;
+    limits(&c, &spec)?;
+    let path = path(&c, &spec)?;
+    let goal_s = path.length() * spec.path.laps as f64;
+    let (start_pose, start_proj) = start(&c, &spec, &path, goal_s)?;
+    timing(&c, &spec)?;
+    obstacles(&c, &spec, &path)?;
+    disturbances(&c, &spec)?;
+    criteria(&c, &spec)?;
+    let speed_zones = speed_zones(&c, &spec, &path, (start_proj.s, goal_s))?;
+    Ok(World {
+        file: file.to_string(),
+        source: text.to_string(),
+        start_s: start_proj.s,
+        goal_s,
+        start_pose,
+        yaw_inertia,
+        path,
+        spec,
+        speed_zones,
+        no_jerk_bound: std::sync::OnceLock::new(),
+    })
+}
 
-    // Robot.
+/// The robot's body and drive; its yaw inertia, given or derived.
+fn robot(c: &Checker, spec: &WorldSpec) -> Result<f64, WorldError> {
     let r = &spec.robot;
     c.positive("robot.mass", r.mass)?;
     if let Some(i) = r.yaw_inertia {
@@ -179,13 +203,15 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
             "is above 3, beyond any tyre",
         ));
     }
-    let yaw_inertia = r.yaw_inertia.unwrap_or(match r.footprint {
+    Ok(r.yaw_inertia.unwrap_or(match r.footprint {
         Footprint::Box { length, width } => r.mass * (length * length + width * width) / 12.0,
         Footprint::Circle { radius } => r.mass * radius * radius / 2.0,
-    });
-    let half_width = r.footprint.half_width();
+    }))
+}
 
-    // Limits.
+/// The limits, and that the wheels can reach them.
+fn limits(c: &Checker, spec: &WorldSpec) -> Result<(), WorldError> {
+    let r = &spec.robot;
     let l = &spec.limits;
     c.positive("limits.v_max", l.v_max)?;
     c.positive("limits.a_max", l.a_max)?;
@@ -237,7 +263,11 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
         }
     }
 
-    // Path.
+    Ok(())
+}
+
+/// The waypoints and laps; the path through them.
+fn path(c: &Checker, spec: &WorldSpec) -> Result<Path, WorldError> {
     for (k, w) in spec.path.waypoints.iter().enumerate() {
         c.coordinate(&format!("path.waypoints[{k}]"), w[0])?;
         c.coordinate(&format!("path.waypoints[{k}]"), w[1])?;
@@ -252,7 +282,7 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
             "more than one lap needs path.closed = true",
         ));
     }
-    let path = Path::through(&spec.path.waypoints, spec.path.closed).map_err(|e| {
+    Path::through(&spec.path.waypoints, spec.path.closed).map_err(|e| {
         let index = match &e {
             PathError::TooClose { next, .. } => Some(*next),
             PathError::DoublesBack { index, .. }
@@ -272,10 +302,20 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
                 e.to_string(),
             ),
         }
-    })?;
-    let goal_s = path.length() * spec.path.laps as f64;
+    })
+}
 
-    // Start.
+/// The start pose near the path and before the goal, start and goal
+/// states within the limits; the start pose and its projection.
+fn start(
+    c: &Checker,
+    spec: &WorldSpec,
+    path: &Path,
+    goal_s: f64,
+) -> Result<(Pose, PoseProjection), WorldError> {
+    let l = &spec.limits;
+    let half_width = spec.robot.footprint.half_width();
+    let a_lo = l.a_min.unwrap_or(-l.a_max);
     let st = &spec.start;
     let path_start = path.pose(0.0);
     let start_pose = Pose {
@@ -329,7 +369,11 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
         ));
     }
 
-    // Time: everything is counted in whole physics steps.
+    Ok((start_pose, start_proj))
+}
+
+/// Time: everything is counted in whole physics steps.
+fn timing(c: &Checker, spec: &WorldSpec) -> Result<(), WorldError> {
     let dt = spec.sim.dt;
     c.positive("sim.dt", dt)?;
     if dt > 0.05 {
@@ -349,7 +393,12 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
     c.positive("supervisor.gains.k_heading", sup.gains.k_heading)?;
     c.positive("supervisor.gains.k_along", sup.gains.k_along)?;
 
-    // Obstacles.
+    Ok(())
+}
+
+/// Each obstacle's shape, and none on the path (unless allowed).
+fn obstacles(c: &Checker, spec: &WorldSpec, path: &Path) -> Result<(), WorldError> {
+    let half_width = spec.robot.footprint.half_width();
     for (k, o) in spec.obstacles.iter().enumerate() {
         let f = |name: &str| format!("obstacles[{k}].{name}");
         match o {
@@ -387,7 +436,7 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
             }
         }
     }
-    if let Some((clearance, s, k)) = min_clearance(&path, &spec.obstacles) {
+    if let Some((clearance, s, k)) = min_clearance(path, &spec.obstacles) {
         if clearance < half_width && !spec.path.allow_obstacles_on_path {
             return Err(c.error(
                 &format!("obstacles[{k}]"),
@@ -403,7 +452,12 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
         }
     }
 
-    // Disturbances.
+    Ok(())
+}
+
+/// Pushes, friction zones, sensors and the actuator delay; the estimator.
+fn disturbances(c: &Checker, spec: &WorldSpec) -> Result<(), WorldError> {
+    let dt = spec.sim.dt;
     for (k, d) in spec.disturbances.iter().enumerate() {
         let f = |name: &str| format!("disturbances[{k}].{name}");
         match d {
@@ -442,7 +496,7 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
                 }
             }
             DisturbanceSpec::SensorNoise(sensors) => {
-                sensor_noise(&c, k, sensors, dt, spec.goal.timeout)?
+                sensor_noise(c, k, sensors, dt, spec.goal.timeout)?
             }
             DisturbanceSpec::ActuatorDelay { delay } => {
                 c.non_negative(&f("delay"), *delay)?;
@@ -458,7 +512,11 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
         spec.estimator.acceleration_walk,
     )?;
 
-    // Criteria.
+    Ok(())
+}
+
+/// The criteria's bounds and the checks they name.
+fn criteria(c: &Checker, spec: &WorldSpec) -> Result<(), WorldError> {
     c.non_negative(
         "criteria.max_cross_track_error",
         spec.criteria.max_cross_track_error,
@@ -506,20 +564,7 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
             return Err(c.error(&field, format!("\"{name}\""), reason));
         }
     }
-
-    let speed_zones = speed_zones(&c, &spec, &path, (start_proj.s, goal_s))?;
-    Ok(World {
-        file: file.to_string(),
-        source: text.to_string(),
-        start_s: start_proj.s,
-        goal_s,
-        start_pose,
-        yaw_inertia,
-        path,
-        spec,
-        speed_zones,
-        no_jerk_bound: std::sync::OnceLock::new(),
-    })
+    Ok(())
 }
 
 /// Each speed zone is a stretch on the route or a polygon that meets it,
