@@ -48,12 +48,15 @@ impl FromStr for Override {
     }
 }
 
-enum Segment<'a> {
+/// One step of a dotted field path: a key or a list index.
+pub(super) enum Segment<'a> {
     Key(&'a str),
     Index(usize),
 }
 
-fn segments(field: &str) -> Result<Vec<Segment<'_>>, String> {
+/// `robot.footprint.length`, `path.waypoints[3][1]`: the segments, or why
+/// the path is malformed. Overrides and validation's line lookup share it.
+pub(super) fn segments(field: &str) -> Result<Vec<Segment<'_>>, String> {
     let mut out = Vec::new();
     for part in field.split('.') {
         let (key, mut rest) = part.split_at(part.find('[').unwrap_or(part.len()));

@@ -4,6 +4,7 @@
 use parry2d::math::{Pose as ParryPose, Vector as ParryVector};
 use parry2d::shape::{Ball, Cuboid, Polyline, Shape};
 
+use super::overrides::{segments, Segment};
 use super::{
     line_column, zones, Check, DisturbanceSpec, Footprint, ObstacleSpec, SensorKind, SensorSpec,
     World, WorldError, WorldSpec, ZoneStretch, MAX_ENCODER_TICKS,
@@ -23,31 +24,6 @@ struct Checker<'a> {
     table: Option<toml::Spanned<toml::de::DeTable<'a>>>,
 }
 
-enum Seg<'a> {
-    Key(&'a str),
-    Index(usize),
-}
-
-fn segments(field: &str) -> Vec<Seg<'_>> {
-    let mut out = Vec::new();
-    for part in field.split('.') {
-        let mut rest = part;
-        if let Some(open) = rest.find('[') {
-            out.push(Seg::Key(&rest[..open]));
-            rest = &rest[open..];
-            while let Some(close) = rest.find(']') {
-                if let Ok(i) = rest[1..close].parse() {
-                    out.push(Seg::Index(i));
-                }
-                rest = &rest[close + 1..];
-            }
-        } else {
-            out.push(Seg::Key(rest));
-        }
-    }
-    out
-}
-
 impl<'a> Checker<'a> {
     fn new(text: &'a str, file: &'a str) -> Self {
         Self {
@@ -64,10 +40,10 @@ impl<'a> Checker<'a> {
         let mut span: Option<std::ops::Range<usize>> = None;
         let mut table = Some(root.get_ref());
         let mut array: Option<&[toml::Spanned<DeValue>]> = None;
-        for seg in segments(field) {
+        for seg in segments(field).ok()? {
             let value = match seg {
-                Seg::Key(k) => table.and_then(|t| t.get(k)),
-                Seg::Index(i) => array.and_then(|a| a.get(i)),
+                Segment::Key(k) => table.and_then(|t| t.get(k)),
+                Segment::Index(i) => array.and_then(|a| a.get(i)),
             };
             let Some(value) = value else { break };
             span = Some(value.span());
