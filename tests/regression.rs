@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
 
-use itersteer::scenario::Verdict;
+use itersteer::scenario::{Outcome, Verdict};
 use itersteer::world::Check;
 
 use itersteer::scenario::sweep::{
@@ -69,7 +69,7 @@ fn every_shipped_world_does_what_it_documents() {
         .find(|r| r.case.world_file.ends_with("wall_across_path.toml"))
         .unwrap();
     assert!(
-        wall.outcome.starts_with("collision at "),
+        matches!(wall.ended, Some(Outcome::Collision { .. })),
         "{}",
         wall.outcome
     );

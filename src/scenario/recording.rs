@@ -37,7 +37,8 @@ pub enum RecordingError {
     },
 }
 
-fn panic_message(payload: &(dyn Any + Send)) -> String {
+/// The text a panic carries, for an error message.
+pub(super) fn panic_message(payload: &(dyn Any + Send)) -> String {
     if let Some(s) = payload.downcast_ref::<&str>() {
         (*s).to_string()
     } else if let Some(s) = payload.downcast_ref::<String>() {

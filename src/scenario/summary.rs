@@ -12,7 +12,7 @@ use crate::world::{Check, World};
 pub const PUSH_EXCLUSION: f64 = 0.5;
 
 /// How the run ended.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Outcome {
     /// At the goal.

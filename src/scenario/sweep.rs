@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use super::{run_to_file, CheckResult, NullRecorder, RunOptions, RunSummary, Verdict};
+use super::{run_to_file, CheckResult, NullRecorder, Outcome, RunOptions, RunSummary, Verdict};
 use crate::record::RecordSettings;
 use crate::world::{Check, Override, World, WorldError};
 
@@ -334,6 +334,9 @@ pub struct CaseResult {
     pub ok: bool,
     /// How it ended, e.g. `goal reached at 18.669 s`.
     pub outcome: String,
+    /// How it ended, typed; `None` for a run that could not finish.
+    #[serde(default)]
+    pub ended: Option<Outcome>,
     /// Simulated duration, s.
     pub duration: f64,
     /// Every check.
@@ -377,11 +380,7 @@ pub fn run_case(
             super::run_until(world, options, &mut NullRecorder, stop)
         }))
         .map_err(|payload| {
-            let reason = payload
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| payload.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "panic with a non-text payload".into());
+            let reason = super::recording::panic_message(payload.as_ref());
             format!("the run failed: {reason}")
         }),
         _ => run_to_file(
@@ -400,6 +399,7 @@ pub fn run_case(
         verdict: Verdict::Error,
         ok: false,
         outcome: String::new(),
+        ended: None,
         duration: 0.0,
         checks: Vec::new(),
         failed_checks: Vec::new(),
@@ -412,6 +412,7 @@ pub fn run_case(
             r.verdict = verdict_of(&s);
             r.ok = s.as_expected;
             r.outcome = s.outcome.map_or("not run".into(), |o| o.describe());
+            r.ended = s.outcome;
             r.duration = s.duration;
             r.metrics = CaseMetrics::of(&s);
             r.failed_checks = s.failed_checks.clone();
