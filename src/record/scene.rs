@@ -14,6 +14,7 @@ use foxglove::messages::{
 };
 
 use super::pose;
+use crate::world::geometry::{self, Solid};
 use crate::world::{DisturbanceSpec, ObstacleSpec, World};
 
 /// Height obstacles are drawn with, m.
@@ -124,68 +125,7 @@ fn fill(polygon: &[[f64; 2]]) -> Vec<[f64; 2]> {
 pub fn scene(world: &World) -> SceneUpdate {
     let mut entities = Vec::new();
     for (i, obstacle) in world.spec.obstacles.iter().enumerate() {
-        let id = format!("obstacle/{i}");
-        let z = OBSTACLE_HEIGHT / 2.0;
-        let e = match obstacle {
-            ObstacleSpec::Box {
-                x,
-                y,
-                theta,
-                length,
-                width,
-            } => SceneEntity {
-                cubes: vec![CubePrimitive {
-                    pose: Some(raised(*x, *y, z, *theta)),
-                    size: Some(Vector3 {
-                        x: *length,
-                        y: *width,
-                        z: OBSTACLE_HEIGHT,
-                    }),
-                    color: Some(OBSTACLE_COLOR),
-                }],
-                ..entity(id, &[("shape", "box".into())])
-            },
-            ObstacleSpec::Circle { x, y, radius } => SceneEntity {
-                cylinders: vec![CylinderPrimitive {
-                    pose: Some(raised(*x, *y, z, 0.0)),
-                    size: Some(Vector3 {
-                        x: 2.0 * radius,
-                        y: 2.0 * radius,
-                        z: OBSTACLE_HEIGHT,
-                    }),
-                    bottom_scale: 1.0,
-                    top_scale: 1.0,
-                    color: Some(OBSTACLE_COLOR),
-                }],
-                ..entity(id, &[("shape", "circle".into())])
-            },
-            ObstacleSpec::Wall { points, thickness } => SceneEntity {
-                // One box per segment, lengthened by the thickness so that
-                // corners close.
-                cubes: points
-                    .windows(2)
-                    .map(|w| {
-                        let (dx, dy) = (w[1][0] - w[0][0], w[1][1] - w[0][1]);
-                        CubePrimitive {
-                            pose: Some(raised(
-                                (w[0][0] + w[1][0]) / 2.0,
-                                (w[0][1] + w[1][1]) / 2.0,
-                                z,
-                                dy.atan2(dx),
-                            )),
-                            size: Some(Vector3 {
-                                x: dx.hypot(dy) + thickness,
-                                y: *thickness,
-                                z: OBSTACLE_HEIGHT,
-                            }),
-                            color: Some(OBSTACLE_COLOR),
-                        }
-                    })
-                    .collect(),
-                ..entity(id, &[("shape", "wall".into())])
-            },
-        };
-        entities.push(e);
+        entities.push(obstacle_entity(i, obstacle));
     }
     let zones = world.spec.disturbances.iter().filter_map(|d| match d {
         DisturbanceSpec::FrictionZone { polygon, friction } => Some((polygon, *friction)),
@@ -240,6 +180,45 @@ pub fn scene(world: &World) -> SceneUpdate {
         deletions: Vec::new(),
         entities,
     }
+}
+
+/// `obstacle/i`: the obstacle's solids ([`geometry::solids`], the
+/// colliders' own geometry) as boxes and cylinders [`OBSTACLE_HEIGHT`] tall.
+fn obstacle_entity(i: usize, obstacle: &ObstacleSpec) -> SceneEntity {
+    let z = OBSTACLE_HEIGHT / 2.0;
+    let mut e = entity(
+        format!("obstacle/{i}"),
+        &[("shape", obstacle.kind().into())],
+    );
+    for solid in geometry::solids(obstacle) {
+        match solid {
+            Solid::Rectangle {
+                centre,
+                half,
+                angle,
+            } => e.cubes.push(CubePrimitive {
+                pose: Some(raised(centre[0], centre[1], z, angle)),
+                size: Some(Vector3 {
+                    x: 2.0 * half[0],
+                    y: 2.0 * half[1],
+                    z: OBSTACLE_HEIGHT,
+                }),
+                color: Some(OBSTACLE_COLOR),
+            }),
+            Solid::Disc { centre, radius } => e.cylinders.push(CylinderPrimitive {
+                pose: Some(raised(centre[0], centre[1], z, 0.0)),
+                size: Some(Vector3 {
+                    x: 2.0 * radius,
+                    y: 2.0 * radius,
+                    z: OBSTACLE_HEIGHT,
+                }),
+                bottom_scale: 1.0,
+                top_scale: 1.0,
+                color: Some(OBSTACLE_COLOR),
+            }),
+        }
+    }
+    e
 }
 
 /// `base` with `polygon` filled and outlined in `color` on the ground and

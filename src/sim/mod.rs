@@ -33,7 +33,8 @@ use std::collections::VecDeque;
 use rapier2d::prelude::*;
 
 use crate::path::Pose;
-use crate::world::{DisturbanceSpec, Footprint, ObstacleSpec, World, GRAVITY};
+use crate::world::geometry::{self, Solid};
+use crate::world::{DisturbanceSpec, Footprint, World, GRAVITY};
 
 /// Bandwidth of each wheel's speed controller, 1/s.
 pub const WHEEL_SPEED_GAIN: f64 = 40.0;
@@ -99,6 +100,34 @@ fn vec2(x: f64, y: f64) -> Vector {
 }
 
 impl Sim {
+    /// The obstacles' colliders read back as solids (f32 precision), in
+    /// the order they were built: what the robot can hit.
+    pub fn obstacle_solids(&self) -> Vec<Solid> {
+        let f = |v: f32| v as f64;
+        self.physics
+            .colliders
+            .iter()
+            .filter(|(handle, _)| *handle != self.robot_collider)
+            .filter_map(|(_, c)| {
+                let (t, angle) = (c.translation(), c.rotation().angle());
+                let centre = [f(t.x), f(t.y)];
+                if let Some(cuboid) = c.shape().as_cuboid() {
+                    let h = cuboid.half_extents;
+                    Some(Solid::Rectangle {
+                        centre,
+                        half: [f(h.x), f(h.y)],
+                        angle: f(angle),
+                    })
+                } else {
+                    c.shape().as_ball().map(|b| Solid::Disc {
+                        centre,
+                        radius: f(b.radius),
+                    })
+                }
+            })
+            .collect()
+    }
+
     /// Builds the physics world of `world`, robot at its start pose.
     pub fn new(world: &World) -> Sim {
         let spec = &world.spec;
@@ -133,37 +162,17 @@ impl Sim {
                 .insert_with_parent(collider, robot, &mut physics.bodies);
 
         let ground = physics.bodies.insert(RigidBodyBuilder::fixed());
-        for o in &spec.obstacles {
-            let builder = match o {
-                ObstacleSpec::Box {
-                    x,
-                    y,
-                    theta,
-                    length,
-                    width,
-                } => ColliderBuilder::cuboid(*length as f32 / 2.0, *width as f32 / 2.0)
-                    .translation(vec2(*x, *y))
-                    .rotation(*theta as f32),
-                ObstacleSpec::Circle { x, y, radius } => {
-                    ColliderBuilder::ball(*radius as f32).translation(vec2(*x, *y))
-                }
-                ObstacleSpec::Wall { points, thickness } => {
-                    // A wall is a chain of thin boxes, one per segment.
-                    for w in points.windows(2) {
-                        let (a, b) = (w[0], w[1]);
-                        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-                        let len = (dx * dx + dy * dy).sqrt();
-                        let seg = ColliderBuilder::cuboid(
-                            (len / 2.0 + thickness / 2.0) as f32,
-                            (*thickness / 2.0) as f32,
-                        )
-                        .translation(vec2((a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0))
-                        .rotation(dy.atan2(dx) as f32);
-                        physics
-                            .colliders
-                            .insert_with_parent(seg, ground, &mut physics.bodies);
-                    }
-                    continue;
+        for solid in spec.obstacles.iter().flat_map(geometry::solids) {
+            let builder = match solid {
+                Solid::Rectangle {
+                    centre,
+                    half,
+                    angle,
+                } => ColliderBuilder::cuboid(half[0] as f32, half[1] as f32)
+                    .translation(vec2(centre[0], centre[1]))
+                    .rotation(angle as f32),
+                Solid::Disc { centre, radius } => {
+                    ColliderBuilder::ball(radius as f32).translation(vec2(centre[0], centre[1]))
                 }
             };
             physics

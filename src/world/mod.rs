@@ -2,6 +2,7 @@
 //! field in every error, and validation into a [`World`] ready to run.
 
 pub mod envelope;
+pub mod geometry;
 mod overrides;
 pub mod road;
 pub mod spec;

@@ -1,13 +1,12 @@
 //! From a parsed [`WorldSpec`] to a [`World`]: every check names the file,
 //! the field (with its line), the value and the reason.
 
-use parry2d::math::{Pose as ParryPose, Vector as ParryVector};
-use parry2d::shape::{Ball, Cuboid, Polyline, Shape};
+use parry2d::math::Vector as ParryVector;
 
 use super::overrides::{segments, Segment};
 use super::{
-    line_column, zones, Check, DisturbanceSpec, Footprint, ObstacleSpec, SensorKind, SensorSpec,
-    World, WorldError, WorldSpec, ZoneStretch, MAX_ENCODER_TICKS,
+    geometry, line_column, zones, Check, DisturbanceSpec, Footprint, ObstacleSpec, SensorKind,
+    SensorSpec, World, WorldError, WorldSpec, ZoneStretch, MAX_ENCODER_TICKS,
 };
 use crate::path::{Path, PathError, Pose, PoseProjection};
 
@@ -664,44 +663,6 @@ fn describe(o: &ObstacleSpec) -> String {
 
 /// An obstacle as a parry2d shape, its pose, and how much to subtract from
 /// a point distance (a wall's half thickness).
-fn obstacle_shape(o: &ObstacleSpec) -> (Box<dyn Shape>, ParryPose, f64) {
-    match *o {
-        ObstacleSpec::Box {
-            x,
-            y,
-            theta,
-            length,
-            width,
-        } => (
-            Box::new(Cuboid::new(ParryVector::new(
-                length as f32 / 2.0,
-                width as f32 / 2.0,
-            ))),
-            ParryPose::new(ParryVector::new(x as f32, y as f32), theta as f32),
-            0.0,
-        ),
-        ObstacleSpec::Circle { x, y, radius } => (
-            Box::new(Ball::new(radius as f32)),
-            ParryPose::new(ParryVector::new(x as f32, y as f32), 0.0),
-            0.0,
-        ),
-        ObstacleSpec::Wall {
-            ref points,
-            thickness,
-        } => (
-            Box::new(Polyline::new(
-                points
-                    .iter()
-                    .map(|p| ParryVector::new(p[0] as f32, p[1] as f32))
-                    .collect(),
-                None,
-            )),
-            ParryPose::new(ParryVector::new(0.0, 0.0), 0.0),
-            thickness / 2.0,
-        ),
-    }
-}
-
 /// Smallest distance between the path (sampled every centimetre) and an
 /// obstacle: `(distance m, s m, obstacle index)`.
 pub(super) fn min_clearance(path: &Path, obstacles: &[ObstacleSpec]) -> Option<(f64, f64, usize)> {
@@ -711,13 +672,14 @@ pub(super) fn min_clearance(path: &Path, obstacles: &[ObstacleSpec]) -> Option<(
     let samples = path.samples(0.01);
     let mut best: Option<(f64, f64, usize)> = None;
     for (k, o) in obstacles.iter().enumerate() {
-        let (shape, pose, shrink) = obstacle_shape(o);
-        for (s, p) in &samples {
-            let d = shape.distance_to_point(&pose, ParryVector::new(p.x as f32, p.y as f32), true)
-                as f64
-                - shrink;
-            if best.is_none_or(|b| d < b.0) {
-                best = Some((d.max(0.0), *s, k));
+        for solid in geometry::solids(o) {
+            let (shape, pose) = solid.shape();
+            for (s, p) in &samples {
+                let point = ParryVector::new(p.x as f32, p.y as f32);
+                let d = shape.distance_to_point(&pose, point, true) as f64;
+                if best.is_none_or(|b| d < b.0) {
+                    best = Some((d.max(0.0), *s, k));
+                }
             }
         }
     }
