@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{seconds, StepRecord};
 use crate::steer::{Replan, ReplanOutcome};
-use crate::world::{Check, World};
+use crate::world::{Check, CriteriaSpec, World};
 
 /// Time after an impulse disturbance left out of the limit statistics, s.
 pub const PUSH_EXCLUSION: f64 = 0.5;
@@ -143,6 +143,26 @@ pub fn nees2(covariance: [[f64; 3]; 3], ds: f64, dv: f64) -> f64 {
         return 0.0;
     }
     (pvv * ds * ds - 2.0 * psv * ds * dv + pss * dv * dv) / det
+}
+
+/// The checks of a run as they are made, each marked optional when the
+/// criteria say so.
+struct Checks<'a> {
+    optional: &'a [String],
+    list: Vec<CheckResult>,
+}
+
+impl Checks<'_> {
+    fn add(&mut self, name: Check, expected: String, actual: String, passed: bool) {
+        let optional = self.optional.iter().any(|o| o == name.name());
+        self.list.push(CheckResult {
+            name,
+            expected,
+            actual,
+            passed,
+            optional,
+        });
+    }
 }
 
 /// One criterion's check.
@@ -453,6 +473,22 @@ impl RunSummary {
     }
 
     pub(super) fn finish(&mut self, outcome: Outcome, world: &World, timing: Timing) {
+        self.close_statistics(outcome, timing);
+        let c = &world.spec.criteria;
+        let mut check = Checks {
+            optional: &c.optional,
+            list: Vec::new(),
+        };
+        self.goal_check(c, &mut check, outcome, world);
+        self.tracking_checks(c, &mut check);
+        self.limit_checks(c, &mut check);
+        self.collision_and_planner_checks(c, &mut check, outcome);
+        self.first_plan_check(c, &mut check, outcome);
+        self.decide(check.list, c);
+    }
+
+    /// The statistics that need the whole run: RMS, shares, means.
+    fn close_statistics(&mut self, outcome: Outcome, timing: Timing) {
         let time = outcome.time();
         self.outcome = Some(outcome);
         self.duration = time;
@@ -465,20 +501,12 @@ impl RunSummary {
         let attempts = (self.replans + self.planner_failures).max(1) as f64;
         self.lp_solves_mean = self.lp_solves_total as f64 / attempts;
         self.timing = timing;
+    }
 
-        let c = &world.spec.criteria;
-        let mut checks = Vec::new();
-        let mut check = |name: Check, expected: String, actual: String, passed: bool| {
-            checks.push(CheckResult {
-                name,
-                expected,
-                actual,
-                passed,
-                optional: c.optional.iter().any(|o| o == name.name()),
-            })
-        };
+    /// Whether the goal was reached in time.
+    fn goal_check(&self, c: &CriteriaSpec, check: &mut Checks, outcome: Outcome, world: &World) {
         if c.reach_goal {
-            check(
+            check.add(
                 Check::ReachGoal,
                 format!(
                     "goal reached within {} m before {} s",
@@ -488,14 +516,18 @@ impl RunSummary {
                 matches!(outcome, Outcome::GoalReached { .. }),
             );
         }
-        check(
+    }
+
+    /// Cross-track and heading errors.
+    fn tracking_checks(&self, c: &CriteriaSpec, check: &mut Checks) {
+        check.add(
             Check::MaxCrossTrackError,
             format!("<= {} m", c.max_cross_track_error),
             format!("{:.4} m", self.cross_track_max),
             self.cross_track_max <= c.max_cross_track_error,
         );
         if let Some(bound) = c.max_rms_cross_track_error {
-            check(
+            check.add(
                 Check::MaxRmsCrossTrackError,
                 format!("<= {bound} m"),
                 format!("{:.4} m", self.cross_track_rms),
@@ -503,20 +535,24 @@ impl RunSummary {
             );
         }
         if let Some(bound) = c.max_heading_error {
-            check(
+            check.add(
                 Check::MaxHeadingError,
                 format!("<= {bound} rad"),
                 format!("{:.4} rad", self.heading_error_max),
                 self.heading_error_max <= bound,
             );
         }
+    }
+
+    /// The true v, a and j against their limits, and the time above them.
+    fn limit_checks(&self, c: &CriteriaSpec, check: &mut Checks) {
         for (name, s) in [
             (Check::VelocityLimit, &self.velocity),
             (Check::AccelerationLimit, &self.acceleration),
             (Check::JerkLimit, &self.jerk),
         ] {
             let bound = s.limit * (1.0 + c.limit_tolerance);
-            check(
+            check.add(
                 name,
                 format!(
                     "true max <= {bound:.4} ({} + {:.0} %)",
@@ -542,41 +578,49 @@ impl RunSummary {
             .map(|(n, s)| (n, s.share_above))
             .max_by(|x, y| x.1.total_cmp(&y.1))
             .unwrap_or(("v", 0.0));
-            check(
+            check.add(
                 Check::MaxTimeOverLimit,
                 format!("<= {:.2} % of the time above a limit", bound * 100.0),
                 format!("{:.2} % ({name})", worst * 100.0),
                 worst <= bound,
             );
         }
+    }
+
+    /// Contact, planner failures, degraded plans and recoveries.
+    fn collision_and_planner_checks(&self, c: &CriteriaSpec, check: &mut Checks, outcome: Outcome) {
         if c.no_collision {
-            check(
+            check.add(
                 Check::NoCollision,
                 "no contact".into(),
                 format!("{} steps in contact", self.contact_steps),
                 self.contact_steps == 0 && !matches!(outcome, Outcome::Collision { .. }),
             );
         }
-        check(
+        check.add(
             Check::MaxPlannerFailures,
             format!("<= {}", c.max_planner_failures),
             self.planner_failures.to_string(),
             self.planner_failures <= c.max_planner_failures,
         );
-        check(
+        check.add(
             Check::MaxDegradedPlans,
             format!("<= {}", c.max_degraded_plans),
             self.degraded_plans.to_string(),
             self.degraded_plans <= c.max_degraded_plans,
         );
         if let Some(bound) = c.max_recoveries {
-            check(
+            check.add(
                 Check::MaxRecoveries,
                 format!("<= {bound}"),
                 self.recoveries.to_string(),
                 self.recoveries <= bound,
             );
         }
+    }
+
+    /// The time to goal against the first plan's `tf`.
+    fn first_plan_check(&self, c: &CriteriaSpec, check: &mut Checks, outcome: Outcome) {
         if let Some(margin) = c.max_time_over_first_plan {
             let (expected, actual, passed) = match (outcome, self.first_plan_tf) {
                 (Outcome::GoalReached { time }, Some(tf)) => (
@@ -597,8 +641,13 @@ impl RunSummary {
                     false,
                 ),
             };
-            check(Check::MaxTimeOverFirstPlan, expected, actual, passed);
+            check.add(Check::MaxTimeOverFirstPlan, expected, actual, passed);
         }
+    }
+
+    /// The verdict from `checks`: passed, the failed checks, and whether
+    /// exactly the expected ones failed.
+    fn decide(&mut self, checks: Vec<CheckResult>, c: &CriteriaSpec) {
         self.passed = checks.iter().all(|c| c.passed || c.optional);
         self.failed_checks = checks
             .iter()
