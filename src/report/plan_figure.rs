@@ -103,6 +103,9 @@ pub(crate) fn fraction(value: f64, range: &std::ops::Range<f64>) -> f64 {
     (value - range.start) / (range.end - range.start)
 }
 
+/// One point of the evaluated curve: `(t, s, v, a, j)`.
+type CurvePoint = (f64, f64, f64, f64, f64);
+
 impl PlanFigure<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>
     where
@@ -113,10 +116,8 @@ impl PlanFigure<'_> {
         let plan = self.plan;
         let tf = plan.tf();
         let t_end = self.t_end.unwrap_or((tf * 2.0).ceil() / 2.0).max(tf);
-        let l = self.limits;
         let ts = plan.trajectory.ts();
         let jerk = plan.trajectory.jerk();
-        let states = plan.trajectory.states();
         let n = CURVE_POINTS;
         let curve: Vec<(f64, f64, f64, f64, f64)> = (0..=n)
             .map(|i| {
@@ -136,8 +137,27 @@ impl PlanFigure<'_> {
 
         let title = root.titled(&self.title, (FONT, 20)).map_err(e)?;
         let (upper, lower) = title.split_vertically(SIZE.1 as i32 / 2 - 20);
+        self.jerk_panel(&upper, &curve, jerk_steps, t_end)?;
+        self.velocity_panel(&lower, &curve, t_end)?;
+        root.present().map_err(e)?;
+        Ok(())
+    }
 
-        // Upper panel: jerk and acceleration.
+    /// The upper panel: jerk (as steps) and acceleration against their
+    /// limits.
+    fn jerk_panel<DB: DrawingBackend>(
+        &self,
+        upper: &DrawingArea<DB, Shift>,
+        curve: &[CurvePoint],
+        jerk_steps: Vec<(f64, f64)>,
+        t_end: f64,
+    ) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        let l = self.limits;
+        let jerk = self.plan.trajectory.jerk();
         let y = range(
             jerk.iter()
                 .copied()
@@ -151,7 +171,7 @@ impl PlanFigure<'_> {
                 (c.0 / t_end, fraction(c.4, &y)),
             ]
         }));
-        let mut chart = ChartBuilder::on(&upper)
+        let mut chart = ChartBuilder::on(upper)
             .margin(12)
             .x_label_area_size(36)
             .y_label_area_size(60)
@@ -209,8 +229,24 @@ impl PlanFigure<'_> {
             .label_font((FONT, 13))
             .draw()
             .map_err(e)?;
+        Ok(())
+    }
 
-        // Lower panel: velocity (left axis) and position (right axis).
+    /// The lower panel: velocity with its samples, `v_max` and the cap
+    /// (left axis), and position (right axis).
+    fn velocity_panel<DB: DrawingBackend>(
+        &self,
+        lower: &DrawingArea<DB, Shift>,
+        curve: &[CurvePoint],
+        t_end: f64,
+    ) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        let (plan, l) = (self.plan, self.limits);
+        let ts = plan.trajectory.ts();
+        let states = plan.trajectory.states();
         let extremes = plan.continuous_extremes();
         let v = range(
             curve
@@ -227,7 +263,7 @@ impl PlanFigure<'_> {
                 (c.0 / t_end, fraction(c.1, &s)),
             ]
         }));
-        let mut chart = ChartBuilder::on(&lower)
+        let mut chart = ChartBuilder::on(lower)
             .margin(12)
             .x_label_area_size(36)
             .y_label_area_size(60)
@@ -335,7 +371,6 @@ impl PlanFigure<'_> {
             .label_font((FONT, 13))
             .draw()
             .map_err(e)?;
-        root.present().map_err(e)?;
         Ok(())
     }
 }
