@@ -63,32 +63,7 @@ impl TopView<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &Area<DB>) -> Result<(), FigureError> {
         let log = self.0;
         let s = &log.scene;
-        let (w, h) = root.dim_in_pixel();
-        let xs = s
-            .path
-            .iter()
-            .map(|p| p[0])
-            .chain(log.poses.iter().map(|p| p.1))
-            .chain(s.obstacles.iter().flatten().map(|p| p[0]))
-            .chain(s.discs.iter().flat_map(|(c, r)| [c[0] - r, c[0] + r]));
-        let ys = s
-            .path
-            .iter()
-            .map(|p| p[1])
-            .chain(log.poses.iter().map(|p| p.2))
-            .chain(s.obstacles.iter().flatten().map(|p| p[1]))
-            .chain(s.discs.iter().flat_map(|(c, r)| [c[1] - r, c[1] + r]));
-        let (mut x, mut y) = (span(xs, 0.06), span(ys, 0.06));
-        // Equal scale on both axes: widen the narrower range.
-        let (plot_w, plot_h) = (w as f64 - 90.0, h as f64 - 90.0);
-        let (sx, sy) = ((x.end - x.start) / plot_w, (y.end - y.start) / plot_h);
-        if sx > sy {
-            let grow = (sx * plot_h - (y.end - y.start)) / 2.0;
-            y = (y.start - grow)..(y.end + grow);
-        } else {
-            let grow = (sy * plot_w - (x.end - x.start)) / 2.0;
-            x = (x.start - grow)..(x.end + grow);
-        }
+        let (x, y) = equal_scale(log, root.dim_in_pixel());
         let v_max = log.limits[0].max(1e-9);
         let mut chart = ChartBuilder::on(root)
             .caption("top view (world frame)", (FONT, 18))
@@ -106,97 +81,11 @@ impl TopView<'_> {
             .label_style((FONT, 12))
             .draw()
             .map_err(err)?;
-        for (outline, label) in &s.zones {
-            chart
-                .draw_series([Polygon::new(
-                    outline.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>(),
-                    ZONE.mix(0.25).filled(),
-                )])
-                .map_err(err)?;
-            let n = outline.len().max(1) as f64;
-            let c = outline
-                .iter()
-                .fold((0.0, 0.0), |c, p| (c.0 + p[0] / n, c.1 + p[1] / n));
-            chart
-                .draw_series([Text::new(format!("friction zone {label}"), c, (FONT, 12))])
-                .map_err(err)?;
-        }
+        friction_zones(&mut chart, &s.zones)?;
         speed_zones(&mut chart, &s.speed_zones)?;
-        let discs = s.discs.iter().map(|(c, r)| {
-            (0..48)
-                .map(|k| {
-                    let a = k as f64 / 48.0 * std::f64::consts::TAU;
-                    (c[0] + r * a.cos(), c[1] + r * a.sin())
-                })
-                .collect::<Vec<_>>()
-        });
-        let shapes: Vec<Vec<(f64, f64)>> = s
-            .obstacles
-            .iter()
-            .map(|o| o.iter().map(|p| (p[0], p[1])).collect())
-            .chain(discs)
-            .collect();
-        if !shapes.is_empty() {
-            chart
-                .draw_series(
-                    shapes
-                        .into_iter()
-                        .map(|o| Polygon::new(o, OBSTACLE.filled())),
-                )
-                .map_err(err)?
-                .label("obstacles")
-                .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 15, y + 5)], OBSTACLE.filled()));
-        }
-        chart
-            .draw_series(LineSeries::new(
-                s.path.iter().map(|p| (p[0], p[1])),
-                PATH.stroke_width(2),
-            ))
-            .map_err(err)?
-            .label("fixed path")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], PATH.stroke_width(2)));
-        // The driven trajectory, each segment coloured by the true speed.
-        let speed_at = |t: f64| -> f64 {
-            let i = log.states.partition_point(|s| s.t < t);
-            log.states
-                .get(i.min(log.states.len().saturating_sub(1)))
-                .map_or(0.0, |s| s.v[1])
-        };
-        chart
-            .draw_series(log.poses.windows(2).map(|w| {
-                PathElement::new(
-                    vec![(w[0].1, w[0].2), (w[1].1, w[1].2)],
-                    speed_colour(speed_at(w[0].0), v_max).stroke_width(3),
-                )
-            }))
-            .map_err(err)?
-            .label(format!("driven, blue 0 → red {v_max} m/s"))
-            .legend(move |(x, y)| {
-                PathElement::new(
-                    vec![(x, y), (x + 20, y)],
-                    speed_colour(0.7 * v_max, v_max).stroke_width(3),
-                )
-            });
-        let pose_at = |t: f64| {
-            let i = log.poses.partition_point(|p| p.0 < t - 1e-9);
-            log.poses[i.min(log.poses.len() - 1)]
-        };
-        let (marked, label) = replan_marks(log);
-        chart
-            .draw_series(marked.iter().map(|&t| {
-                let p = pose_at(t);
-                Circle::new((p.1, p.2), 4, REPLAN_MARKER.stroke_width(1))
-            }))
-            .map_err(err)?
-            .label(label)
-            .legend(|(x, y)| Circle::new((x + 10, y), 4, REPLAN_MARKER.stroke_width(1)));
-        if let Some(g) = s.goal {
-            chart
-                .draw_series([Cross::new((g[0], g[1]), 7, LIMIT.stroke_width(3))])
-                .map_err(err)?
-                .label("goal")
-                .legend(|(x, y)| Cross::new((x + 10, y), 5, LIMIT.stroke_width(2)));
-        }
+        obstacles(&mut chart, s)?;
+        driven(&mut chart, log, v_max)?;
+        replans_and_goal(&mut chart, log)?;
         let corner = quiet_corner(
             s.path
                 .iter()
@@ -204,6 +93,164 @@ impl TopView<'_> {
         );
         legend(&mut chart, corner, 12)
     }
+}
+
+/// The top view's x and y ranges (m): the path, the driven poses and the
+/// obstacles with a margin, the narrower one widened so that both axes
+/// have one scale on a `(w, h)`-pixel area.
+fn equal_scale(log: &RunLog, (w, h): (u32, u32)) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
+    let s = &log.scene;
+    let xs = s
+        .path
+        .iter()
+        .map(|p| p[0])
+        .chain(log.poses.iter().map(|p| p.1))
+        .chain(s.obstacles.iter().flatten().map(|p| p[0]))
+        .chain(s.discs.iter().flat_map(|(c, r)| [c[0] - r, c[0] + r]));
+    let ys = s
+        .path
+        .iter()
+        .map(|p| p[1])
+        .chain(log.poses.iter().map(|p| p.2))
+        .chain(s.obstacles.iter().flatten().map(|p| p[1]))
+        .chain(s.discs.iter().flat_map(|(c, r)| [c[1] - r, c[1] + r]));
+    let (mut x, mut y) = (span(xs, 0.06), span(ys, 0.06));
+    // Equal scale on both axes: widen the narrower range.
+    let (plot_w, plot_h) = (w as f64 - 90.0, h as f64 - 90.0);
+    let (sx, sy) = ((x.end - x.start) / plot_w, (y.end - y.start) / plot_h);
+    if sx > sy {
+        let grow = (sx * plot_h - (y.end - y.start)) / 2.0;
+        y = (y.start - grow)..(y.end + grow);
+    } else {
+        let grow = (sy * plot_w - (x.end - x.start)) / 2.0;
+        x = (x.start - grow)..(x.end + grow);
+    }
+    (x, y)
+}
+
+/// Friction zones, filled and labelled with their coefficient.
+fn friction_zones<'a, DB: DrawingBackend + 'a>(
+    chart: &mut TimeChart<'a, DB>,
+    zones: &[(crate::record::read::Polygon, String)],
+) -> Result<(), FigureError> {
+    for (outline, label) in zones {
+        chart
+            .draw_series([Polygon::new(
+                outline.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>(),
+                ZONE.mix(0.25).filled(),
+            )])
+            .map_err(err)?;
+        let n = outline.len().max(1) as f64;
+        let c = outline
+            .iter()
+            .fold((0.0, 0.0), |c, p| (c.0 + p[0] / n, c.1 + p[1] / n));
+        chart
+            .draw_series([Text::new(format!("friction zone {label}"), c, (FONT, 12))])
+            .map_err(err)?;
+    }
+    Ok(())
+}
+
+/// Obstacles, filled: boxes and walls as polygons, circles as discs.
+fn obstacles<'a, DB: DrawingBackend + 'a>(
+    chart: &mut TimeChart<'a, DB>,
+    s: &crate::record::read::Scene,
+) -> Result<(), FigureError> {
+    let discs = s.discs.iter().map(|(c, r)| {
+        (0..48)
+            .map(|k| {
+                let a = k as f64 / 48.0 * std::f64::consts::TAU;
+                (c[0] + r * a.cos(), c[1] + r * a.sin())
+            })
+            .collect::<Vec<_>>()
+    });
+    let shapes: Vec<Vec<(f64, f64)>> = s
+        .obstacles
+        .iter()
+        .map(|o| o.iter().map(|p| (p[0], p[1])).collect())
+        .chain(discs)
+        .collect();
+    if !shapes.is_empty() {
+        chart
+            .draw_series(
+                shapes
+                    .into_iter()
+                    .map(|o| Polygon::new(o, OBSTACLE.filled())),
+            )
+            .map_err(err)?
+            .label("obstacles")
+            .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 15, y + 5)], OBSTACLE.filled()));
+    }
+    Ok(())
+}
+
+/// The fixed path, and the driven trajectory coloured by the true speed.
+fn driven<'a, DB: DrawingBackend + 'a>(
+    chart: &mut TimeChart<'a, DB>,
+    log: &RunLog,
+    v_max: f64,
+) -> Result<(), FigureError> {
+    let s = &log.scene;
+    chart
+        .draw_series(LineSeries::new(
+            s.path.iter().map(|p| (p[0], p[1])),
+            PATH.stroke_width(2),
+        ))
+        .map_err(err)?
+        .label("fixed path")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], PATH.stroke_width(2)));
+    // The driven trajectory, each segment coloured by the true speed.
+    let speed_at = |t: f64| -> f64 {
+        let i = log.states.partition_point(|s| s.t < t);
+        log.states
+            .get(i.min(log.states.len().saturating_sub(1)))
+            .map_or(0.0, |s| s.v[1])
+    };
+    chart
+        .draw_series(log.poses.windows(2).map(|w| {
+            PathElement::new(
+                vec![(w[0].1, w[0].2), (w[1].1, w[1].2)],
+                speed_colour(speed_at(w[0].0), v_max).stroke_width(3),
+            )
+        }))
+        .map_err(err)?
+        .label(format!("driven, blue 0 → red {v_max} m/s"))
+        .legend(move |(x, y)| {
+            PathElement::new(
+                vec![(x, y), (x + 20, y)],
+                speed_colour(0.7 * v_max, v_max).stroke_width(3),
+            )
+        });
+    Ok(())
+}
+
+/// The replans' marks where the robot was, and the goal.
+fn replans_and_goal<'a, DB: DrawingBackend + 'a>(
+    chart: &mut TimeChart<'a, DB>,
+    log: &RunLog,
+) -> Result<(), FigureError> {
+    let s = &log.scene;
+    let pose_at = |t: f64| {
+        let i = log.poses.partition_point(|p| p.0 < t - 1e-9);
+        log.poses[i.min(log.poses.len() - 1)]
+    };
+    let (marked, label) = replan_marks(log);
+    chart
+        .draw_series(marked.iter().map(|&t| {
+            let p = pose_at(t);
+            Circle::new((p.1, p.2), 4, REPLAN_MARKER.stroke_width(1))
+        }))
+        .map_err(err)?
+        .label(label)
+        .legend(|(x, y)| Circle::new((x + 10, y), 4, REPLAN_MARKER.stroke_width(1)));
+    if let Some(g) = s.goal {
+        chart
+            .draw_series([Cross::new((g[0], g[1]), 7, LIMIT.stroke_width(3))])
+            .map_err(err)?
+            .label("goal")
+            .legend(|(x, y)| Cross::new((x + 10, y), 5, LIMIT.stroke_width(2)));
+    }
+    Ok(())
 }
 
 /// Replans marked one by one in the figures, at most; a run with more
@@ -232,8 +279,6 @@ fn replan_marks(log: &RunLog) -> (Vec<f64>, String) {
 
 type TimeChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
-/// The series legend of `chart` at `position`, in a `size`-pixel font on a
-/// light box.
 /// Speed zones: a polygon filled, a stretch as a wide band along the path;
 /// each labelled with its limit.
 fn speed_zones<'a, DB: DrawingBackend + 'a>(
@@ -274,6 +319,8 @@ fn speed_zones<'a, DB: DrawingBackend + 'a>(
     Ok(())
 }
 
+/// The series legend of `chart` at `position`, in a `size`-pixel font on a
+/// light box.
 fn legend<'a, DB: DrawingBackend + 'a>(
     chart: &mut TimeChart<'a, DB>,
     position: SeriesLabelPosition,
