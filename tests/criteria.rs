@@ -171,3 +171,20 @@ fn run_failing_exactly_its_expected_checks_is_as_expected() {
     assert_eq!(s.failed_checks, [Check::MaxRmsCrossTrackError]);
     assert!(s.as_expected);
 }
+
+#[test]
+fn check_lines_align_the_actual_values_in_one_column() {
+    // `pass ` or `FAIL `, the name padded to 25, a space: the actual value
+    // starts at column 31 on every line.
+    let s = run_world(&with_criteria("max_rms_cross_track_error = 1e-6"));
+    for c in &s.checks {
+        let line = c.line();
+        let head = format!(
+            "{} {:<25} ",
+            if c.passed { "pass" } else { "FAIL" },
+            c.name.name()
+        );
+        assert!(line.starts_with(&head), "{line:?}");
+        assert!(!line[head.len()..].starts_with(' '), "{line:?}");
+    }
+}

@@ -136,7 +136,13 @@ fn boundary_velocities_are_the_largest_the_sweep_admits() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+    // A fixed seed keeps CI reproducible; PROPTEST_CASES raises the count
+    // locally (a random seed found the two-piece case below).
+    #![proptest_config(ProptestConfig {
+        cases: 48,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(15),
+        ..ProptestConfig::default()
+    })]
     /// Random staircases of caps: every sample keeps its cap, the legs
     /// chain, the plan reaches the goal, and it is no slower than the
     /// plain plan under the lowest cap (but for one `Ts` per split of a
@@ -171,6 +177,31 @@ proptest! {
         let allowance = splits as f64 * r.ts;
         prop_assert!(road.tf() <= slow.tf() + allowance + 1e-9, "{} > {} + {allowance}", road.tf(), slow.tf());
     }
+}
+
+#[test]
+fn a_road_of_two_close_caps_is_no_slower_than_one_leg_under_the_lower() {
+    // Found by the property test: crossing at rest in acceleration between
+    // 0.616 and 0.607 m/s cost a step against the plain plan under 0.607.
+    let profile = [(0.0, 0.6157326766366754), (0.5, 0.6072836691122082)];
+    let caps = CapProfile::from_steps(&profile).unwrap();
+    let r = request(1.0);
+    let road = plan_road(&r, &caps, &settings()).unwrap();
+    let slow = PlanRequest {
+        limits: Limits {
+            v_max: 0.6072836691122082,
+            ..limits()
+        },
+        ..r
+    };
+    let slow = plan(&slow, &settings()).unwrap();
+    assert!(
+        road.tf() <= slow.tf() + 1e-9,
+        "{} > {}",
+        road.tf(),
+        slow.tf()
+    );
+    assert!(road.cap_excess(&caps) <= 1e-6);
 }
 
 fn nominal_run(file: &str) -> (f64, f64, itersteer::scenario::RunSummary) {

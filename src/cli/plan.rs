@@ -205,7 +205,7 @@ fn build_settings(args: &PlanArgs) -> PlannerSettings {
 
 /// The JSON document; its field names are stable (see the README).
 #[derive(Serialize)]
-struct Report<'a> {
+struct PlanJson<'a> {
     format: &'static str,
     itersteer_version: &'static str,
     request: &'a PlanRequest,
@@ -225,13 +225,13 @@ struct Report<'a> {
     proposition1: &'a mtc::Proposition1,
     recovery: &'a Option<mtc::Recovery>,
     end: State,
-    extremes: ExtremesReport,
+    extremes: ExtremesJson,
     search: &'a mtc::SearchStats,
     profile: Profile,
 }
 
 #[derive(Serialize)]
-struct ExtremesReport {
+struct ExtremesJson {
     sampled: Extremes,
     continuous: Extremes,
 }
@@ -484,10 +484,10 @@ fn run_road(
         itersteer::record::output::write_atomically(path, &bytes)?;
         eprintln!("wrote {}", path.display());
     }
-    let legs: Vec<LegReport> = road
+    let legs: Vec<LegJson> = road
         .legs
         .iter()
-        .map(|l| LegReport {
+        .map(|l| LegJson {
             s_start: l.piece.s_start,
             s_end: l.piece.s_end,
             v_cap: printable(l.piece.v_cap),
@@ -514,7 +514,7 @@ fn run_road(
             out
         }
         Format::Json => {
-            let report = RoadReport {
+            let report = RoadJson {
                 format: "itersteer.road/1",
                 itersteer_version: env!("CARGO_PKG_VERSION"),
                 request,
@@ -547,7 +547,7 @@ fn joined(road: &mtc::RoadPlan) -> Plan {
 
 /// One leg in the road report.
 #[derive(Serialize)]
-struct LegReport {
+struct LegJson {
     s_start: f64,
     s_end: f64,
     v_cap: f64,
@@ -559,7 +559,7 @@ struct LegReport {
 
 /// The JSON document of `plan --cap-file`.
 #[derive(Serialize)]
-struct RoadReport<'a> {
+struct RoadJson<'a> {
     format: &'static str,
     itersteer_version: &'static str,
     request: &'a PlanRequest,
@@ -570,11 +570,11 @@ struct RoadReport<'a> {
     /// The largest `v_k − cap(s_k)` over the samples, m/s.
     cap_excess: f64,
     solve_time_s: f64,
-    legs: Vec<LegReport>,
+    legs: Vec<LegJson>,
     profile: Profile,
 }
 
-fn road_table(road: &mtc::RoadPlan, legs: &[LegReport], caps: &CapProfile, seconds: f64) -> String {
+fn road_table(road: &mtc::RoadPlan, legs: &[LegJson], caps: &CapProfile, seconds: f64) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
@@ -641,7 +641,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
             csv(&plan)
         }
         Format::Json => {
-            let report = Report {
+            let report = PlanJson {
                 format: "itersteer.plan/1",
                 itersteer_version: env!("CARGO_PKG_VERSION"),
                 request: &request,
@@ -658,7 +658,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
                 proposition1: &plan.proposition1,
                 recovery: &plan.recovery,
                 end: plan.trajectory.end(),
-                extremes: ExtremesReport {
+                extremes: ExtremesJson {
                     sampled: plan.sampled_extremes(),
                     continuous: plan.continuous_extremes(),
                 },

@@ -10,7 +10,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
 use itersteer::record::output::write_atomically;
-use itersteer::scenario::report::{SweepReport, FORMAT};
+use itersteer::scenario::results::{SweepResults, FORMAT};
 use itersteer::scenario::sweep::{
     parse_seeds, parse_set, run_case, world_files, RecordPolicy, Shard, Sweep,
 };
@@ -66,7 +66,7 @@ pub struct SweepArgs {
     quiet: bool,
 }
 
-fn write_reports(report: &SweepReport, json: &[PathBuf], junit: Option<&PathBuf>) -> Result<()> {
+fn write_reports(report: &SweepResults, json: &[PathBuf], junit: Option<&PathBuf>) -> Result<()> {
     for path in json {
         write_atomically(path, report.to_json().as_bytes())?;
     }
@@ -150,7 +150,7 @@ pub fn run(args: SweepArgs) -> Result<u8> {
     });
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
-    let report = SweepReport {
+    let report = SweepResults {
         format: FORMAT.into(),
         total_cases: sweep.cases.len(),
         shards: shard.into_iter().collect(),
@@ -209,9 +209,9 @@ pub fn merge(args: MergeArgs) -> Result<u8> {
         let file = results_file(input);
         let name = file.display().to_string();
         let text = std::fs::read_to_string(&file).with_context(|| format!("cannot read {name}"))?;
-        reports.push((name.clone(), SweepReport::from_json(&text, &name)?));
+        reports.push((name.clone(), SweepResults::from_json(&text, &name)?));
     }
-    let merged = SweepReport::merge(&reports)?;
+    let merged = SweepResults::merge(&reports)?;
     write_reports(&merged, args.json.as_slice(), args.junit.as_ref())?;
     print!("{}", merged.table());
     Ok(if merged.ok() { 0 } else { 3 })

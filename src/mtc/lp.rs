@@ -163,8 +163,8 @@ impl From<SolverStatus> for LpStatus {
 impl std::fmt::Display for LpStatus {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            LpStatus::NotSolved => f.write_str("none"),
-            other => write!(f, "{other:?}"),
+            LpStatus::NotSolved => f.pad("none"),
+            other => f.pad(&format!("{other:?}")),
         }
     }
 }

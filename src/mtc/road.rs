@@ -43,8 +43,11 @@
 //!   which the no-jerk time-optimal bound measures. A road plan is never
 //!   slower than the plain MTC plan under the lowest cap, but for one
 //!   sampling period per split of a long piece (a crossing at the cap that
-//!   a sample must meet); `tests/road_plans.rs` checks both on random
-//!   staircases of caps.
+//!   a sample must meet): a road that one leg at its lowest cap crosses
+//!   within [`MAX_LEG_TIME`] is also planned as that leg, and the faster
+//!   kept, since a small cap change crossed at rest in acceleration can
+//!   cost a step. `tests/road_plans.rs` checks both on random staircases
+//!   of caps.
 //! - **A safe end at every boundary**: from each boundary state the
 //!   remaining legs reach the goal within every cap. A receding horizon
 //!   that ends on a boundary state therefore always has a continuation
@@ -335,10 +338,53 @@ pub fn plan_road(
             &ceilings_of(&pieces),
         );
         match plan_legs(request, &pieces, &w, settings) {
-            Ok(legs) => return Ok(RoadPlan { legs }),
+            Ok(legs) => return Ok(one_leg_if_faster(request, RoadPlan { legs }, settings)),
             Err((i, _)) if pieces.len() > 1 => merge_into_lower(&mut pieces, i),
             Err((_, e)) => return Err(e),
         }
+    }
+}
+
+/// `road`, or the plain plan under its lowest cap as one leg when that is
+/// faster. Crossing cap changes at rest in acceleration can cost a step
+/// against it where the caps differ little (two 0.5 m pieces at 0.616 and
+/// 0.607 m/s: 3.56 s against 3.54 s), and one leg under the lowest cap
+/// keeps every cap. Only a road that one leg at its lowest cap crosses
+/// within [`MAX_LEG_TIME`] is tried, so the cost stays one leg's.
+fn one_leg_if_faster(
+    request: &PlanRequest,
+    road: RoadPlan,
+    settings: &PlannerSettings,
+) -> RoadPlan {
+    let lowest = road
+        .legs
+        .iter()
+        .map(|l| l.piece.v_cap)
+        .fold(f64::INFINITY, f64::min);
+    let length = request.goal.s - request.start.s;
+    if road.legs.len() < 2 || length / lowest > MAX_LEG_TIME {
+        return road;
+    }
+    let one = PlanRequest {
+        limits: Limits {
+            v_max: lowest,
+            ..request.limits
+        },
+        kf_hint: None,
+        ..*request
+    };
+    match plan(&one, &leg_settings(&one, settings)) {
+        Ok(plan) if plan.tf() < road.tf() - 1e-9 => RoadPlan {
+            legs: vec![Leg {
+                piece: Piece {
+                    s_start: request.start.s,
+                    s_end: request.goal.s,
+                    v_cap: lowest,
+                },
+                plan,
+            }],
+        },
+        _ => road,
     }
 }
 

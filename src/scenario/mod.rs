@@ -34,7 +34,7 @@ mod judge;
 mod mcap;
 mod recorder;
 mod recording;
-pub mod report;
+pub mod results;
 mod summary;
 pub mod sweep;
 

@@ -354,8 +354,9 @@ impl Verdict {
 }
 
 impl std::fmt::Display for Verdict {
+    /// The name, padded to the formatter's width.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
+        f.pad(self.name())
     }
 }
 

@@ -95,6 +95,10 @@ pub struct Sim {
     a_forward: f64,
 }
 
+/// Friction of the robot's body against obstacles when it touches one
+/// (rapier's Coulomb coefficient); the tyres' grip is `robot.tyre_friction`.
+pub const BODY_FRICTION: f32 = 0.3;
+
 fn vec2(x: f64, y: f64) -> Vector {
     Vector::new(x as f32, y as f32)
 }
@@ -155,7 +159,7 @@ impl Sim {
             Footprint::Circle { radius } => ColliderBuilder::ball(radius as f32),
         }
         .density(0.0)
-        .friction(0.3);
+        .friction(BODY_FRICTION);
         let robot_collider =
             physics
                 .colliders

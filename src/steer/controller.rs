@@ -58,7 +58,7 @@ pub fn track(
     let v = (reference.v + gains.k_along * errors.along).clamp(v_bounds.0, v_bounds.1);
     let e = errors.heading;
     let sinc = if e.abs() < 1e-6 { 1.0 } else { e.sin() / e };
-    let denom = (1.0 - curvature * errors.lateral).max(0.2);
+    let denom = (1.0 - curvature * errors.lateral).max(MIN_PATH_RATE_DENOMINATOR);
     let omega = v
         * (curvature * e.cos() / denom
             - gains.k_lateral * errors.lateral * sinc
@@ -104,6 +104,11 @@ pub struct CommandShaper {
     limits: Limits,
     ceiling: f64,
 }
+
+/// Floor of `1 − κ d` in the path-following law: a robot offset towards
+/// the centre of curvature by more than 80 % of the radius would otherwise
+/// turn without bound.
+pub const MIN_PATH_RATE_DENOMINATOR: f64 = 0.2;
 
 /// Gain of the shaped velocity towards the controller's, 1/s.
 pub const SHAPER_GAIN: f64 = 8.0;

@@ -81,6 +81,11 @@ use crate::mtc::{
     PlanRequest, PlannerSettings, Recovery, RoadPlan, State,
 };
 use crate::world::{road, HorizonSampling, World};
+/// With a bracket hint of `h` steps, a replan searches at most
+/// `2 h + HINT_EXTRA_STEPS` steps: an infeasible request need not walk far
+/// beyond the previous plan's length.
+pub const HINT_EXTRA_STEPS: usize = 200;
+
 /// Excursions beyond a limit up to this fraction of it are clamped, not recovered.
 pub const CLAMP_MARGIN: f64 = 0.05;
 /// Share of the acceleration and jerk limits kept back for tracking.
@@ -459,7 +464,7 @@ impl Supervisor {
         // With a hint, an infeasible request need not walk far beyond it.
         let settings = self
             .settings
-            .max_steps((2 * h + 200).min(self.settings.max_steps));
+            .max_steps((2 * h + HINT_EXTRA_STEPS).min(self.settings.max_steps));
         let outcome = match plan(&request, &settings) {
             Ok(p) => self.adopt(step, measured, p, 0, leg),
             Err(e) => {

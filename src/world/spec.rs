@@ -706,8 +706,9 @@ impl Check {
 }
 
 impl std::fmt::Display for Check {
+    /// The name, padded to the formatter's width (`{:<25}` aligns columns).
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
+        f.pad(self.name())
     }
 }
 

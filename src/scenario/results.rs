@@ -1,8 +1,8 @@
 //! A sweep's results as JSON and JUnit XML, merged from shards, and its
 //! summary table.
 //!
-//! Both reports are deterministic: no wall-clock time goes into them (a
-//! JUnit `time` attribute would be one), so the reports of two runs of the
+//! Both outputs are deterministic: no wall-clock time goes into them (a
+//! JUnit `time` attribute would be one), so the outputs of two runs of the
 //! same sweep can be compared byte for byte.
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -22,7 +22,7 @@ pub const FORMAT: &str = "itersteer.sweep/1";
 
 /// A sweep's (or a shard's) results.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct SweepReport {
+pub struct SweepResults {
     /// Always [`FORMAT`].
     pub format: String,
     /// Cases in the whole, unsharded sweep.
@@ -74,7 +74,7 @@ pub enum MergeError {
     },
 }
 
-impl SweepReport {
+impl SweepResults {
     /// Whether every case did what its world expects.
     pub fn ok(&self) -> bool {
         self.cases.iter().all(|c| c.ok)
@@ -86,8 +86,8 @@ impl SweepReport {
     }
 
     /// Reads a report from JSON; `file` names it in errors.
-    pub fn from_json(text: &str, file: &str) -> Result<SweepReport, MergeError> {
-        let report: SweepReport =
+    pub fn from_json(text: &str, file: &str) -> Result<SweepResults, MergeError> {
+        let report: SweepResults =
             serde_json::from_str(text).map_err(|e| MergeError::NotAReport {
                 file: file.to_string(),
                 reason: e.to_string(),
@@ -104,7 +104,7 @@ impl SweepReport {
     /// Merges shard reports (each named by its file) into one, checking
     /// that they come from the same sweep, overlap nowhere and together
     /// hold every case.
-    pub fn merge(reports: &[(String, SweepReport)]) -> Result<SweepReport, MergeError> {
+    pub fn merge(reports: &[(String, SweepResults)]) -> Result<SweepResults, MergeError> {
         let total = reports.first().map_or(0, |(_, r)| r.total_cases);
         let mut cases: BTreeMap<usize, CaseResult> = BTreeMap::new();
         let mut shards = BTreeSet::new();
@@ -142,7 +142,7 @@ impl SweepReport {
                 missing,
             });
         }
-        Ok(SweepReport {
+        Ok(SweepResults {
             format: FORMAT.into(),
             total_cases: total,
             shards: Vec::new(),
