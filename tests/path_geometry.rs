@@ -204,6 +204,11 @@ fn brute_force_distance(path: &Path, p: Point2<f64>, lo: f64, hi: f64) -> f64 {
 }
 
 proptest::proptest! {
+    // A fixed seed keeps CI reproducible.
+    #![proptest_config(proptest::test_runner::Config {
+        rng_seed: proptest::test_runner::RngSeed::Fixed(206),
+        ..proptest::test_runner::Config::default()
+    })]
     #[test]
     fn projection_is_the_nearest_point_of_the_searched_window(
         closed in proptest::bool::ANY,
