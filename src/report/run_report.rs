@@ -100,20 +100,17 @@ impl TopView<'_> {
 /// have one scale on a `(w, h)`-pixel area.
 fn equal_scale(log: &RunLog, (w, h): (u32, u32)) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
     let s = &log.scene;
-    let xs = s
-        .path
-        .iter()
-        .map(|p| p[0])
-        .chain(log.poses.iter().map(|p| p.1))
-        .chain(s.obstacles.iter().flatten().map(|p| p[0]))
-        .chain(s.discs.iter().flat_map(|(c, r)| [c[0] - r, c[0] + r]));
-    let ys = s
-        .path
-        .iter()
-        .map(|p| p[1])
-        .chain(log.poses.iter().map(|p| p.2))
-        .chain(s.obstacles.iter().flatten().map(|p| p[1]))
-        .chain(s.discs.iter().flat_map(|(c, r)| [c[1] - r, c[1] + r]));
+    // Axis k (0 for x, 1 for y) of everything drawn.
+    let axis = |k: usize| {
+        let pose = move |p: &(f64, f64, f64)| if k == 0 { p.1 } else { p.2 };
+        s.path
+            .iter()
+            .map(move |p| p[k])
+            .chain(log.poses.iter().map(pose))
+            .chain(s.obstacles.iter().flatten().map(move |p| p[k]))
+            .chain(s.discs.iter().flat_map(move |(c, r)| [c[k] - r, c[k] + r]))
+    };
+    let (xs, ys) = (axis(0), axis(1));
     let (mut x, mut y) = (span(xs, 0.06), span(ys, 0.06));
     // Equal scale on both axes: widen the narrower range.
     let (plot_w, plot_h) = (w as f64 - 90.0, h as f64 - 90.0);

@@ -87,6 +87,9 @@ struct Control<'a> {
     shaper: CommandShaper,
     v_bounds: (f64, f64),
     ceiling: BrakingCeiling,
+    /// How far ahead the ceiling is looked up, s of travel: the shaper's
+    /// jerk ramp into the ceiling's deceleration and its own lag.
+    ceiling_lead: f64,
 }
 
 impl<'a> Control<'a> {
@@ -101,6 +104,7 @@ impl<'a> Control<'a> {
                 limits.v_max + V_COMMAND_SLACK,
             ),
             ceiling: BrakingCeiling::of(world),
+            ceiling_lead: CEILING_BRAKING * limits.a_min.abs() / limits.j_max + 1.0 / SHAPER_GAIN,
         }
     }
 
@@ -129,11 +133,7 @@ impl<'a> Control<'a> {
             robot.wheel_radius,
         );
         let dt = self.world.spec.sim.dt;
-        // Also looked up ahead by what the shaper needs to start braking:
-        // its jerk ramp into the ceiling's deceleration and its own lag.
-        let limits = self.world.limits();
-        let ramp = CEILING_BRAKING * limits.a_min.abs() / limits.j_max + 1.0 / SHAPER_GAIN;
-        let lead = self.shaper.velocity().max(0.0) * ramp;
+        let lead = self.shaper.velocity().max(0.0) * self.ceiling_lead;
         let ceiling = self
             .ceiling
             .at(estimate.s)
