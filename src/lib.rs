@@ -41,6 +41,35 @@
 //!     .count();
 //! assert_eq!(planned as u32, summary.replans);
 //! ```
+//!
+//! ## Your own replanning under test
+//! The loop knows replanning only through the [`steer::Supervisor`] trait.
+//! A world picks a shipped one (`supervisor.kind = "mtc"`, the default, or
+//! `"trapezoid"`, a simple baseline), so one sweep compares them
+//! (`--set supervisor.kind=mtc,trapezoid`). Your own [`steer::Planner`]
+//! runs in the same loop with [`steer::PeriodicSupervisor`] and
+//! [`scenario::run_with`] (`examples/04_your_own_planner.rs`):
+//! ```
+//! use itersteer::mtc::{PlanError, Trajectory};
+//! use itersteer::scenario::{run_with, NullRecorder, RunOptions};
+//! use itersteer::steer::{PeriodicSupervisor, PlanTask, Planner, TrapezoidPlanner};
+//! use itersteer::world::World;
+//!
+//! /// Yours: here the shipped trapezoid, planned to a goal 1 mm short.
+//! struct Mine;
+//! impl Planner for Mine {
+//!     fn plan(&mut self, task: &PlanTask<'_>) -> Result<Trajectory, PlanError> {
+//!         let mut task = *task;
+//!         task.goal.s -= 0.001;
+//!         TrapezoidPlanner.plan(&task)
+//!     }
+//! }
+//!
+//! let world = World::default_world();
+//! let mut supervisor = PeriodicSupervisor::new(&world, Mine);
+//! let summary = run_with(&world, RunOptions::default(), &mut supervisor, &mut NullRecorder);
+//! assert!(summary.passed, "{:?}", summary.failed_checks);
+//! ```
 
 pub mod estimate;
 pub mod mtc;

@@ -54,19 +54,29 @@ fn check_principle_of_optimality(name: &str) {
     for (r, p) in &planned {
         // A plan starts exactly at the state it was asked to start from,
         // which is the measured one unless it was clamped onto a limit.
-        assert_eq!(p.trajectory.start(), r.start);
+        assert_eq!(p.start(), r.start);
         if !r.clamped {
             assert_eq!(r.start, r.measured);
         }
     }
     let mut compared = 0;
     for pair in planned.windows(2) {
-        let ((r0, p0), (r1, p1)) = (pair[0], pair[1]);
+        let ((r0, _), (r1, _)) = (pair[0], pair[1]);
         // The principle holds for plans under the same limits from states on
         // the previous plan: not across a recovery, a clamp or a plan that gave
         // up the planning margin.
-        if p0.recovery.is_some()
-            || p1.recovery.is_some()
+        // A recovery or a slowdown starts a plan with braking steps.
+        let braked = |r: &itersteer::steer::Replan| {
+            matches!(
+                r.outcome,
+                ReplanOutcome::Planned {
+                    recovery: Some(_),
+                    ..
+                } | ReplanOutcome::Planned { slowdown: true, .. }
+            )
+        };
+        if braked(r0)
+            || braked(r1)
             || r1.clamped
             || r0.relaxed
             || r1.relaxed
@@ -236,7 +246,7 @@ fn first_plan_starts_at_rest_at_the_path_start() {
     let (first, plan) = &rec.replans[0];
     assert_eq!(first.step, 0);
     assert!(matches!(first.outcome, ReplanOutcome::Planned { .. }));
-    let start = plan.as_ref().unwrap().trajectory.start();
+    let start = plan.as_ref().unwrap().start();
     assert!(
         (start.s - w.start_s).abs() < 1e-9 && start.v.abs() < 1e-9,
         "{start:?}"

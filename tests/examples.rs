@@ -44,3 +44,17 @@ fn example_03_reads_a_recording_back() {
     let out = run_example("03_read_a_recording", &[]);
     assert!(out.contains("planned replans"), "{out}");
 }
+
+#[test]
+fn example_04_runs_a_users_planner_beside_the_shipped_supervisor() {
+    let out = run_example("04_your_own_planner", &[]);
+    let lines: Vec<&str> = out.lines().collect();
+    assert!(
+        lines[0].starts_with("lowest cap   PASS  goal reached at "),
+        "{out}"
+    );
+    assert!(
+        lines[1].starts_with("world's own  PASS  goal reached at "),
+        "{out}"
+    );
+}

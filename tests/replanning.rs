@@ -8,7 +8,7 @@ use itersteer::mtc::{
     plan, plan_least_violation, GivenUp, Limits, PlanError, PlanRequest, PlannerSettings, State,
 };
 use itersteer::scenario::{run, Event, MemoryRecorder, Outcome, RunOptions, RunSummary};
-use itersteer::steer::{ReplanOutcome, Supervisor};
+use itersteer::steer::{MtcSupervisor, ReplanOutcome, Supervisor};
 use itersteer::world::{Override, World};
 
 fn world(file: &str, overrides: &[&str]) -> World {
@@ -25,9 +25,9 @@ fn run_recorded(world: &World, seed: u64) -> (RunSummary, MemoryRecorder) {
 /// A supervisor of paper example 1 after its first plan, and a state
 /// `distance` m before the goal at `v` m/s: with more than a second of the
 /// first plan left, no replan there is skipped.
-fn supervisor_at(distance: f64, v: f64) -> (Supervisor, State) {
+fn supervisor_at(distance: f64, v: f64) -> (MtcSupervisor, State) {
     let w = world("worlds/paper_example_1.toml", &[]);
-    let mut sup = Supervisor::new(&w);
+    let mut sup = MtcSupervisor::new(&w);
     let first = sup.replan(0, State::at_rest(w.start_s), State::new(0.0, 0.0, 0.0));
     assert!(matches!(first.outcome, ReplanOutcome::Planned { .. }));
     (sup, State::new(w.goal_s - distance, v, 0.0))
@@ -82,7 +82,7 @@ fn least_violation_plan_is_used_and_reported_by_the_supervisor() {
     assert!(r.relaxed);
     assert_eq!(degradation.constraint, GivenUp::GoalPosition);
     assert!(degradation.amount > 0.0, "{degradation:?}");
-    let active = sup.active().unwrap();
+    let active = sup.active_plan().unwrap();
     assert_eq!(active.start_step, 1000);
     assert_eq!(active.plan.degradation, Some(degradation));
 }
@@ -247,7 +247,7 @@ fn a_relaxed_replan_counts_the_lps_of_its_failed_attempt() {
         let (mut sup, x) = supervisor_at(d, 0.4);
         let r = sup.replan(1000, x, State::new(0.0, 0.0, 0.0));
         let planned = matches!(r.outcome, ReplanOutcome::Planned { .. });
-        (r.relaxed && planned).then(|| (r, sup.active().unwrap().plan.clone()))
+        (r.relaxed && planned).then(|| (r, sup.active_plan().unwrap().plan.clone()))
     });
     let (r, plan) = relaxed.expect("no state needs the full limits");
     let ReplanOutcome::Planned { lp_solves, .. } = r.outcome else {

@@ -11,7 +11,7 @@ use itersteer::record::RecordSettings;
 use itersteer::scenario::{
     self, Event, Outcome, Recorder, ReplanRecord, RunOptions, RunSummary, StepRecord,
 };
-use itersteer::world::World;
+use itersteer::world::{Override, World, DEFAULT_WORLD, DEFAULT_WORLD_NAME};
 
 /// Run a world in closed loop (without a world: the embedded default).
 ///
@@ -24,6 +24,10 @@ pub struct RunArgs {
     /// Override the world's seed.
     #[arg(long)]
     seed: Option<u64>,
+    /// Override one field of the world, e.g. `supervisor.kind=trapezoid`
+    /// (repeatable; the same syntax as a sweep's `--set`, one value).
+    #[arg(long = "set", value_name = "FIELD=VALUE")]
+    set: Vec<Override>,
     /// Only the verdict line.
     #[arg(long)]
     quiet: bool,
@@ -186,8 +190,9 @@ pub fn summary_text(file: &str, s: &RunSummary) -> String {
 
 pub fn run(args: RunArgs) -> Result<u8> {
     let world = match &args.world {
-        Some(path) => World::load(path)?,
-        None => World::default_world(),
+        Some(path) => World::load_with(path, &args.set)?,
+        None if args.set.is_empty() => World::default_world(),
+        None => World::parse_with(DEFAULT_WORLD, DEFAULT_WORLD_NAME, &args.set)?,
     };
     let mut progress = Progress {
         quiet: args.quiet,

@@ -79,6 +79,17 @@ pub enum PlanError {
         /// The LPs the failed search solved (its cost; not in the message).
         lp_solves: usize,
     },
+    /// A planner that simulates its profile forward (not MTC's) did not
+    /// reach the goal within its longest profile.
+    #[error(
+        "the profile does not reach the goal within {horizon} s: it ends {distance:.3} m short"
+    )]
+    GoalNotReached {
+        /// The longest profile, s.
+        horizon: f64,
+        /// How far short of the goal it ends, m.
+        distance: f64,
+    },
     /// The interior-point solver returned neither a solution nor anything
     /// that could be verified, even on the retry.
     #[error("LP solver failed at kf = {kf}: status {status}")]

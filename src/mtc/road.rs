@@ -118,6 +118,13 @@ impl CapProfile {
         self.starts.iter().copied().zip(self.caps.iter().copied())
     }
 
+    /// The steps `(s, v_cap)` with `s` in `(s0, s1)`.
+    pub fn steps_within(&self, s0: f64, s1: f64) -> impl Iterator<Item = (f64, f64)> + '_ {
+        let first = self.starts.partition_point(|&x| x <= s0);
+        let last = self.starts.partition_point(|&x| x < s1).max(first);
+        self.steps().skip(first).take(last - first)
+    }
+
     /// The cap at `s`, m/s (`+inf` before the first step).
     pub fn at(&self, s: f64) -> f64 {
         match self.starts.partition_point(|&x| x <= s) {

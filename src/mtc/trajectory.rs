@@ -58,7 +58,7 @@ impl Trajectory {
     }
 
     /// Appends another trajectory that starts where this one ends.
-    pub(crate) fn append(&mut self, other: Trajectory) {
+    pub fn append(&mut self, other: Trajectory) {
         let mut x = *self.states.last().expect("a trajectory has a start");
         let ts = self.ts;
         self.states.extend(other.jerk.iter().map(|&j| {

@@ -36,7 +36,7 @@ use thiserror::Error;
 
 pub use scene::{scene, OBSTACLE_HEIGHT, PATH_LINE_SPACING};
 
-use crate::mtc::Plan;
+use crate::mtc::Trajectory;
 use crate::world::World;
 use messages::{
     EstimatorState, LimitChecks, PlanProfile, PlannerStats, PlannerTiming, RobotState,
@@ -427,9 +427,10 @@ impl<W: Write + Seek> McapWriter<W> {
         );
     }
 
-    /// `/plan/profile` and `/plan/trajectory` of a plan that starts at `t`.
-    pub fn write_plan(&mut self, t: f64, plan: &Plan) {
-        let states = plan.trajectory.states();
+    /// `/plan/profile` and `/plan/trajectory` of a plan that starts at `t`
+    /// (s), `kf_star` of its steps planned after a recovery.
+    pub fn write_plan(&mut self, t: f64, trajectory: &Trajectory, kf_star: usize) {
+        let states = trajectory.states();
         if states.is_empty() {
             return;
         }
@@ -443,17 +444,17 @@ impl<W: Write + Seek> McapWriter<W> {
             }
             k
         };
-        let jerk = plan.trajectory.jerk();
-        let dt = plan.trajectory.ts();
-        let start = plan.trajectory.start();
+        let jerk = trajectory.jerk();
+        let dt = trajectory.ts();
+        let start = trajectory.start();
         let k = picks(PROFILE_SAMPLES);
         self.write(
             Topic::PlanProfile,
             t,
             &PlanProfile {
                 t_start: t,
-                kf_star: plan.kf_star as u32,
-                tf: plan.tf(),
+                kf_star: kf_star as u32,
+                tf: trajectory.duration(),
                 ts: dt,
                 start_s: start.s,
                 start_v: start.v,

@@ -170,7 +170,8 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
             kf_star_minus_one_by: String::new(),
             certificates: 0,
         };
-        match (&rp.outcome, r.plan) {
+        let search = r.active.as_ref().and_then(|a| a.search);
+        match (&rp.outcome, search) {
             (
                 ReplanOutcome::Planned {
                     kf_star,
@@ -180,7 +181,7 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
                     slowdown,
                     proposition1_holds,
                 },
-                plan,
+                search,
             ) => {
                 stats.outcome = "planned".into();
                 stats.slowdown = *slowdown;
@@ -192,13 +193,13 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
                     stats.recovery = rec.cause.condition.to_string();
                     stats.recovery_steps = rec.steps as u32;
                 }
-                if let Some(plan) = plan {
-                    stats.iterations = plan.stats.iterations();
-                    stats.first_guess = plan.stats.first_guess as u32;
-                    stats.guess_source = variant_name(&plan.stats.guess_source);
-                    stats.lower_bound = plan.stats.lower_bound as u32;
-                    stats.minimality = variant_name(&plan.stats.minimality);
-                    decided(&mut stats, plan);
+                if let Some(search) = search {
+                    stats.iterations = search.iterations();
+                    stats.first_guess = search.first_guess as u32;
+                    stats.guess_source = variant_name(&search.guess_source);
+                    stats.lower_bound = search.lower_bound as u32;
+                    stats.minimality = variant_name(&search.minimality);
+                    decided(&mut stats, search, *kf_star);
                 }
                 self.writer.log(
                     r.t,
@@ -253,17 +254,13 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
                 solve_time_ms: r.solve_time.as_secs_f64() * 1e3,
             },
         );
-        if let (ReplanOutcome::Planned { .. } | ReplanOutcome::Degraded { .. }, Some(plan)) =
-            (&rp.outcome, r.plan)
+        if let (ReplanOutcome::Planned { .. } | ReplanOutcome::Degraded { .. }, Some(active)) =
+            (&rp.outcome, &r.active)
         {
-            // The whole active plan to the goal: the head and the legs it
-            // runs on into.
-            let mut to_goal = plan.clone();
-            for leg in r.tail {
-                to_goal.trajectory.append(leg.plan.trajectory.clone());
-                to_goal.kf_star += leg.plan.steps();
-            }
-            self.writer.write_plan(r.t, &to_goal);
+            // The whole active plan to the goal: the head and what it runs
+            // on into.
+            let (to_goal, kf_star) = active.to_goal();
+            self.writer.write_plan(r.t, &to_goal, kf_star);
         }
     }
 
@@ -351,9 +348,9 @@ fn estimator_state(r: &StepRecord) -> EstimatorState {
 }
 
 /// What decided the plan's `kf*` and `kf* − 1`, into its statistics.
-fn decided(stats: &mut PlannerStats, plan: &crate::mtc::Plan) {
+fn decided(stats: &mut PlannerStats, search: &crate::mtc::SearchStats, kf_star: usize) {
     let name = |p: Option<crate::mtc::Proof>| p.map(|p| variant_name(&p)).unwrap_or_default();
-    stats.kf_star_by = name(plan.stats.feasible_by(plan.kf_star));
-    stats.kf_star_minus_one_by = name(plan.stats.infeasible_by());
-    stats.certificates = plan.stats.certificates() as u32;
+    stats.kf_star_by = name(search.feasible_by(kf_star));
+    stats.kf_star_minus_one_by = name(search.infeasible_by());
+    stats.certificates = search.certificates() as u32;
 }

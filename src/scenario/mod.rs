@@ -8,8 +8,10 @@
 //!    (encoders, IMU, pose fixes, with noise, dropouts and delay);
 //! 2. **estimate** — an [`Estimator`](crate::estimate::Estimator): the state along the path and the pose
 //!    from the readings and the commands (Kalman filter or raw);
-//! 3. **supervise** — [`Supervisor`]: replans from the estimated `(s, v, a)`
-//!    when due, and gives the reference now;
+//! 3. **supervise** — a [`Supervisor`]: replans from the estimated
+//!    `(s, v, a)` when due, and gives the reference now; the world's
+//!    `supervisor.kind` picks it ([`crate::steer::for_world`]), or
+//!    [`run_with`] takes yours;
 //! 4. **control** — [`track`] then the [`CommandShaper`]: wheel commands
 //!    that keep the limits;
 //! 5. **actuate** — the command goes to the drive and, as the model's
@@ -79,6 +81,18 @@ pub struct RunOptions {
 /// quantity to `recorder`.
 pub fn run(world: &World, options: RunOptions, recorder: &mut dyn Recorder) -> RunSummary {
     run_until(world, options, recorder, &|| false)
+}
+
+/// [`run`] with `supervisor` in the loop instead of the one the world
+/// selects: how a user's own [`Supervisor`] or
+/// [`Planner`](crate::steer::Planner) meets the world's criteria.
+pub fn run_with(
+    world: &World,
+    options: RunOptions,
+    supervisor: &mut dyn Supervisor,
+    recorder: &mut dyn Recorder,
+) -> RunSummary {
+    run_loop(world, options, supervisor, recorder, &|| false)
 }
 
 /// The control stage: the tracking law and the command shaper.
@@ -153,14 +167,15 @@ impl<'a> Control<'a> {
 /// The supervise stage: replans when due, records them, and gives the
 /// reference now.
 fn supervise(
-    supervisor: &mut Supervisor,
+    supervisor: &mut dyn Supervisor,
     step: u64,
+    dt: f64,
     estimate: &Estimate,
     summary: &mut RunSummary,
     timing: &mut Timing,
     recorder: &mut dyn Recorder,
 ) -> (State, f64) {
-    let t = step as f64 * supervisor.dt();
+    let t = step as f64 * dt;
     let start = State::new(estimate.s, estimate.v, estimate.a);
     if supervisor.due(step, start) {
         let t0 = Instant::now();
@@ -175,8 +190,7 @@ fn supervise(
         recorder.replan(&ReplanRecord {
             t,
             replan: &replan,
-            plan: supervisor.active().map(|a| &a.plan),
-            tail: supervisor.tail(),
+            active: supervisor.active(),
             solve_time,
         });
         if let Some(event) = Event::of_replan(t, &replan.outcome) {
@@ -197,11 +211,22 @@ pub fn run_until(
     recorder: &mut dyn Recorder,
     stop: &dyn Fn() -> bool,
 ) -> RunSummary {
+    let mut supervisor = crate::steer::for_world(world);
+    run_loop(world, options, supervisor.as_mut(), recorder, stop)
+}
+
+/// The closed loop, stage by stage (see the module docs).
+fn run_loop(
+    world: &World,
+    options: RunOptions,
+    supervisor: &mut dyn Supervisor,
+    recorder: &mut dyn Recorder,
+    stop: &dyn Fn() -> bool,
+) -> RunSummary {
     let seed = options.seed.unwrap_or(world.spec.sim.seed);
     let mut sim = Sim::new(world);
     let mut sensors = Sensors::new(world, seed);
     let mut estimator = crate::estimate::for_world(world);
-    let mut supervisor = Supervisor::new(world);
     let mut control = Control::new(world);
     let mut judge = Judge::new(world, seed);
     let mut timing = Timing::default();
@@ -213,8 +238,9 @@ pub fn run_until(
         let reading: Reading = sensors.read(&truth);
         let estimate = estimator.estimate(&reading);
         let (reference, reference_jerk) = supervise(
-            &mut supervisor,
+            supervisor,
             step,
+            world.spec.sim.dt,
             &estimate,
             judge.summary_mut(),
             &mut timing,

@@ -5,9 +5,9 @@ use std::time::Duration;
 
 use super::Outcome;
 use crate::estimate::Estimate;
-use crate::mtc::{GivenUp, Leg, Plan, PlanError, State};
+use crate::mtc::{GivenUp, PlanError, State, Trajectory};
 use crate::sim::{Reading, TrueState};
-use crate::steer::{Replan, ReplanOutcome, TrackingCommand, TrackingErrors};
+use crate::steer::{ActiveView, Replan, ReplanOutcome, TrackingCommand, TrackingErrors};
 
 /// Everything about one physics step.
 #[derive(Clone, Debug)]
@@ -52,11 +52,8 @@ pub struct ReplanRecord<'a> {
     pub t: f64,
     /// What the supervisor did.
     pub replan: &'a Replan,
-    /// The plan active after it: its head, to the end of its leg.
-    pub plan: Option<&'a Plan>,
-    /// The road plan's legs after the head, which the active plan runs on
-    /// into (see the supervisor); empty without a road plan.
-    pub tail: &'a [Leg],
+    /// The plan active after it.
+    pub active: Option<ActiveView<'a>>,
     /// Wall-clock solve time: nondeterministic, keep it apart.
     pub solve_time: Duration,
 }
@@ -199,8 +196,9 @@ pub struct MemoryRecorder {
     pub keep_steps: bool,
     /// Step records, when kept.
     pub steps: Vec<StepRecord>,
-    /// Replans, with the plan they produced (if any).
-    pub replans: Vec<(Replan, Option<Plan>)>,
+    /// Replans, with the head they produced (if any): the part of the
+    /// active plan that the replan planned.
+    pub replans: Vec<(Replan, Option<Trajectory>)>,
     /// Events.
     pub events: Vec<Event>,
 }
@@ -213,7 +211,9 @@ impl Recorder for MemoryRecorder {
     }
     fn replan(&mut self, record: &ReplanRecord) {
         let plan = match record.replan.outcome {
-            ReplanOutcome::Planned { .. } | ReplanOutcome::Degraded { .. } => record.plan.cloned(),
+            ReplanOutcome::Planned { .. } | ReplanOutcome::Degraded { .. } => {
+                record.active.as_ref().map(|a| a.head.clone())
+            }
             _ => None,
         };
         self.replans.push((record.replan.clone(), plan));

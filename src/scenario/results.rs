@@ -220,57 +220,39 @@ impl SweepResults {
         String::from_utf8(w.into_inner()).unwrap_or_default() + "\n"
     }
 
-    /// Per world: runs, as expected, not, and the worst value of each
-    /// figure over its runs.
+    /// Per world and `--set` variant (so that variants, such as two
+    /// supervisors, sit side by side): runs, as expected, not, the worst
+    /// value of each figure over its runs, and the latest end.
     pub fn table(&self) -> String {
-        let mut by_world: BTreeMap<&str, Vec<&CaseResult>> = BTreeMap::new();
+        let mut by_variant: BTreeMap<(&str, String), Vec<&CaseResult>> = BTreeMap::new();
         for c in &self.cases {
-            by_world.entry(c.world.as_str()).or_default().push(c);
+            let key = (c.world.as_str(), c.case.overrides.join(" "));
+            by_variant.entry(key).or_default().push(c);
         }
+        let label = |(world, set): &(&str, String)| match set.is_empty() {
+            true => world.to_string(),
+            false => format!("{world} {set}"),
+        };
+        let width = by_variant
+            .keys()
+            .map(|k| label(k).len())
+            .fold(20, usize::max);
         let mut out = String::new();
         let _ = writeln!(
             out,
-            "{:<20} {:>5} {:>5} {:>5}  {:>9} {:>9} {:>8} {:>6} {:>6} {:>6} {:>5} {:>5} {:>6}",
-            "world",
-            "runs",
-            "ok",
-            "not",
-            "xtrack m",
-            "rms m",
-            "head rad",
-            "v/lim",
-            "a/lim",
-            "j/lim",
-            "recov",
-            "fails",
-            "t/tf1"
+            "{:<width$} {:>5} {:>5} {:>5}  {:>9} {:>9} {:>8} {:>6} {:>6} {:>6} {:>5} {:>5} {:>6} {:>8}",
+            "world", "runs", "ok", "not", "xtrack m", "rms m", "head rad", "v/lim", "a/lim",
+            "j/lim", "recov", "fails", "t/tf1", "end s"
         );
-        for (world, cases) in &by_world {
+        for (key, cases) in &by_variant {
             let ok = cases.iter().filter(|c| c.ok).count();
-            let worst =
-                cases
-                    .iter()
-                    .filter(|c| c.error.is_none())
-                    .fold(CaseMetrics::default(), |w, c| {
-                        let m = &c.metrics;
-                        CaseMetrics {
-                            cross_track_max: w.cross_track_max.max(m.cross_track_max),
-                            cross_track_rms: w.cross_track_rms.max(m.cross_track_rms),
-                            heading_error_max: w.heading_error_max.max(m.heading_error_max),
-                            v_ratio: w.v_ratio.max(m.v_ratio),
-                            a_ratio: w.a_ratio.max(m.a_ratio),
-                            j_ratio: w.j_ratio.max(m.j_ratio),
-                            recoveries: w.recoveries.max(m.recoveries),
-                            planner_failures: w.planner_failures.max(m.planner_failures),
-                            time_over_first_plan: w
-                                .time_over_first_plan
-                                .max(m.time_over_first_plan),
-                        }
-                    });
+            let finished = || cases.iter().filter(|c| c.error.is_none());
+            let worst = finished().fold(CaseMetrics::default(), |w, c| w.worst(&c.metrics));
+            let end = finished().map(|c| c.duration).fold(0.0, f64::max);
             let _ = writeln!(
                 out,
-                "{:<20} {:>5} {:>5} {:>5}  {:>9.4} {:>9.4} {:>8.4} {:>6.3} {:>6.3} {:>6.3} {:>5} {:>5} {:>6.3}",
-                world,
+                "{:<width$} {:>5} {:>5} {:>5}  {:>9.4} {:>9.4} {:>8.4} {:>6.3} {:>6.3} {:>6.3} {:>5} {:>5} {:>6.3} {:>8.3}",
+                label(key),
                 cases.len(),
                 ok,
                 cases.len() - ok,
@@ -282,7 +264,8 @@ impl SweepResults {
                 worst.j_ratio,
                 worst.recoveries,
                 worst.planner_failures,
-                worst.time_over_first_plan
+                worst.time_over_first_plan,
+                end
             );
         }
         let ok = self.cases.iter().filter(|c| c.ok).count();

@@ -318,6 +318,21 @@ impl CaseMetrics {
             time_over_first_plan: s.first_plan_tf.map_or(0.0, |tf| s.duration / tf),
         }
     }
+
+    /// The worse of each figure of `self` and `other`.
+    pub fn worst(&self, other: &CaseMetrics) -> CaseMetrics {
+        CaseMetrics {
+            cross_track_max: self.cross_track_max.max(other.cross_track_max),
+            cross_track_rms: self.cross_track_rms.max(other.cross_track_rms),
+            heading_error_max: self.heading_error_max.max(other.heading_error_max),
+            v_ratio: self.v_ratio.max(other.v_ratio),
+            a_ratio: self.a_ratio.max(other.a_ratio),
+            j_ratio: self.j_ratio.max(other.j_ratio),
+            recoveries: self.recoveries.max(other.recoveries),
+            planner_failures: self.planner_failures.max(other.planner_failures),
+            time_over_first_plan: self.time_over_first_plan.max(other.time_over_first_plan),
+        }
+    }
 }
 
 /// What one case did.

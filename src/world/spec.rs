@@ -240,6 +240,9 @@ impl Default for GoalSpec {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SupervisorSpec {
+    /// Which supervisor replans. Default [`SupervisorKind::Mtc`].
+    #[serde(default)]
+    pub kind: SupervisorKind,
     /// Time between replans, s. Default 0.2.
     #[serde(default = "SupervisorSpec::default_replan_period")]
     pub replan_period: f64,
@@ -256,6 +259,19 @@ pub struct SupervisorSpec {
     /// Tracking-controller gains.
     #[serde(default)]
     pub gains: GainsSpec,
+}
+
+/// Which supervisor a world runs: the one under test, so that a sweep
+/// can compare them side by side (`--set supervisor.kind=...`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum SupervisorKind {
+    /// Road plans with the MTC minimum-time planner.
+    #[default]
+    Mtc,
+    /// The jerk-limited trapezoidal planner, replanned every period: a
+    /// simple baseline.
+    Trapezoid,
 }
 
 /// How a replan samples the horizon to the goal.
@@ -288,6 +304,7 @@ impl SupervisorSpec {
 impl Default for SupervisorSpec {
     fn default() -> Self {
         Self {
+            kind: SupervisorKind::default(),
             replan_period: Self::default_replan_period(),
             ts: Self::default_ts(),
             min_replan_distance: Self::default_min_replan_distance(),
