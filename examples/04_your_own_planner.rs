@@ -32,7 +32,7 @@ impl Planner for LowestCap {
 }
 
 fn line(name: &str, s: &RunSummary) {
-    let end = s.outcome.map_or("not run".into(), |o| o.describe());
+    let end = s.outcome.describe();
     println!("{name:<12} {:<5} {end}, {} replans", s.verdict(), s.replans);
 }
 

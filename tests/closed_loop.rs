@@ -115,7 +115,7 @@ fn nominal_worlds_reach_the_goal_within_limits_and_tracking_criteria() {
         let w = world(name);
         let (summary, rec) = run_recorded(&w, None, false);
         assert!(
-            matches!(summary.outcome, Some(Outcome::GoalReached { .. })),
+            matches!(summary.outcome, Outcome::GoalReached { .. }),
             "{name}: {:?}",
             summary.outcome
         );
@@ -186,7 +186,7 @@ fn low_friction_patch_makes_the_robot_slip_and_the_run_completes() {
 fn wall_across_the_path_ends_in_a_collision_verdict() {
     let w = world("wall_across_path");
     let (summary, rec) = run_recorded(&w, None, false);
-    let Some(Outcome::Collision { time }) = summary.outcome else {
+    let Outcome::Collision { time } = summary.outcome else {
         panic!("{:?}", summary.outcome);
     };
     assert!(time < w.spec.goal.timeout);

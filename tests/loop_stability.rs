@@ -65,7 +65,7 @@ fn a_world_outside_the_envelope_runs_and_is_warned_about() {
     ]);
     let s = run(&w, RunOptions::default(), &mut NullRecorder);
     assert!(
-        matches!(s.outcome, Some(Outcome::GoalReached { .. })),
+        matches!(s.outcome, Outcome::GoalReached { .. }),
         "{:?}",
         s.outcome
     );

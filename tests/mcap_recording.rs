@@ -473,7 +473,7 @@ fn run_stopped_from_outside_ends_interrupted_with_its_file_finished() {
         },
     )
     .unwrap();
-    let Some(itersteer::scenario::Outcome::Interrupted { time }) = summary.outcome else {
+    let itersteer::scenario::Outcome::Interrupted { time } = summary.outcome else {
         panic!("{:?}", summary.outcome);
     };
     assert!((time - 2.0).abs() < 1e-9, "{time}");

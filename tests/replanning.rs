@@ -152,7 +152,7 @@ fn road_aware_first_plan_tells_the_arrival_and_needs_no_slowdown() {
     assert_eq!(summary.slowdowns, 0);
     assert_eq!(summary.recoveries, 0);
     let tf = summary.first_plan_tf.unwrap();
-    let Some(Outcome::GoalReached { time }) = summary.outcome else {
+    let Outcome::GoalReached { time } = summary.outcome else {
         panic!("{:?}", summary.outcome)
     };
     assert!((time / tf - 1.0).abs() <= 0.03, "{time} against {tf}");

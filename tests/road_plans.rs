@@ -207,7 +207,7 @@ fn a_road_of_two_close_caps_is_no_slower_than_one_leg_under_the_lower() {
 fn nominal_run(file: &str) -> (f64, f64, itersteer::scenario::RunSummary) {
     let w = World::load(file).unwrap();
     let summary = run(&w, RunOptions { seed: Some(1) }, &mut NullRecorder);
-    let Some(Outcome::GoalReached { time }) = summary.outcome else {
+    let Outcome::GoalReached { time } = summary.outcome else {
         panic!("{file}: {:?}", summary.outcome)
     };
     (time, summary.first_plan_tf.unwrap(), summary)

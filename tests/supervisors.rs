@@ -20,7 +20,7 @@ fn world(file: &str, set: &[&str]) -> World {
 
 fn arrival(summary: &RunSummary) -> f64 {
     match summary.outcome {
-        Some(Outcome::GoalReached { time }) => time,
+        Outcome::GoalReached { time } => time,
         other => panic!("{other:?}"),
     }
 }

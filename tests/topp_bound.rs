@@ -73,7 +73,7 @@ fn no_jerk_bound_is_below_every_time_to_goal() {
         let world = World::load(world_file(name)).unwrap();
         let bound = no_jerk_bound(&world, GRID_SPACING).time;
         let summary = run(&world, RunOptions::default(), &mut NullRecorder);
-        let Some(Outcome::GoalReached { time: arrival }) = summary.outcome else {
+        let Outcome::GoalReached { time: arrival } = summary.outcome else {
             panic!("{name}: {:?}", summary.outcome);
         };
         assert_eq!(summary.no_jerk_bound, bound, "{name}: the summary's bound");

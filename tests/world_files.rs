@@ -461,7 +461,7 @@ fn a_run_keeps_the_speed_zone() {
         ..MemoryRecorder::default()
     };
     let summary = run(&world, RunOptions::default(), &mut rec);
-    assert!(matches!(summary.outcome, Some(Outcome::GoalReached { .. })));
+    assert!(matches!(summary.outcome, Outcome::GoalReached { .. }));
     let in_zone: Vec<f64> = rec
         .steps
         .iter()

@@ -82,11 +82,11 @@ impl Recorder for Progress {
 pub fn summary_text(file: &str, s: &RunSummary) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "{file}: world \"{}\", seed {}", s.world, s.seed);
-    let end = s.outcome.map_or("not run".into(), |o| o.describe());
+    let end = s.outcome.describe();
     let first = s.first_plan_tf.map_or("-".into(), |t| format!("{t:.3} s"));
     let _ = writeln!(out, "  outcome            {end} (first plan's tf {first})");
     let to_bound = match s.outcome {
-        Some(Outcome::GoalReached { time }) => {
+        Outcome::GoalReached { time } => {
             format!("; the run took {:.3}× that", time / s.no_jerk_bound)
         }
         _ => String::new(),
@@ -226,7 +226,7 @@ pub fn run(args: RunArgs) -> Result<u8> {
         print!("{}", summary_text(&world.file, &summary));
     }
     Ok(match summary.outcome {
-        Some(Outcome::Interrupted { .. }) => super::EXIT_INTERRUPTED,
+        Outcome::Interrupted { .. } => super::EXIT_INTERRUPTED,
         _ if summary.passed => 0,
         _ => 3,
     })

@@ -3,6 +3,8 @@
 
 use thiserror::Error;
 
+use super::LpStatus;
+
 /// Why a request could not be planned.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum PlanError {
@@ -96,8 +98,21 @@ pub enum PlanError {
     Solver {
         /// The horizon being tested.
         kf: usize,
-        /// Clarabel's status, as text.
-        status: String,
+        /// Clarabel's last status.
+        status: LpStatus,
+    },
+    /// The LP found a horizon feasible that the continuous-time lower
+    /// bound rules out: the bound or the LP is wrong. Never expected;
+    /// please report it with the request.
+    #[error(
+        "inconsistent search: kf = {kf} is feasible by the LP, below the continuous-time \
+         lower bound of {lower_bound} steps"
+    )]
+    BoundContradicted {
+        /// The horizon the LP found feasible.
+        kf: usize,
+        /// The continuous-time lower bound, steps.
+        lower_bound: usize,
     },
 }
 

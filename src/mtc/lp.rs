@@ -277,7 +277,7 @@ pub fn test_horizon(
     }
     Err(PlanError::Solver {
         kf,
-        status: format!("{last_status:?}"),
+        status: last_status.into(),
     })
 }
 

@@ -794,9 +794,9 @@ pub fn plan(request: &PlanRequest, settings: &PlannerSettings) -> Result<Plan, P
                 Ok(Feasibility::Infeasible { violation, .. }) => {
                     no_feasible_horizon(settings, request.ts, violation, prober.lp_solves())
                 }
-                Ok(Feasibility::Feasible { .. }) => PlanError::Solver {
+                Ok(Feasibility::Feasible { .. }) => PlanError::BoundContradicted {
                     kf: max_steps,
-                    status: "feasible below the continuous-time lower bound".into(),
+                    lower_bound: lb,
                 },
                 Err(SearchError::Plan(e)) => e,
                 Err(SearchError::Exhausted(v)) => {

@@ -159,7 +159,7 @@ pub struct EstimatorState {
 }
 
 /// `/planner/stats`: one replan, without wall-clock time.
-#[derive(Encode)]
+#[derive(Default, Encode)]
 pub struct PlannerStats {
     /// Simulated time of the replan, s.
     pub t: f64,

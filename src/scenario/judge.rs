@@ -143,7 +143,7 @@ impl<'a> Judge<'a> {
     }
 
     /// The summary being built, for the supervise stage's counts.
-    pub fn summary_mut(&mut self) -> &mut RunSummary {
+    pub(super) fn summary_mut(&mut self) -> &mut RunSummary {
         &mut self.summary
     }
 

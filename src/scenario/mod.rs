@@ -33,19 +33,18 @@
 //! estimated acceleration.
 
 mod judge;
-mod mcap;
-mod recorder;
-mod recording;
+pub mod recording;
 pub mod results;
 mod summary;
 pub mod sweep;
 
 use std::time::{Duration, Instant};
 
-pub use self::mcap::McapRecorder;
 pub use judge::{Differ, Judge, Sample};
-pub use recorder::{Event, MemoryRecorder, NullRecorder, Recorder, ReplanRecord, StepRecord, Tee};
-pub use recording::{run_to_file, RecordingError};
+pub use recording::{
+    run_to_file, Event, McapRecorder, MemoryRecorder, NullRecorder, Recorder, RecordingError,
+    ReplanRecord, StepRecord, Tee,
+};
 pub use summary::{
     nees2, CheckResult, EstimationStats, LimitStat, Outcome, RunSummary, Timing, Verdict,
     PUSH_EXCLUSION,

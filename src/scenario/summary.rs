@@ -243,7 +243,7 @@ pub struct RunSummary {
     /// The seed used.
     pub seed: u64,
     /// How it ended.
-    pub outcome: Option<Outcome>,
+    pub outcome: Outcome,
     /// The first plan's `tf`, s.
     pub first_plan_tf: Option<f64>,
     /// The world's no-jerk time-optimal bound on the time to goal
@@ -365,7 +365,7 @@ impl RunSummary {
     /// for a run stopped from outside before it could be judged.
     pub fn verdict(&self) -> Verdict {
         match self.outcome {
-            Some(Outcome::Interrupted { .. }) => Verdict::Interrupted,
+            Outcome::Interrupted { .. } => Verdict::Interrupted,
             _ if self.passed => Verdict::Pass,
             _ => Verdict::Fail,
         }
@@ -380,7 +380,9 @@ impl RunSummary {
         RunSummary {
             world: world.spec.name.clone(),
             seed,
-            outcome: None,
+            // Set by `finish`: a summary is handed out only once its run
+            // has ended (`Judge::finish`).
+            outcome: Outcome::Interrupted { time: 0.0 },
             first_plan_tf: None,
             no_jerk_bound: world.no_jerk_bound(),
             duration: 0.0,
@@ -491,7 +493,7 @@ impl RunSummary {
     /// The statistics that need the whole run: RMS, shares, means.
     fn close_statistics(&mut self, outcome: Outcome, timing: Timing) {
         let time = outcome.time();
-        self.outcome = Some(outcome);
+        self.outcome = outcome;
         self.duration = time;
         let n = self.steps.max(1) as f64;
         self.cross_track_rms = (self.cross_track_sq / n).sqrt();

@@ -426,13 +426,13 @@ pub fn run_case(
         Ok(s) => {
             r.verdict = verdict_of(&s);
             r.ok = s.as_expected;
-            r.outcome = s.outcome.map_or("not run".into(), |o| o.describe());
-            r.ended = s.outcome;
+            r.outcome = s.outcome.describe();
+            r.ended = Some(s.outcome);
             r.duration = s.duration;
             r.metrics = CaseMetrics::of(&s);
             r.failed_checks = s.failed_checks.clone();
             r.checks = s.checks;
-            if let Some(super::Outcome::Interrupted { .. }) = s.outcome {
+            if let super::Outcome::Interrupted { .. } = s.outcome {
                 r.verdict = Verdict::Interrupted;
                 r.ok = false;
             }

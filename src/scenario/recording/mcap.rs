@@ -4,13 +4,15 @@
 use std::collections::BTreeMap;
 use std::io::{Seek, Write};
 
-use super::{Event, Recorder, ReplanRecord, RunSummary, StepRecord, Verdict};
+use super::{Event, Recorder, ReplanRecord, StepRecord};
+use crate::mtc::SearchStats;
 use crate::record::messages::{
     EstimatorState, LimitCheck, LimitChecks, PlannerStats, PlannerTiming, RobotState,
     TrackingErrors,
 };
 use crate::record::{LogLevel, McapWriter, RecordError, RecordSettings, Topic};
-use crate::steer::ReplanOutcome;
+use crate::scenario::{RunSummary, Verdict};
+use crate::steer::{Replan, ReplanOutcome};
 use crate::world::World;
 
 /// Records a run into an MCAP file.
@@ -55,7 +57,7 @@ impl<W: Write + Seek> McapRecorder<W> {
     /// Finishes the file of a run that ended: its summary, verdict and why
     /// it stopped go into the `summary` metadata.
     pub fn finish(self, summary: &RunSummary) -> Result<W, RecordError> {
-        let stopped = summary.outcome.map_or("not run", |o| o.reason());
+        let stopped = summary.outcome.reason();
         let mut entries = BTreeMap::new();
         entries.insert(
             "summary".into(),
@@ -142,109 +144,15 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
 
     fn replan(&mut self, r: &ReplanRecord) {
         let rp = r.replan;
-        let m = rp.measured;
-        let mut stats = PlannerStats {
-            t: r.t,
-            outcome: String::new(),
-            error: String::new(),
-            kf_star: 0,
-            tf: 0.0,
-            lp_solves: 0,
-            iterations: 0,
-            ts: rp.ts,
-            v_max: rp.v_max,
-            hint: rp.hint.map_or(-1, |h| h as i64),
-            first_guess: 0,
-            guess_source: String::new(),
-            lower_bound: 0,
-            minimality: String::new(),
-            recovery: String::new(),
-            recovery_steps: 0,
-            proposition1_holds: true,
-            clamped: rp.clamped,
-            full_limits: rp.relaxed,
-            slowdown: false,
-            given_up: String::new(),
-            given_up_amount: 0.0,
-            kf_star_by: String::new(),
-            kf_star_minus_one_by: String::new(),
-            certificates: 0,
-        };
         let search = r.active.as_ref().and_then(|a| a.search);
-        match (&rp.outcome, search) {
-            (
-                ReplanOutcome::Planned {
-                    kf_star,
-                    tf,
-                    lp_solves,
-                    recovery,
-                    slowdown,
-                    proposition1_holds,
-                },
-                search,
-            ) => {
-                stats.outcome = "planned".into();
-                stats.slowdown = *slowdown;
-                stats.kf_star = *kf_star as u32;
-                stats.tf = *tf;
-                stats.lp_solves = *lp_solves as u32;
-                stats.proposition1_holds = *proposition1_holds;
-                if let Some(rec) = recovery {
-                    stats.recovery = rec.cause.condition.to_string();
-                    stats.recovery_steps = rec.steps as u32;
-                }
-                if let Some(search) = search {
-                    stats.iterations = search.iterations();
-                    stats.first_guess = search.first_guess as u32;
-                    stats.guess_source = variant_name(&search.guess_source);
-                    stats.lower_bound = search.lower_bound as u32;
-                    stats.minimality = variant_name(&search.minimality);
-                    decided(&mut stats, search, *kf_star);
-                }
-                self.writer.log(
-                    r.t,
-                    LogLevel::Info,
-                    "supervisor",
-                    format!(
-                        "replan from s = {:.3} m, v = {:.3} m/s, a = {:.3} m/s²: kf* = {kf_star} at Ts = {} s, tf = {tf:.3} s, {lp_solves} LP solves{}",
-                        m.s,
-                        m.v,
-                        m.a,
-                        rp.ts,
-                        rp.hint.map_or(String::new(), |h| format!(", bracket hint {h}")),
-                    ),
-                );
-            }
-            (
-                ReplanOutcome::Degraded {
-                    kf_star,
-                    tf,
-                    lp_solves,
-                    degradation,
-                },
-                _,
-            ) => {
-                stats.outcome = "degraded".into();
-                stats.kf_star = *kf_star as u32;
-                stats.tf = *tf;
-                stats.lp_solves = *lp_solves as u32;
-                stats.given_up = degradation.constraint.name().into();
-                stats.given_up_amount = degradation.amount;
-            }
-            (ReplanOutcome::FinalApproach, _) => {
-                stats.outcome = "final_approach".into();
-                self.writer.log(
-                    r.t,
-                    LogLevel::Debug,
-                    "supervisor",
-                    "replan skipped on the final approach".into(),
-                );
-            }
-            (ReplanOutcome::Failed { error }, _) => {
-                stats.outcome = "failed".into();
-                stats.error = error.to_string();
-            }
+        if let Some(text) = replan_log(rp) {
+            let level = match rp.outcome {
+                ReplanOutcome::FinalApproach => LogLevel::Debug,
+                _ => LogLevel::Info,
+            };
+            self.writer.log(r.t, level, "supervisor", text);
         }
+        let stats = planner_stats(r.t, rp, search);
         self.writer.write(Topic::PlannerStats, r.t, &stats);
         self.writer.write(
             Topic::PlannerTiming,
@@ -348,7 +256,94 @@ fn estimator_state(r: &StepRecord) -> EstimatorState {
 }
 
 /// What decided the plan's `kf*` and `kf* − 1`, into its statistics.
-fn decided(stats: &mut PlannerStats, search: &crate::mtc::SearchStats, kf_star: usize) {
+/// `/planner/stats` of the replan `rp` at `t` (s), with the MTC search
+/// behind its plan when there is one.
+fn planner_stats(t: f64, rp: &Replan, search: Option<&SearchStats>) -> PlannerStats {
+    let mut stats = PlannerStats {
+        t,
+        ts: rp.ts,
+        v_max: rp.v_max,
+        hint: rp.hint.map_or(-1, |h| h as i64),
+        proposition1_holds: true,
+        clamped: rp.clamped,
+        full_limits: rp.relaxed,
+        ..PlannerStats::default()
+    };
+    match &rp.outcome {
+        ReplanOutcome::Planned {
+            kf_star,
+            tf,
+            lp_solves,
+            recovery,
+            slowdown,
+            proposition1_holds,
+        } => {
+            stats.outcome = "planned".into();
+            stats.slowdown = *slowdown;
+            stats.kf_star = *kf_star as u32;
+            stats.tf = *tf;
+            stats.lp_solves = *lp_solves as u32;
+            stats.proposition1_holds = *proposition1_holds;
+            if let Some(rec) = recovery {
+                stats.recovery = rec.cause.condition.to_string();
+                stats.recovery_steps = rec.steps as u32;
+            }
+            if let Some(search) = search {
+                searched(&mut stats, search, *kf_star);
+            }
+        }
+        ReplanOutcome::Degraded {
+            kf_star,
+            tf,
+            lp_solves,
+            degradation,
+        } => {
+            stats.outcome = "degraded".into();
+            stats.kf_star = *kf_star as u32;
+            stats.tf = *tf;
+            stats.lp_solves = *lp_solves as u32;
+            stats.given_up = degradation.constraint.name().into();
+            stats.given_up_amount = degradation.amount;
+        }
+        ReplanOutcome::FinalApproach => stats.outcome = "final_approach".into(),
+        ReplanOutcome::Failed { error } => {
+            stats.outcome = "failed".into();
+            stats.error = error.to_string();
+        }
+    }
+    stats
+}
+
+/// The `/events` line of a replan that planned or was skipped; the other
+/// outcomes have their own events.
+fn replan_log(rp: &Replan) -> Option<String> {
+    let m = rp.measured;
+    match &rp.outcome {
+        ReplanOutcome::Planned {
+            kf_star,
+            tf,
+            lp_solves,
+            ..
+        } => Some(format!(
+            "replan from s = {:.3} m, v = {:.3} m/s, a = {:.3} m/s²: kf* = {kf_star} at Ts = {} s, tf = {tf:.3} s, {lp_solves} LP solves{}",
+            m.s,
+            m.v,
+            m.a,
+            rp.ts,
+            rp.hint.map_or(String::new(), |h| format!(", bracket hint {h}")),
+        )),
+        ReplanOutcome::FinalApproach => Some("replan skipped on the final approach".into()),
+        _ => None,
+    }
+}
+
+/// The search figures of a plan of `kf_star` steps.
+fn searched(stats: &mut PlannerStats, search: &SearchStats, kf_star: usize) {
+    stats.iterations = search.iterations();
+    stats.first_guess = search.first_guess as u32;
+    stats.guess_source = variant_name(&search.guess_source);
+    stats.lower_bound = search.lower_bound as u32;
+    stats.minimality = variant_name(&search.minimality);
     let name = |p: Option<crate::mtc::Proof>| p.map(|p| variant_name(&p)).unwrap_or_default();
     stats.kf_star_by = name(search.feasible_by(kf_star));
     stats.kf_star_minus_one_by = name(search.infeasible_by());

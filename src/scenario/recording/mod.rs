@@ -1,5 +1,19 @@
-//! The one interface through which a run hands out everything it computes;
-//! the MCAP writer implements it, tests collect into memory.
+//! Recording a run, all in one place: the [`Recorder`] interface through
+//! which the loop hands out everything it computes (steps, replans,
+//! events), recorders that keep it in memory or pass it on, the
+//! [`McapRecorder`] that maps it onto the MCAP channels, and
+//! [`run_to_file`], which records a run into a file safely.
+//!
+//! The MCAP format itself (schemas, the writer, reading a file back,
+//! `inspect`) is [`crate::record`]: it knows nothing of the loop, so
+//! `report` and the CLI read recordings without running anything.
+
+mod file;
+mod mcap;
+
+pub(crate) use file::panic_message;
+pub use file::{run_to_file, RecordingError};
+pub use mcap::McapRecorder;
 
 use std::time::Duration;
 

@@ -11,9 +11,10 @@ use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
-use super::{run_until, McapRecorder, Recorder, RunOptions, RunSummary, Tee};
+use super::{McapRecorder, Recorder, Tee};
 use crate::record::output::{commit, temporary_path, OutputError};
 use crate::record::{RecordError, RecordSettings};
+use crate::scenario::{run_until, RunOptions, RunSummary};
 use crate::world::World;
 
 /// Why a recorded run failed.
@@ -38,7 +39,7 @@ pub enum RecordingError {
 }
 
 /// The text a panic carries, for an error message.
-pub(super) fn panic_message(payload: &(dyn Any + Send)) -> String {
+pub(crate) fn panic_message(payload: &(dyn Any + Send)) -> String {
     if let Some(s) = payload.downcast_ref::<&str>() {
         (*s).to_string()
     } else if let Some(s) = payload.downcast_ref::<String>() {
