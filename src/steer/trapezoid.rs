@@ -8,7 +8,8 @@
 //! lowered to where the robot can still brake at [`TRAPEZOID_BRAKING`] of
 //! `|a_min|` to every later cap and to the goal; near the goal it creeps
 //! at [`CREEP_SPEED`]. So it accelerates, cruises and brakes, as a
-//! trapezoid does, with rounded corners. It is not minimum time: it brakes
+//! trapezoid does, with rounded corners. It meets a moving goal at its
+//! velocity but not its acceleration. It is not minimum time: it brakes
 //! gently and starts braking by its own lag early. Selected by
 //! `supervisor.kind = "trapezoid"`.
 
@@ -63,9 +64,14 @@ impl Planner for TrapezoidPlanner {
     }
 }
 
-/// Whether `x` is at the goal: past it, or within [`END_TOLERANCE`] of
-/// it, with the goal's velocity and no acceleration left to speak of.
+/// Whether `x` is at the goal. A goal at rest: within [`END_TOLERANCE`]
+/// of it (or past it) at rest, with no acceleration left to speak of. A
+/// moving goal: at its arc length, at whatever acceleration the speed
+/// loop has there (the trapezoid does not match a goal's acceleration).
 fn arrived(x: State, goal: State) -> bool {
+    if goal.v.abs() >= CREEP_SPEED {
+        return x.s >= goal.s;
+    }
     let settled = (x.v - goal.v).abs() < 1e-3 && (x.a - goal.a).abs() < 1e-2;
     goal.s - x.s <= END_TOLERANCE && settled
 }
