@@ -35,6 +35,18 @@ fn closed_loop(c: &mut Criterion) {
             b.iter(|| run(w, RunOptions::default(), &mut NullRecorder))
         });
     }
+    // The trapezoidal baseline on the S-curve: the loop with a planner
+    // that solves no LP (`supervisor.kind = "trapezoid"`).
+    let path = format!("{}/worlds/s_curve.toml", env!("CARGO_MANIFEST_DIR"));
+    let set = ["supervisor.kind=trapezoid".parse().unwrap()];
+    let world = World::load_with(std::path::Path::new(&path), &set).unwrap();
+    print_speed(
+        "s_curve trapezoid",
+        &run(&world, RunOptions::default(), &mut NullRecorder),
+    );
+    group.bench_function("run_trapezoid/s_curve", |b| {
+        b.iter(|| run(&world, RunOptions::default(), &mut NullRecorder))
+    });
     // The same run recorded to MCAP in memory: the cost of recording.
     let path = format!("{}/worlds/s_curve.toml", env!("CARGO_MANIFEST_DIR"));
     let world = World::load(std::path::Path::new(&path)).unwrap();
