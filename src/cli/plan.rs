@@ -268,8 +268,17 @@ fn profile(plan: &Plan) -> Profile {
 }
 
 fn table(request: &PlanRequest, settings: &PlannerSettings, plan: &Plan, seconds: f64) -> String {
+    let mut out = heading(request, settings, plan);
+    search_lines(&mut out, plan);
+    let _ = writeln!(out, "  solve time         {:.3} ms", seconds * 1e3);
+    condition_lines(&mut out, plan);
+    extreme_lines(&mut out, plan, &request.limits);
+    out
+}
+
+/// The table's first lines: the method, `kf*` and `tf`.
+fn heading(request: &PlanRequest, settings: &PlannerSettings, plan: &Plan) -> String {
     let mut out = String::new();
-    let l = &request.limits;
     let stats = &plan.stats;
     let formulation = match settings.formulation {
         Formulation::Sparse => "sparse",
@@ -290,6 +299,12 @@ fn table(request: &PlanRequest, settings: &PlannerSettings, plan: &Plan, seconds
         .map(|t| format!("  (continuous-time estimate {t:.6} s)"))
         .unwrap_or_default();
     let _ = writeln!(out, "  tf                 {:.6} s{estimate}", plan.tf());
+    out
+}
+
+/// How the search decided `kf*`, and what it cost.
+fn search_lines(out: &mut String, plan: &Plan) {
+    let stats = &plan.stats;
     let by = |p: Option<Proof>| p.map_or("-".to_string(), |p| snake(&p));
     let _ = writeln!(
         out,
@@ -324,7 +339,10 @@ fn table(request: &PlanRequest, settings: &PlannerSettings, plan: &Plan, seconds
             "  smoothing          least total variation of the jerk: one of the LP solves, {verdict}"
         );
     }
-    let _ = writeln!(out, "  solve time         {:.3} ms", seconds * 1e3);
+}
+
+/// Proposition 1 and the recovery.
+fn condition_lines(out: &mut String, plan: &Plan) {
     if plan.proposition1.holds {
         let _ = writeln!(out, "  Proposition 1      holds");
     } else {
@@ -354,6 +372,10 @@ fn table(request: &PlanRequest, settings: &PlannerSettings, plan: &Plan, seconds
             );
         }
     }
+}
+
+/// The end state and the extremes against the limits.
+fn extreme_lines(out: &mut String, plan: &Plan, l: &Limits) {
     let end = plan.trajectory.end();
     let _ = writeln!(
         out,
@@ -386,7 +408,6 @@ fn table(request: &PlanRequest, settings: &PlannerSettings, plan: &Plan, seconds
         "  max |j|            {:<15.9} {:<15.9} {} m/s³",
         sampled.j_abs_max, cont.j_abs_max, l.j_max
     );
-    out
 }
 
 /// The serde name of a unit enum variant, as the JSON has it.

@@ -79,6 +79,8 @@ impl Recorder for Progress {
     }
 }
 
+/// The text `itersteer run` prints: the figures, one line per check, and
+/// the verdict.
 pub fn summary_text(file: &str, s: &RunSummary) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "{file}: world \"{}\", seed {}", s.world, s.seed);
@@ -96,6 +98,15 @@ pub fn summary_text(file: &str, s: &RunSummary) -> String {
         "  no-jerk bound      {:.3} s to the goal{to_bound}",
         s.no_jerk_bound
     );
+    limit_lines(&mut out, s);
+    replan_lines(&mut out, s);
+    speed_lines(&mut out, s);
+    check_lines(&mut out, s);
+    out
+}
+
+/// Tracking, the limits, and the envelope's warnings.
+fn limit_lines(out: &mut String, s: &RunSummary) {
     let _ = writeln!(
         out,
         "  cross-track        max {:.4} m, RMS {:.4} m; slip max {:.4} m/s",
@@ -122,6 +133,10 @@ pub fn summary_text(file: &str, s: &RunSummary) -> String {
     for w in &s.envelope_warnings {
         let _ = writeln!(out, "  warning            {w}");
     }
+}
+
+/// The estimate, the replans and the speed cap.
+fn replan_lines(out: &mut String, s: &RunSummary) {
     let e = &s.estimation;
     let _ = writeln!(
         out,
@@ -143,6 +158,10 @@ pub fn summary_text(file: &str, s: &RunSummary) -> String {
         "  speed cap          true |v| {:+.2} % of cap(s) at most",
         100.0 * s.speed_cap_excess
     );
+}
+
+/// The planner's cost, the speed and the collisions.
+fn speed_lines(out: &mut String, s: &RunSummary) {
     let t = &s.timing;
     let _ = writeln!(
         out,
@@ -169,6 +188,10 @@ pub fn summary_text(file: &str, s: &RunSummary) -> String {
         "  collisions         {} steps in contact",
         s.contact_steps
     );
+}
+
+/// One line per check, the failed ones, and the verdict.
+fn check_lines(out: &mut String, s: &RunSummary) {
     for c in &s.checks {
         let _ = writeln!(out, "  {}", c.line());
     }
@@ -185,7 +208,6 @@ pub fn summary_text(file: &str, s: &RunSummary) -> String {
         );
     }
     let _ = writeln!(out, "verdict: {}", s.verdict());
-    out
 }
 
 pub fn run(args: RunArgs) -> Result<u8> {

@@ -221,24 +221,27 @@ fn invalid(field: &'static str, value: f64, reason: impl Into<String>) -> PlanEr
 
 /// Checks every field of the request and the settings.
 pub fn validate(request: &PlanRequest, settings: &PlannerSettings) -> Result<(), PlanError> {
-    let finite = |field, value: f64| {
-        if value.is_finite() {
-            Ok(())
-        } else {
-            Err(invalid(field, value, "must be a finite number"))
-        }
-    };
-    let PlanRequest {
-        start,
-        goal,
-        limits: l,
-        ts,
-        ..
-    } = *request;
+    let ts = request.ts;
     finite("ts", ts)?;
     if ts <= 0.0 {
         return Err(invalid("ts", ts, "must be positive"));
     }
+    validate_limits(&request.limits)?;
+    validate_states(request)?;
+    validate_settings(settings, &request.limits, ts)
+}
+
+/// `Ok` for a finite `value`, else the error naming `field`.
+fn finite(field: &'static str, value: f64) -> Result<(), PlanError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(invalid(field, value, "must be a finite number"))
+    }
+}
+
+/// The limits: finite, a velocity range, and accelerations both ways.
+fn validate_limits(l: &Limits) -> Result<(), PlanError> {
     finite("limits.v_max", l.v_max)?;
     finite("limits.v_min", l.v_min)?;
     finite("limits.a_max", l.a_max)?;
@@ -267,6 +270,13 @@ pub fn validate(request: &PlanRequest, settings: &PlannerSettings) -> Result<(),
     if l.j_max <= 0.0 {
         return Err(invalid("limits.j_max", l.j_max, "must be positive"));
     }
+    Ok(())
+}
+
+/// The start and the goal: finite, and a goal within the limits and
+/// reachable without reversing when reversing is forbidden.
+fn validate_states(request: &PlanRequest) -> Result<(), PlanError> {
+    let (start, goal, l) = (request.start, request.goal, &request.limits);
     finite("start.s", start.s)?;
     finite("start.v", start.v)?;
     finite("start.a", start.a)?;
@@ -311,6 +321,12 @@ pub fn validate(request: &PlanRequest, settings: &PlannerSettings) -> Result<(),
             ),
         ));
     }
+    Ok(())
+}
+
+/// The settings, and the sampling period against the continuous-time
+/// velocity limit.
+fn validate_settings(settings: &PlannerSettings, l: &Limits, ts: f64) -> Result<(), PlanError> {
     if !(settings.tolerance.is_finite() && settings.tolerance > 0.0) {
         return Err(invalid(
             "settings.tolerance",
@@ -556,69 +572,118 @@ fn search(
     g: usize,
     max_steps: usize,
 ) -> Result<(usize, Vec<f64>, Minimality), SearchError> {
-    // lo: the largest horizon known infeasible (by test or by the bound).
-    let mut lo = lb - 1;
-    let mut lo_tested = false;
-    let mut hi: Option<(usize, Vec<f64>)> = None;
-    let mut walk_down_from = None;
-    let mut walk_up = false;
-    let mut violation_at_lo = f64::INFINITY;
+    let mut bracket = Bracket {
+        lo: lb - 1,
+        lo_tested: false,
+        hi: None,
+        violation_at_lo: f64::INFINITY,
+    };
+    match bracket.guess(prober, lb, g)? {
+        Walk::Down(from) => bracket.walk_down(prober, from)?,
+        Walk::Up => bracket.walk_up(prober, g, max_steps)?,
+        Walk::Bracketed => {}
+    }
+    bracket.bisect(prober)
+}
 
-    // The guess and the step below it are tested together: with a good
-    // guess that is the whole search.
-    if g > lb {
-        match prober.two(g - 1, g)? {
-            (Feasibility::Infeasible { .. }, Feasibility::Feasible { jerk, .. }) => {
-                lo = g - 1;
-                lo_tested = true;
-                hi = Some((g, jerk));
-            }
-            (Feasibility::Feasible { jerk, .. }, _) => {
-                hi = Some((g - 1, jerk));
-                walk_down_from = Some(g - 1);
-            }
-            (Feasibility::Infeasible { .. }, Feasibility::Infeasible { violation, .. }) => {
-                lo = g;
-                lo_tested = true;
-                violation_at_lo = violation;
-                walk_up = true;
-            }
-        }
-    } else {
-        match prober.one(g)? {
-            Feasibility::Feasible { jerk, .. } => hi = Some((g, jerk)),
-            Feasibility::Infeasible { violation, .. } => {
-                lo = g;
-                lo_tested = true;
-                violation_at_lo = violation;
-                walk_up = true;
-            }
-        }
+/// What the search knows: `lo`, the largest horizon known infeasible (by
+/// test, or by the lower bound), and `hi`, the smallest known feasible
+/// with its jerk.
+struct Bracket {
+    lo: usize,
+    /// Whether `lo` was tested, not only bounded.
+    lo_tested: bool,
+    hi: Option<(usize, Vec<f64>)>,
+    /// The least violation at `lo`, for a search that runs out of steps.
+    violation_at_lo: f64,
+}
+
+/// Where the search goes after its first guess.
+enum Walk {
+    /// `kf*` is below the feasible guess `from`.
+    Down(usize),
+    /// `kf*` is above the guess.
+    Up,
+    /// The guess is `kf*`, the step below it tested infeasible.
+    Bracketed,
+}
+
+impl Bracket {
+    fn feasible(&mut self, kf: usize, jerk: Vec<f64>) {
+        self.hi = Some((kf, jerk));
     }
 
-    if let Some(from) = walk_down_from {
+    fn infeasible(&mut self, kf: usize, violation: f64) {
+        self.lo = kf;
+        self.lo_tested = true;
+        self.violation_at_lo = violation;
+    }
+
+    /// Tests the guess `g` and the step below it together: with a good
+    /// guess that is the whole search.
+    fn guess(&mut self, prober: &mut Prober, lb: usize, g: usize) -> Result<Walk, SearchError> {
+        use Feasibility::{Feasible, Infeasible};
+        if g <= lb {
+            return Ok(match prober.one(g)? {
+                Feasible { jerk, .. } => {
+                    self.feasible(g, jerk);
+                    Walk::Bracketed
+                }
+                Infeasible { violation, .. } => {
+                    self.infeasible(g, violation);
+                    Walk::Up
+                }
+            });
+        }
+        Ok(match prober.two(g - 1, g)? {
+            (Infeasible { violation, .. }, Feasible { jerk, .. }) => {
+                self.infeasible(g - 1, violation);
+                self.feasible(g, jerk);
+                Walk::Bracketed
+            }
+            (Feasible { jerk, .. }, _) => {
+                self.feasible(g - 1, jerk);
+                Walk::Down(g - 1)
+            }
+            (Infeasible { .. }, Infeasible { violation, .. }) => {
+                self.infeasible(g, violation);
+                Walk::Up
+            }
+        })
+    }
+
+    /// Below a feasible `from`: steps of 1, 2, 4, … down to the first
+    /// infeasible horizon.
+    fn walk_down(&mut self, prober: &mut Prober, from: usize) -> Result<(), SearchError> {
         let mut step = 1;
-        while from > lo + step {
+        while from > self.lo + step {
             let c = from - step;
             match prober.one(c)? {
                 Feasibility::Feasible { jerk, .. } => {
-                    hi = Some((c, jerk));
+                    self.feasible(c, jerk);
                     step *= 2;
                 }
-                Feasibility::Infeasible { .. } => {
-                    lo = c;
-                    lo_tested = true;
+                Feasibility::Infeasible { violation, .. } => {
+                    self.infeasible(c, violation);
                     break;
                 }
             }
         }
+        Ok(())
     }
 
-    if walk_up {
+    /// Above an infeasible guess `g`: pairs at `g + step`, `g + 2 step`,
+    /// with `step` growing fourfold, up to the first feasible horizon.
+    fn walk_up(
+        &mut self,
+        prober: &mut Prober,
+        g: usize,
+        max_steps: usize,
+    ) -> Result<(), SearchError> {
         let mut step = 1;
-        while hi.is_none() {
-            if lo >= max_steps {
-                return Err(SearchError::Exhausted(violation_at_lo));
+        while self.hi.is_none() {
+            if self.lo >= max_steps {
+                return Err(SearchError::Exhausted(self.violation_at_lo));
             }
             let a = (g + step).min(max_steps);
             let b = (g + 2 * step).min(max_steps);
@@ -631,39 +696,41 @@ fn search(
             for (kf, verdict) in verdicts {
                 match verdict {
                     Feasibility::Feasible { jerk, .. } => {
-                        hi = Some((kf, jerk));
+                        self.feasible(kf, jerk);
                         break;
                     }
-                    Feasibility::Infeasible { violation, .. } => {
-                        lo = kf;
-                        violation_at_lo = violation;
-                    }
+                    Feasibility::Infeasible { violation, .. } => self.infeasible(kf, violation),
                 }
             }
             step *= 4;
         }
+        Ok(())
     }
 
-    let (mut hi_kf, mut hi_jerk) = hi.expect("the search ends with a feasible horizon");
-    while hi_kf - lo > 1 {
-        let m = lo + (hi_kf - lo) / 2;
-        match prober.one(m)? {
-            Feasibility::Feasible { jerk, .. } => {
-                hi_kf = m;
-                hi_jerk = jerk;
-            }
-            Feasibility::Infeasible { .. } => {
-                lo = m;
-                lo_tested = true;
+    /// Bisects between `lo` and `hi` to `kf*`, and says how its
+    /// minimality is known.
+    fn bisect(mut self, prober: &mut Prober) -> Result<(usize, Vec<f64>, Minimality), SearchError> {
+        let (mut hi_kf, mut hi_jerk) = self
+            .hi
+            .take()
+            .expect("the search ends with a feasible horizon");
+        while hi_kf - self.lo > 1 {
+            let m = self.lo + (hi_kf - self.lo) / 2;
+            match prober.one(m)? {
+                Feasibility::Feasible { jerk, .. } => {
+                    hi_kf = m;
+                    hi_jerk = jerk;
+                }
+                Feasibility::Infeasible { violation, .. } => self.infeasible(m, violation),
             }
         }
+        let minimality = if self.lo_tested && self.lo + 1 == hi_kf {
+            Minimality::Tested
+        } else {
+            Minimality::BelowLowerBound
+        };
+        Ok((hi_kf, hi_jerk, minimality))
     }
-    let minimality = if lo_tested && lo + 1 == hi_kf {
-        Minimality::Tested
-    } else {
-        Minimality::BelowLowerBound
-    };
-    Ok((hi_kf, hi_jerk, minimality))
 }
 
 /// The start the search plans from: the request's, or the handover state
