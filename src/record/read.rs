@@ -249,89 +249,19 @@ fn read_unguarded(bytes: &[u8]) -> Result<RunLog, ReadError> {
         mcap::MessageStream::new(bytes).map_err(|e| InspectError::Corrupt(e.to_string()))?;
     for message in stream {
         let message = message.map_err(|e| InspectError::Corrupt(e.to_string()))?;
-        let channel = &message.channel;
-        let topic = channel.topic.as_str();
-        if !matches!(
-            topic,
-            "/scene"
-                | "/robot/pose"
-                | "/state"
-                | "/limits"
-                | "/tracking"
-                | "/estimate"
-                | "/planner/stats"
-                | "/planner/timing"
-        ) {
-            continue;
-        }
-        if topic == "/scene" && seen_scene {
+        let topic = message.channel.topic.as_str();
+        if !READ_TOPICS.contains(&topic) || (topic == "/scene" && seen_scene) {
             continue;
         }
         let decode_error = |reason: String| ReadError::Decode {
             topic: topic.to_string(),
             reason,
         };
-        let descriptor = match descriptors.get(&channel.id) {
-            Some(d) => d.clone(),
-            None => {
-                let schema = channel
-                    .schema
-                    .as_ref()
-                    .ok_or_else(|| decode_error("no schema".into()))?;
-                let pool = DescriptorPool::decode(schema.data.as_ref())
-                    .map_err(|e| decode_error(format!("bad schema: {e}")))?;
-                let d = pool
-                    .get_message_by_name(&schema.name)
-                    .ok_or_else(|| decode_error(format!("schema lacks {}", schema.name)))?;
-                descriptors.insert(channel.id, d.clone());
-                d
-            }
-        };
+        let descriptor = descriptor(&mut descriptors, &message.channel).map_err(decode_error)?;
         let m = DynamicMessage::decode(descriptor, message.data.as_ref())
             .map_err(|e| decode_error(e.to_string()))?;
-        let t = message.log_time as f64 * 1e-9;
-        match topic {
-            "/scene" => {
-                log.scene = scene(&m);
-                seen_scene = true;
-            }
-            "/robot/pose" => {
-                let (x, y, _) = sub(&m, "pose").map_or((0.0, 0.0, 0.0), |p| pose(&p));
-                log.poses.push((t, x, y));
-            }
-            "/state" => log.states.push(StateSample {
-                t,
-                v: [f(&m, "v_measured"), f(&m, "v_true"), f(&m, "v_reference")],
-                a: [f(&m, "a_measured"), f(&m, "a_true"), f(&m, "a_reference")],
-                j: [f(&m, "j_measured"), f(&m, "j_true"), f(&m, "j_reference")],
-            }),
-            "/limits" if log.limits == [0.0; 3] => {
-                for (i, name) in ["velocity", "acceleration", "jerk"].iter().enumerate() {
-                    log.limits[i] = sub(&m, name).map_or(0.0, |l| f(&l, "limit"));
-                }
-            }
-            "/tracking" => log.tracking.push((
-                t,
-                f(&m, "cross_track"),
-                f(&m, "heading"),
-                f(&m, "along_track"),
-            )),
-            "/estimate" => log.estimates.push(EstimateSample {
-                t,
-                error: [f(&m, "error_s"), f(&m, "error_v"), f(&m, "error_a")],
-                std: [f(&m, "std_s"), f(&m, "std_v"), f(&m, "std_a")],
-                fix_innovation: field(&m, "pose_fix")
-                    .and_then(|v| v.as_bool())
-                    .filter(|&fix| fix)
-                    .map(|_| f(&m, "innovation_s")),
-            }),
-            "/planner/stats" => log.replans.push(ReplanSample {
-                t,
-                outcome: text(&m, "outcome"),
-            }),
-            "/planner/timing" => log.solve_times_ms.push(f(&m, "solve_time_ms")),
-            _ => {}
-        }
+        seen_scene |= topic == "/scene";
+        add(&mut log, topic, message.log_time as f64 * 1e-9, &m);
     }
     if log.poses.is_empty() {
         return Err(ReadError::Missing("/robot/pose"));
@@ -340,4 +270,77 @@ fn read_unguarded(bytes: &[u8]) -> Result<RunLog, ReadError> {
         return Err(ReadError::Missing("/state"));
     }
     Ok(log)
+}
+
+/// The channels a [`RunLog`] is read from.
+const READ_TOPICS: [&str; 8] = [
+    "/scene",
+    "/robot/pose",
+    "/state",
+    "/limits",
+    "/tracking",
+    "/estimate",
+    "/planner/stats",
+    "/planner/timing",
+];
+
+/// The message descriptor of `channel`'s schema, decoded once per channel.
+fn descriptor(
+    descriptors: &mut BTreeMap<u16, MessageDescriptor>,
+    channel: &mcap::Channel,
+) -> Result<MessageDescriptor, String> {
+    if let Some(d) = descriptors.get(&channel.id) {
+        return Ok(d.clone());
+    }
+    let schema = channel.schema.as_ref().ok_or("no schema")?;
+    let pool =
+        DescriptorPool::decode(schema.data.as_ref()).map_err(|e| format!("bad schema: {e}"))?;
+    let d = pool
+        .get_message_by_name(&schema.name)
+        .ok_or_else(|| format!("schema lacks {}", schema.name))?;
+    descriptors.insert(channel.id, d.clone());
+    Ok(d)
+}
+
+/// Adds the message `m` of `topic`, logged at `t` (s), to `log`.
+fn add(log: &mut RunLog, topic: &str, t: f64, m: &DynamicMessage) {
+    match topic {
+        "/scene" => {
+            log.scene = scene(m);
+        }
+        "/robot/pose" => {
+            let (x, y, _) = sub(m, "pose").map_or((0.0, 0.0, 0.0), |p| pose(&p));
+            log.poses.push((t, x, y));
+        }
+        "/state" => log.states.push(StateSample {
+            t,
+            v: [f(m, "v_measured"), f(m, "v_true"), f(m, "v_reference")],
+            a: [f(m, "a_measured"), f(m, "a_true"), f(m, "a_reference")],
+            j: [f(m, "j_measured"), f(m, "j_true"), f(m, "j_reference")],
+        }),
+        "/limits" if log.limits == [0.0; 3] => {
+            for (i, name) in ["velocity", "acceleration", "jerk"].iter().enumerate() {
+                log.limits[i] = sub(m, name).map_or(0.0, |l| f(&l, "limit"));
+            }
+        }
+        "/tracking" => {
+            log.tracking
+                .push((t, f(m, "cross_track"), f(m, "heading"), f(m, "along_track")))
+        }
+        "/estimate" => log.estimates.push(EstimateSample {
+            t,
+            error: [f(m, "error_s"), f(m, "error_v"), f(m, "error_a")],
+            std: [f(m, "std_s"), f(m, "std_v"), f(m, "std_a")],
+            fix_innovation: field(m, "pose_fix")
+                .and_then(|v| v.as_bool())
+                .filter(|&fix| fix)
+                .map(|_| f(m, "innovation_s")),
+        }),
+        "/planner/stats" => log.replans.push(ReplanSample {
+            t,
+            outcome: text(m, "outcome"),
+        }),
+        "/planner/timing" => log.solve_times_ms.push(f(m, "solve_time_ms")),
+        _ => {}
+    }
 }

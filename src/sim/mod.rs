@@ -140,78 +140,13 @@ impl Sim {
         let mut physics = PhysicsWorld::new();
         physics.gravity = Vector::ZERO;
         physics.integration_parameters.dt = dt as f32;
-
-        let start = world.start_pose;
-        let body = RigidBodyBuilder::dynamic()
-            .translation(vec2(start.x, start.y))
-            .rotation(start.theta as f32)
-            .additional_mass_properties(MassProperties::new(
-                Vector::ZERO,
-                r.mass as f32,
-                world.yaw_inertia as f32,
-            ))
-            .can_sleep(false);
-        let robot = physics.bodies.insert(body);
-        let collider = match r.footprint {
-            Footprint::Box { length, width } => {
-                ColliderBuilder::cuboid(length as f32 / 2.0, width as f32 / 2.0)
-            }
-            Footprint::Circle { radius } => ColliderBuilder::ball(radius as f32),
-        }
-        .density(0.0)
-        .friction(BODY_FRICTION);
-        let robot_collider =
-            physics
-                .colliders
-                .insert_with_parent(collider, robot, &mut physics.bodies);
-
-        let ground = physics.bodies.insert(RigidBodyBuilder::fixed());
-        for solid in spec.obstacles.iter().flat_map(geometry::solids) {
-            let builder = match solid {
-                Solid::Rectangle {
-                    centre,
-                    half,
-                    angle,
-                } => ColliderBuilder::cuboid(half[0] as f32, half[1] as f32)
-                    .translation(vec2(centre[0], centre[1]))
-                    .rotation(angle as f32),
-                Solid::Disc { centre, radius } => {
-                    ColliderBuilder::ball(radius as f32).translation(vec2(centre[0], centre[1]))
-                }
-            };
-            physics
-                .colliders
-                .insert_with_parent(builder, ground, &mut physics.bodies);
-        }
-
-        let mut zones = Vec::new();
-        let mut pushes = Vec::new();
-        let mut delay_steps = 0;
-        for d in &spec.disturbances {
-            match d {
-                DisturbanceSpec::FrictionZone { polygon, friction } => zones.push((
-                    polygon
-                        .iter()
-                        .map(|p| parry2d::math::Vector::new(p[0] as f32, p[1] as f32))
-                        .collect(),
-                    *friction,
-                )),
-                DisturbanceSpec::Impulse {
-                    time,
-                    impulse,
-                    angular,
-                } => pushes.push(Push {
-                    step: (time / dt).round() as u64,
-                    impulse: vec2(impulse[0], impulse[1]),
-                    angular: *angular as f32,
-                }),
-                DisturbanceSpec::ActuatorDelay { delay } => {
-                    delay_steps = (delay / dt).round() as usize
-                }
-                DisturbanceSpec::SensorNoise(_) => {}
-            }
-        }
-        pushes.sort_by_key(|p| p.step);
+        let (robot, robot_collider) = insert_robot(&mut physics, world);
+        insert_obstacles(&mut physics, world);
+        let Disturbances {
+            zones,
+            pushes,
+            delay_steps,
+        } = Disturbances::of(world);
         Sim {
             physics,
             robot,
@@ -351,5 +286,102 @@ impl Sim {
             .narrow_phase
             .contact_pairs_with(self.robot_collider)
             .any(|pair| pair.has_any_active_contact())
+    }
+}
+
+/// The robot's body and collider, at the start pose.
+fn insert_robot(physics: &mut PhysicsWorld, world: &World) -> (RigidBodyHandle, ColliderHandle) {
+    let r = &world.spec.robot;
+    let start = world.start_pose;
+    let body = RigidBodyBuilder::dynamic()
+        .translation(vec2(start.x, start.y))
+        .rotation(start.theta as f32)
+        .additional_mass_properties(MassProperties::new(
+            Vector::ZERO,
+            r.mass as f32,
+            world.yaw_inertia as f32,
+        ))
+        .can_sleep(false);
+    let robot = physics.bodies.insert(body);
+    let collider = match r.footprint {
+        Footprint::Box { length, width } => {
+            ColliderBuilder::cuboid(length as f32 / 2.0, width as f32 / 2.0)
+        }
+        Footprint::Circle { radius } => ColliderBuilder::ball(radius as f32),
+    }
+    .density(0.0)
+    .friction(BODY_FRICTION);
+    let robot_collider = physics
+        .colliders
+        .insert_with_parent(collider, robot, &mut physics.bodies);
+    (robot, robot_collider)
+}
+
+/// The obstacles' solids, fixed to the ground.
+fn insert_obstacles(physics: &mut PhysicsWorld, world: &World) {
+    let ground = physics.bodies.insert(RigidBodyBuilder::fixed());
+    for solid in world.spec.obstacles.iter().flat_map(geometry::solids) {
+        let builder = match solid {
+            Solid::Rectangle {
+                centre,
+                half,
+                angle,
+            } => ColliderBuilder::cuboid(half[0] as f32, half[1] as f32)
+                .translation(vec2(centre[0], centre[1]))
+                .rotation(angle as f32),
+            Solid::Disc { centre, radius } => {
+                ColliderBuilder::ball(radius as f32).translation(vec2(centre[0], centre[1]))
+            }
+        };
+        physics
+            .colliders
+            .insert_with_parent(builder, ground, &mut physics.bodies);
+    }
+}
+
+/// The disturbances the physics applies: friction zones, pushes by
+/// physics step, and the actuator delay in steps.
+struct Disturbances {
+    zones: Vec<(Vec<parry2d::math::Vector>, f64)>,
+    pushes: Vec<Push>,
+    delay_steps: usize,
+}
+
+impl Disturbances {
+    fn of(world: &World) -> Self {
+        let dt = world.spec.sim.dt;
+        let mut zones = Vec::new();
+        let mut pushes = Vec::new();
+        let mut delay_steps = 0;
+        for d in &world.spec.disturbances {
+            match d {
+                DisturbanceSpec::FrictionZone { polygon, friction } => zones.push((
+                    polygon
+                        .iter()
+                        .map(|p| parry2d::math::Vector::new(p[0] as f32, p[1] as f32))
+                        .collect(),
+                    *friction,
+                )),
+                DisturbanceSpec::Impulse {
+                    time,
+                    impulse,
+                    angular,
+                } => pushes.push(Push {
+                    step: (time / dt).round() as u64,
+                    impulse: vec2(impulse[0], impulse[1]),
+                    angular: *angular as f32,
+                }),
+                DisturbanceSpec::ActuatorDelay { delay } => {
+                    delay_steps = (delay / dt).round() as usize
+                }
+                DisturbanceSpec::SensorNoise(_) => {}
+            }
+        }
+        pushes.sort_by_key(|p| p.step);
+        Disturbances {
+            zones,
+            pushes,
+            delay_steps,
+        }
     }
 }

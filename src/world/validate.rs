@@ -732,27 +732,49 @@ fn sensor_noise(
     if *delay > 0.0 {
         c.multiple(&f("delay"), *delay, dt, "sim.dt")?;
     }
-    if *encoder_ticks < 0 {
-        return Err(c.error(&f("encoder_ticks"), encoder_ticks, "must not be negative"));
+    encoder(c, &f("encoder_ticks"), *encoder_ticks)?;
+    pose_period(c, &f("pose_rate"), *pose_rate, dt)?;
+    for (i, dropout) in dropouts.iter().enumerate() {
+        self::dropout(
+            c,
+            &format!("disturbances[{k}].dropouts[{i}]"),
+            dropout,
+            timeout,
+        )?;
     }
-    if *encoder_ticks > MAX_ENCODER_TICKS {
+    Ok(())
+}
+
+/// Encoder ticks per revolution: 0 (no quantization) up to
+/// [`MAX_ENCODER_TICKS`].
+fn encoder(c: &Checker, field: &str, encoder_ticks: i64) -> Result<(), WorldError> {
+    if encoder_ticks < 0 {
+        return Err(c.error(field, encoder_ticks, "must not be negative"));
+    }
+    if encoder_ticks > MAX_ENCODER_TICKS {
         return Err(c.error(
-            &f("encoder_ticks"),
+            field,
             encoder_ticks,
             format!("is implausibly large (above {MAX_ENCODER_TICKS} per revolution)"),
         ));
     }
-    if *pose_rate > 1.0 / dt {
+    Ok(())
+}
+
+/// A pose-fix rate at most the physics rate, its period a whole number of
+/// physics steps.
+fn pose_period(c: &Checker, field: &str, pose_rate: f64, dt: f64) -> Result<(), WorldError> {
+    if pose_rate > 1.0 / dt {
         return Err(c.error(
-            &f("pose_rate"),
+            field,
             pose_rate,
             format!("is above the physics rate 1/sim.dt = {} Hz", 1.0 / dt),
         ));
     }
     let period_steps = 1.0 / (pose_rate * dt);
-    if *pose_rate > 0.0 && (period_steps - period_steps.round()).abs() > 1e-6 * period_steps {
+    if pose_rate > 0.0 && (period_steps - period_steps.round()).abs() > 1e-6 * period_steps {
         return Err(c.error(
-            &f("pose_rate"),
+            field,
             pose_rate,
             format!(
                 "its period {:.6} s is not a whole number of sim.dt = {dt} s",
@@ -760,24 +782,33 @@ fn sensor_noise(
             ),
         ));
     }
-    for (i, dropout) in dropouts.iter().enumerate() {
-        let g = |name: &str| format!("disturbances[{k}].dropouts[{i}].{name}");
-        if SensorKind::named(&dropout.sensor).is_none() {
-            return Err(c.error(
-                &g("sensor"),
-                format!("{:?}", dropout.sensor),
-                "must be \"pose\", \"odometry\" or \"imu\"",
-            ));
-        }
-        c.non_negative(&g("start"), dropout.start)?;
-        c.positive(&g("duration"), dropout.duration)?;
-        if dropout.start > timeout {
-            return Err(c.error(
-                &g("start"),
-                dropout.start,
-                format!("comes after goal.timeout = {timeout} s"),
-            ));
-        }
+    Ok(())
+}
+
+/// One dropout: a known sensor, from a time within the run, for a positive
+/// duration; `field` is its dotted path.
+fn dropout(
+    c: &Checker,
+    field: &str,
+    dropout: &super::DropoutSpec,
+    timeout: f64,
+) -> Result<(), WorldError> {
+    let g = |name: &str| format!("{field}.{name}");
+    if SensorKind::named(&dropout.sensor).is_none() {
+        return Err(c.error(
+            &g("sensor"),
+            format!("{:?}", dropout.sensor),
+            "must be \"pose\", \"odometry\" or \"imu\"",
+        ));
+    }
+    c.non_negative(&g("start"), dropout.start)?;
+    c.positive(&g("duration"), dropout.duration)?;
+    if dropout.start > timeout {
+        return Err(c.error(
+            &g("start"),
+            dropout.start,
+            format!("comes after goal.timeout = {timeout} s"),
+        ));
     }
     Ok(())
 }
