@@ -12,7 +12,7 @@ use rayon::prelude::*;
 use itersteer::record::output::write_atomically;
 use itersteer::scenario::results::{SweepResults, FORMAT};
 use itersteer::scenario::sweep::{
-    parse_seeds, parse_set, run_case, world_files, RecordPolicy, Shard, Sweep,
+    parse_seeds, parse_set, run_case, world_files, Case, CaseResult, RecordPolicy, Shard, Sweep,
 };
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -77,21 +77,7 @@ fn write_reports(report: &SweepResults, json: &[PathBuf], junit: Option<&PathBuf
 }
 
 pub fn run(args: SweepArgs) -> Result<u8> {
-    let mut files = Vec::new();
-    for path in &args.worlds {
-        files.extend(world_files(path)?);
-    }
-    let seeds = args.seeds.as_deref().map(parse_seeds).transpose()?;
-    let sets = args
-        .sets
-        .iter()
-        .map(|s| parse_set(s))
-        .collect::<Result<Vec<_>, _>>()?;
-    let shard = args.shard.as_deref().map(Shard::parse).transpose()?;
-    if args.jobs == Some(0) {
-        anyhow::bail!("--jobs 0: needs at least one job");
-    }
-    let sweep = Sweep::new(&files, &sets, seeds.as_deref())?;
+    let (sweep, shard) = plan_sweep(&args)?;
     let cases: Vec<_> = sweep
         .cases
         .iter()
@@ -112,42 +98,11 @@ pub fn run(args: SweepArgs) -> Result<u8> {
         .num_threads(jobs)
         .build()
         .context("cannot start the worker threads")?;
-    let bar = if args.quiet {
-        ProgressBar::hidden()
-    } else {
-        let bar =
-            ProgressBar::with_draw_target(Some(cases.len() as u64), ProgressDrawTarget::stderr());
-        bar.set_style(
-            ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} runs, {msg}")
-                .unwrap_or_else(|_| ProgressStyle::default_bar())
-                .progress_chars("=> "),
-        );
-        bar
-    };
+    let bar = progress_bar(args.quiet, cases.len());
     let interrupted = super::interrupt_flag()?;
     let stop = || interrupted.load(Ordering::SeqCst);
-    let failed = std::sync::atomic::AtomicUsize::new(0);
     let started = Instant::now();
-    let results: Vec<_> = pool.install(|| {
-        cases
-            .par_iter()
-            // After Ctrl-C the runs under way end as interrupted; the rest
-            // do not start, and the report holds what ran.
-            .filter(|_| !stop())
-            .map(|case| {
-                let r = run_case(&sweep.worlds[case.variant], case, policy, &args.out, &stop);
-                if !r.ok {
-                    failed.fetch_add(1, Ordering::Relaxed);
-                }
-                bar.set_message(format!(
-                    "{} not as expected",
-                    failed.load(Ordering::Relaxed)
-                ));
-                bar.inc(1);
-                r
-            })
-            .collect()
-    });
+    let results = pool.install(|| run_cases(&sweep, &cases, policy, &args.out, &stop, &bar));
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
     let report = SweepResults {
@@ -160,15 +115,7 @@ pub fn run(args: SweepArgs) -> Result<u8> {
     json.extend(args.json.clone());
     write_reports(&report, &json, args.junit.as_ref())?;
     print!("{}", report.table());
-    let simulated: f64 = report.cases.iter().map(|c| c.duration).sum();
-    eprintln!(
-        "{} runs in {wall:.1} s on {jobs} jobs: {:.1} runs per minute, {:.0} s simulated ({:.1}x real time); results in {}",
-        report.cases.len(),
-        report.cases.len() as f64 / wall.max(1e-9) * 60.0,
-        simulated,
-        simulated / wall.max(1e-9),
-        args.out.join("results.json").display()
-    );
+    speed_line(&report, wall, jobs, &args.out);
     Ok(if stop() {
         super::EXIT_INTERRUPTED
     } else if report.ok() {
@@ -176,6 +123,84 @@ pub fn run(args: SweepArgs) -> Result<u8> {
     } else {
         3
     })
+}
+
+/// Runs `cases` on the current thread pool, counting on `bar` the ones
+/// that did not do what their world expects.
+fn run_cases(
+    sweep: &Sweep,
+    cases: &[&Case],
+    policy: RecordPolicy,
+    out: &std::path::Path,
+    stop: &(dyn Fn() -> bool + Sync),
+    bar: &ProgressBar,
+) -> Vec<CaseResult> {
+    let failed = std::sync::atomic::AtomicUsize::new(0);
+    cases
+        .par_iter()
+        // After Ctrl-C the runs under way end as interrupted; the rest
+        // do not start, and the report holds what ran.
+        .filter(|_| !stop())
+        .map(|case| {
+            let r = run_case(&sweep.worlds[case.variant], case, policy, out, stop);
+            if !r.ok {
+                failed.fetch_add(1, Ordering::Relaxed);
+            }
+            bar.set_message(format!(
+                "{} not as expected",
+                failed.load(Ordering::Relaxed)
+            ));
+            bar.inc(1);
+            r
+        })
+        .collect()
+}
+
+/// The sweep the arguments describe, and the shard of it to run.
+fn plan_sweep(args: &SweepArgs) -> Result<(Sweep, Option<Shard>)> {
+    let mut files = Vec::new();
+    for path in &args.worlds {
+        files.extend(world_files(path)?);
+    }
+    let seeds = args.seeds.as_deref().map(parse_seeds).transpose()?;
+    let sets = args
+        .sets
+        .iter()
+        .map(|s| parse_set(s))
+        .collect::<Result<Vec<_>, _>>()?;
+    let shard = args.shard.as_deref().map(Shard::parse).transpose()?;
+    if args.jobs == Some(0) {
+        anyhow::bail!("--jobs 0: needs at least one job");
+    }
+    let sweep = Sweep::new(&files, &sets, seeds.as_deref())?;
+    Ok((sweep, shard))
+}
+
+/// A progress bar of `len` runs on stderr, hidden when `quiet`.
+fn progress_bar(quiet: bool, len: usize) -> ProgressBar {
+    if quiet {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(Some(len as u64), ProgressDrawTarget::stderr());
+    bar.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} runs, {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar
+}
+
+/// The closing line on stderr: runs, wall time and speed.
+fn speed_line(report: &SweepResults, wall: f64, jobs: usize, out: &std::path::Path) {
+    let simulated: f64 = report.cases.iter().map(|c| c.duration).sum();
+    eprintln!(
+        "{} runs in {wall:.1} s on {jobs} jobs: {:.1} runs per minute, {:.0} s simulated ({:.1}x real time); results in {}",
+        report.cases.len(),
+        report.cases.len() as f64 / wall.max(1e-9) * 60.0,
+        simulated,
+        simulated / wall.max(1e-9),
+        out.join("results.json").display()
+    );
 }
 
 /// Merge the results of sweep shards into one JSON and JUnit report.
