@@ -212,72 +212,14 @@ impl Path {
             }
         }
         let points: Vec<Point2<f64>> = waypoints.iter().map(|w| Point2::new(w[0], w[1])).collect();
-        let chords = if closed { count } else { count - 1 };
-        for i in 0..chords {
-            let next = (i + 1) % count;
-            let distance = (points[next] - points[i]).norm();
-            if distance < MIN_WAYPOINT_SPACING {
-                return Err(PathError::TooClose {
-                    index: i,
-                    next,
-                    distance,
-                });
-            }
-        }
-        let corners: Vec<usize> = if closed {
-            (0..count).collect()
-        } else {
-            (1..count - 1).collect()
-        };
-        for index in corners {
-            let prev = points[(index + count - 1) % count];
-            let next = points[(index + 1) % count];
-            let incoming = points[index] - prev;
-            let outgoing = next - points[index];
-            let cos =
-                (incoming.dot(&outgoing) / (incoming.norm() * outgoing.norm())).clamp(-1.0, 1.0);
-            let angle_deg = cos.acos().to_degrees();
-            if angle_deg > MAX_TURN_DEG {
-                return Err(PathError::DoublesBack { index, angle_deg });
-            }
-        }
+        check_spacing_and_turns(&points, closed)?;
         let pieces = spline::build(&points, closed);
-        for (index, piece) in pieces.iter().enumerate() {
-            let min_speed = (0..=64)
-                .map(|k| piece.dr(piece.h * k as f64 / 64.0).norm())
-                .fold(f64::INFINITY, f64::min);
-            // In the chord-length parameter |r'| is about 1; far below it is a cusp.
-            if min_speed.is_nan() || min_speed <= 0.05 {
-                return Err(PathError::Cusp {
-                    index,
-                    next: (index + 1) % count,
-                });
-            }
-        }
+        check_cusps(&pieces, count)?;
         let length = pieces.last().map_or(0.0, |p| p.s0 + p.table[spline::SUB]);
         let mut knot_s: Vec<f64> = pieces.iter().map(|p| p.s0).collect();
         knot_s.push(length);
 
-        let mut index_points = Vec::new();
-        let mut index_s = Vec::new();
-        let mut index_at = Vec::new();
-        for (i, piece) in pieces.iter().enumerate() {
-            let piece_len = piece.table[spline::SUB];
-            let n = ((piece_len / INDEX_SPACING).ceil() as usize).max(8);
-            for k in 0..n {
-                let ds = piece_len * k as f64 / n as f64;
-                let u = piece.u_at(ds);
-                let p = piece.r(u);
-                index_points.push(Point2::new(p.x, p.y));
-                index_s.push(piece.s0 + ds);
-                index_at.push((i, u));
-            }
-        }
-        let last = pieces.last().expect("at least one piece");
-        let end = last.r(last.h);
-        index_points.push(Point2::new(end.x, end.y));
-        index_s.push(length);
-        index_at.push((pieces.len() - 1, last.h));
+        let (index_points, index_s, index_at) = arc_length_index(&pieces, length);
         let blocks = bounding_circles(&index_points);
         let vertices = index_points
             .iter()
@@ -778,6 +720,88 @@ impl Path {
             })
             .collect()
     }
+}
+
+/// No two consecutive waypoints closer than [`MIN_WAYPOINT_SPACING`], no
+/// turn at a waypoint sharper than [`MAX_TURN_DEG`].
+fn check_spacing_and_turns(points: &[Point2<f64>], closed: bool) -> Result<(), PathError> {
+    let count = points.len();
+    let chords = if closed { count } else { count - 1 };
+    for i in 0..chords {
+        let next = (i + 1) % count;
+        let distance = (points[next] - points[i]).norm();
+        if distance < MIN_WAYPOINT_SPACING {
+            return Err(PathError::TooClose {
+                index: i,
+                next,
+                distance,
+            });
+        }
+    }
+    let corners: Vec<usize> = if closed {
+        (0..count).collect()
+    } else {
+        (1..count - 1).collect()
+    };
+    for index in corners {
+        let prev = points[(index + count - 1) % count];
+        let next = points[(index + 1) % count];
+        let incoming = points[index] - prev;
+        let outgoing = next - points[index];
+        let cos = (incoming.dot(&outgoing) / (incoming.norm() * outgoing.norm())).clamp(-1.0, 1.0);
+        let angle_deg = cos.acos().to_degrees();
+        if angle_deg > MAX_TURN_DEG {
+            return Err(PathError::DoublesBack { index, angle_deg });
+        }
+    }
+    Ok(())
+}
+
+/// No piece of the spline whose parametric speed nearly vanishes: a cusp.
+fn check_cusps(pieces: &[spline::Piece], count: usize) -> Result<(), PathError> {
+    for (index, piece) in pieces.iter().enumerate() {
+        let min_speed = (0..=64)
+            .map(|k| piece.dr(piece.h * k as f64 / 64.0).norm())
+            .fold(f64::INFINITY, f64::min);
+        // In the chord-length parameter |r'| is about 1; far below it is a cusp.
+        if min_speed.is_nan() || min_speed <= 0.05 {
+            return Err(PathError::Cusp {
+                index,
+                next: (index + 1) % count,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The points of the projection index, every [`INDEX_SPACING`] or closer
+/// (at least 8 per piece) and at the end: their positions, arc lengths and
+/// `(piece, u)`.
+fn arc_length_index(
+    pieces: &[spline::Piece],
+    length: f64,
+) -> (Vec<Point2<f64>>, Vec<f64>, Vec<(usize, f64)>) {
+    let mut index_points = Vec::new();
+    let mut index_s = Vec::new();
+    let mut index_at = Vec::new();
+    for (i, piece) in pieces.iter().enumerate() {
+        let piece_len = piece.table[spline::SUB];
+        let n = ((piece_len / INDEX_SPACING).ceil() as usize).max(8);
+        for k in 0..n {
+            let ds = piece_len * k as f64 / n as f64;
+            let u = piece.u_at(ds);
+            let p = piece.r(u);
+            index_points.push(Point2::new(p.x, p.y));
+            index_s.push(piece.s0 + ds);
+            index_at.push((i, u));
+        }
+    }
+    let last = pieces.last().expect("at least one piece");
+    let end = last.r(last.h);
+    index_points.push(Point2::new(end.x, end.y));
+    index_s.push(length);
+    index_at.push((pieces.len() - 1, last.h));
+    (index_points, index_s, index_at)
 }
 
 #[cfg(test)]
