@@ -819,32 +819,8 @@ pub fn plan(request: &PlanRequest, settings: &PlannerSettings) -> Result<Plan, P
     let max_steps = settings.max_steps.saturating_sub(prefix_steps).max(1);
 
     let trivial = lower_bound(&problem, settings.tolerance);
-    let (lb, continuous_time, (guess, guess_source)) = match settings.method {
-        // The continuous-time bound is rigorous, so the search starts there.
-        Method::Certified => match continuous_lower_bound(&problem, settings.tolerance) {
-            Some((bound, t)) if trivial > 0 => {
-                let lb = bound.max(trivial);
-                // A hint (the previous plan's steps left) knows the gap
-                // between the bound and the sampled optimum, which grows
-                // with Ts.
-                let guess = match request.kf_hint {
-                    Some(h) if h > lb => (h, GuessSource::Hint),
-                    _ => (lb, GuessSource::LowerBound),
-                };
-                (lb, Some(t), guess)
-            }
-            _ => (trivial, None, first_guess(request, None, trivial)),
-        },
-        Method::Lp => {
-            let t = if settings.continuous_time_hint && request.kf_hint.is_none() {
-                min_time(start, request.goal, &limits)
-            } else {
-                None
-            };
-            (trivial, t, first_guess(request, t, trivial))
-        }
-    };
-
+    let (lb, continuous_time, (guess, guess_source)) =
+        bounds_and_guess(request, settings, &problem, start, &limits, trivial);
     let mut prober = Prober {
         problem: &problem,
         settings,
@@ -854,30 +830,14 @@ pub fn plan(request: &PlanRequest, settings: &PlannerSettings) -> Result<Plan, P
     let (kf_star, mut jerk, minimality, first_guess) = if lb == 0 {
         (0, Vec::new(), Minimality::ZeroSteps, 0)
     } else {
-        if lb > max_steps && trivial <= max_steps {
-            // Only the continuous-time bound rules the horizons out: say so
-            // as the LP search would, with the least violation at the cap.
-            return Err(match prober.one(max_steps) {
-                Ok(Feasibility::Infeasible { violation, .. }) => {
-                    no_feasible_horizon(settings, request.ts, violation, prober.lp_solves())
-                }
-                Ok(Feasibility::Feasible { .. }) => PlanError::BoundContradicted {
-                    kf: max_steps,
-                    lower_bound: lb,
-                },
-                Err(SearchError::Plan(e)) => e,
-                Err(SearchError::Exhausted(v)) => {
-                    no_feasible_horizon(settings, request.ts, v, prober.lp_solves())
-                }
-            });
-        }
         if lb > max_steps {
-            return Err(PlanError::HorizonTooShort {
-                max_steps: settings.max_steps,
-                horizon: settings.max_steps as f64 * request.ts,
-                ts: request.ts,
-                lower_bound: lb + prefix_steps,
-            });
+            return Err(beyond_max_steps(
+                &mut prober,
+                request,
+                lb,
+                trivial,
+                prefix_steps,
+            ));
         }
         let g = guess.clamp(lb, max_steps);
         let (kf, jerk, minimality) = decide(&mut prober, lb, g, max_steps)?;
@@ -903,6 +863,79 @@ pub fn plan(request: &PlanRequest, settings: &PlannerSettings) -> Result<Plan, P
         stats.smoothing = Some(probe);
     }
     Ok(prepared.assemble(request, jerk, kf_star, stats))
+}
+
+/// The lower bound on `kf*`, the continuous-time minimum when known, and
+/// the first guess with where it came from.
+fn bounds_and_guess(
+    request: &PlanRequest,
+    settings: &PlannerSettings,
+    problem: &SampledProblem,
+    start: State,
+    limits: &Limits,
+    trivial: usize,
+) -> (usize, Option<f64>, (usize, GuessSource)) {
+    match settings.method {
+        // The continuous-time bound is rigorous, so the search starts there.
+        Method::Certified => match continuous_lower_bound(problem, settings.tolerance) {
+            Some((bound, t)) if trivial > 0 => {
+                let lb = bound.max(trivial);
+                // A hint (the previous plan's steps left) knows the gap
+                // between the bound and the sampled optimum, which grows
+                // with Ts.
+                let guess = match request.kf_hint {
+                    Some(h) if h > lb => (h, GuessSource::Hint),
+                    _ => (lb, GuessSource::LowerBound),
+                };
+                (lb, Some(t), guess)
+            }
+            _ => (trivial, None, first_guess(request, None, trivial)),
+        },
+        Method::Lp => {
+            let t = if settings.continuous_time_hint && request.kf_hint.is_none() {
+                min_time(start, request.goal, limits)
+            } else {
+                None
+            };
+            (trivial, t, first_guess(request, t, trivial))
+        }
+    }
+}
+
+/// The error for a lower bound `lb` beyond the `max_steps` the settings
+/// leave after a recovery's `prefix_steps`: where only the continuous-time
+/// bound rules the horizons out, the least violation at the cap, as the
+/// LP search would say it.
+fn beyond_max_steps(
+    prober: &mut Prober,
+    request: &PlanRequest,
+    lb: usize,
+    trivial: usize,
+    prefix_steps: usize,
+) -> PlanError {
+    let settings = prober.settings;
+    let max_steps = settings.max_steps.saturating_sub(prefix_steps).max(1);
+    if trivial > max_steps {
+        return PlanError::HorizonTooShort {
+            max_steps: settings.max_steps,
+            horizon: settings.max_steps as f64 * request.ts,
+            ts: request.ts,
+            lower_bound: lb + prefix_steps,
+        };
+    }
+    match prober.one(max_steps) {
+        Ok(Feasibility::Infeasible { violation, .. }) => {
+            no_feasible_horizon(settings, request.ts, violation, prober.lp_solves())
+        }
+        Ok(Feasibility::Feasible { .. }) => PlanError::BoundContradicted {
+            kf: max_steps,
+            lower_bound: lb,
+        },
+        Err(SearchError::Plan(e)) => e,
+        Err(SearchError::Exhausted(v)) => {
+            no_feasible_horizon(settings, request.ts, v, prober.lp_solves())
+        }
+    }
 }
 
 /// `kf*`, its jerk and how `kf* − 1` is known infeasible: the first

@@ -219,7 +219,11 @@ impl Path {
         let mut knot_s: Vec<f64> = pieces.iter().map(|p| p.s0).collect();
         knot_s.push(length);
 
-        let (index_points, index_s, index_at) = arc_length_index(&pieces, length);
+        let ArcIndex {
+            points: index_points,
+            s: index_s,
+            at: index_at,
+        } = arc_length_index(&pieces, length);
         let blocks = bounding_circles(&index_points);
         let vertices = index_points
             .iter()
@@ -780,7 +784,7 @@ fn check_cusps(pieces: &[spline::Piece], count: usize) -> Result<(), PathError> 
 fn arc_length_index(
     pieces: &[spline::Piece],
     length: f64,
-) -> (Vec<Point2<f64>>, Vec<f64>, Vec<(usize, f64)>) {
+) -> ArcIndex {
     let mut index_points = Vec::new();
     let mut index_s = Vec::new();
     let mut index_at = Vec::new();
@@ -801,7 +805,18 @@ fn arc_length_index(
     index_points.push(Point2::new(end.x, end.y));
     index_s.push(length);
     index_at.push((pieces.len() - 1, last.h));
-    (index_points, index_s, index_at)
+    ArcIndex {
+        points: index_points,
+        s: index_s,
+        at: index_at,
+    }
+}
+
+/// The projection index's points, their arc lengths (m) and `(piece, u)`.
+struct ArcIndex {
+    points: Vec<Point2<f64>>,
+    s: Vec<f64>,
+    at: Vec<(usize, f64)>,
 }
 
 #[cfg(test)]
