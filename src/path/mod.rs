@@ -781,10 +781,7 @@ fn check_cusps(pieces: &[spline::Piece], count: usize) -> Result<(), PathError> 
 /// The points of the projection index, every [`INDEX_SPACING`] or closer
 /// (at least 8 per piece) and at the end: their positions, arc lengths and
 /// `(piece, u)`.
-fn arc_length_index(
-    pieces: &[spline::Piece],
-    length: f64,
-) -> ArcIndex {
+fn arc_length_index(pieces: &[spline::Piece], length: f64) -> ArcIndex {
     let mut index_points = Vec::new();
     let mut index_s = Vec::new();
     let mut index_at = Vec::new();

@@ -3,6 +3,7 @@
 //! limits as dashed lines; the continuous-time curves between the samples
 //! with the samples as dots, so what happens between samples shows.
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -245,8 +246,6 @@ impl PlanFigure<'_> {
     {
         let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         let (plan, l) = (self.plan, self.limits);
-        let ts = plan.trajectory.ts();
-        let states = plan.trajectory.states();
         let extremes = plan.continuous_extremes();
         let v = range(
             curve
@@ -287,6 +286,47 @@ impl PlanFigure<'_> {
             .label_style((FONT, 13))
             .draw()
             .map_err(e)?;
+        self.velocity_series(&mut chart, curve, t_end)?;
+        let peak = curve
+            .iter()
+            .max_by(|a, b| a.2.total_cmp(&b.2))
+            .map_or((0.0, 0.0), |c| (c.0, c.2));
+        let text = format!("max v between samples {:.4} m/s", extremes.v_max);
+        mark(&mut chart, peak, text, t_end, label_lift)?;
+        chart
+            .draw_secondary_series(LineSeries::new(
+                curve.iter().map(|c| (c.0, c.1)),
+                POSITION.stroke_width(2),
+            ))
+            .map_err(e)?
+            .label("position s (right axis)")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], POSITION.stroke_width(2)));
+        chart
+            .configure_series_labels()
+            .position(lower_legend)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font((FONT, 13))
+            .draw()
+            .map_err(e)?;
+        Ok(())
+    }
+
+    /// The velocity: the curve, its samples, `v_max` and the cap along
+    /// the path, with their legend entries.
+    fn velocity_series<DB: DrawingBackend>(
+        &self,
+        chart: &mut Plane<'_, DB>,
+        curve: &[CurvePoint],
+        t_end: f64,
+    ) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        let (plan, l) = (self.plan, self.limits);
+        let ts = plan.trajectory.ts();
+        let states = plan.trajectory.states();
         chart
             .draw_series(LineSeries::new(
                 curve.iter().map(|c| (c.0, c.2)),
@@ -332,47 +372,38 @@ impl PlanFigure<'_> {
                 .label("cap(s(t))")
                 .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], CAP.stroke_width(2)));
         }
-        // The largest velocity between samples, marked and labelled.
-        let peak = curve
-            .iter()
-            .max_by(|a, b| a.2.total_cmp(&b.2))
-            .map_or((0.0, 0.0), |c| (c.0, c.2));
-        chart
-            .draw_series([
-                Cross::new(peak, 6, BLACK.stroke_width(2)).into_dyn(),
-                Text::new(
-                    format!("max v between samples {:.4} m/s", extremes.v_max),
-                    (peak.0, peak.1 + label_lift),
-                    TextStyle::from((FONT, 13).into_font()).pos(Pos::new(
-                        if peak.0 > t_end / 2.0 {
-                            HPos::Right
-                        } else {
-                            HPos::Left
-                        },
-                        VPos::Bottom,
-                    )),
-                )
-                .into_dyn(),
-            ])
-            .map_err(e)?;
-        chart
-            .draw_secondary_series(LineSeries::new(
-                curve.iter().map(|c| (c.0, c.1)),
-                POSITION.stroke_width(2),
-            ))
-            .map_err(e)?
-            .label("position s (right axis)")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], POSITION.stroke_width(2)));
-        chart
-            .configure_series_labels()
-            .position(lower_legend)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font((FONT, 13))
-            .draw()
-            .map_err(e)?;
         Ok(())
     }
+}
+
+/// A chart on plain `f64` axes.
+type Plane<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// A cross at `at` with `text` above it by `lift`, on the side of the
+/// chart (`0..t_end`) with more room.
+fn mark<DB: DrawingBackend>(
+    chart: &mut Plane<'_, DB>,
+    at: (f64, f64),
+    text: String,
+    t_end: f64,
+    lift: f64,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let side = if at.0 > t_end / 2.0 {
+        HPos::Right
+    } else {
+        HPos::Left
+    };
+    let style = TextStyle::from((FONT, 13).into_font()).pos(Pos::new(side, VPos::Bottom));
+    chart
+        .draw_series([
+            Cross::new(at, 6, BLACK.stroke_width(2)).into_dyn(),
+            Text::new(text, (at.0, at.1 + lift), style).into_dyn(),
+        ])
+        .map_err(|e| e.to_string())?;
+    Ok(())
 }
 
 impl Figure for PlanFigure<'_> {
