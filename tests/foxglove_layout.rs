@@ -24,8 +24,15 @@ fn recording() -> (BTreeMap<String, MessageDescriptor>, DynamicMessage) {
         ..RecordSettings::default()
     };
     let world = World::default_world();
-    run_to_file(&world, RunOptions::default(), &path, settings, &mut NullRecorder, &|| false)
-        .unwrap();
+    run_to_file(
+        &world,
+        RunOptions::default(),
+        &path,
+        settings,
+        &mut NullRecorder,
+        &|| false,
+    )
+    .unwrap();
     let bytes = std::fs::read(&path).unwrap();
     let mut channels = BTreeMap::new();
     let mut tf = None;
@@ -93,7 +100,10 @@ fn the_foxglove_layout_names_only_recorded_topics_and_fields() {
     let mut in_tree = BTreeSet::new();
     panels(&layout["layout"], &mut in_tree);
     let configured: BTreeSet<String> = configs.keys().cloned().collect();
-    assert_eq!(in_tree, configured, "the tree and configById list the same panels");
+    assert_eq!(
+        in_tree, configured,
+        "the tree and configById list the same panels"
+    );
 
     let (channels, tf) = recording();
     let mut plotted = 0;
@@ -102,7 +112,10 @@ fn the_foxglove_layout_names_only_recorded_topics_and_fields() {
         match kind {
             "3D" => {
                 for topic in config["topics"].as_object().unwrap().keys() {
-                    assert!(channels.contains_key(topic), "{id}: {topic} is not recorded");
+                    assert!(
+                        channels.contains_key(topic),
+                        "{id}: {topic} is not recorded"
+                    );
                 }
                 let frame = config["followTf"].as_str().unwrap();
                 let tf = tf.get_field_by_name("transforms").unwrap();
@@ -112,10 +125,17 @@ fn the_foxglove_layout_names_only_recorded_topics_and_fields() {
                     .iter()
                     .map(|t| {
                         let t = t.as_message().unwrap();
-                        t.get_field_by_name("child_frame_id").unwrap().as_str().unwrap().to_string()
+                        t.get_field_by_name("child_frame_id")
+                            .unwrap()
+                            .as_str()
+                            .unwrap()
+                            .to_string()
                     })
                     .collect();
-                assert!(children.iter().any(|c| c == frame), "{frame} not in /tf: {children:?}");
+                assert!(
+                    children.iter().any(|c| c == frame),
+                    "{frame} not in /tf: {children:?}"
+                );
             }
             "Plot" => {
                 for series in config["paths"].as_array().unwrap() {
@@ -124,7 +144,10 @@ fn the_foxglove_layout_names_only_recorded_topics_and_fields() {
                     let kind = field_kind(&channels[topic], field)
                         .unwrap_or_else(|e| panic!("{id}: {path}: {e}"));
                     assert!(
-                        matches!(kind, Kind::Double | Kind::Float | Kind::Uint32 | Kind::Int64),
+                        matches!(
+                            kind,
+                            Kind::Double | Kind::Float | Kind::Uint32 | Kind::Int64
+                        ),
                         "{id}: {path} is a {kind:?}, not a number"
                     );
                     plotted += 1;
@@ -132,7 +155,10 @@ fn the_foxglove_layout_names_only_recorded_topics_and_fields() {
             }
             "Table" => {
                 let topic = config["topicPath"].as_str().unwrap();
-                assert!(channels.contains_key(topic), "{id}: {topic} is not recorded");
+                assert!(
+                    channels.contains_key(topic),
+                    "{id}: {topic} is not recorded"
+                );
             }
             "RosOut" => {
                 let topic = config["topicToRender"].as_str().unwrap();

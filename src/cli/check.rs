@@ -124,8 +124,8 @@ pub fn run(args: CheckArgs) -> Result<()> {
         write_envelope(&world, file)?;
     }
     match args.format {
-        Format::Text => print!("{}", text(&world, &summary)),
-        Format::Json => println!("{}", serde_json::to_string_pretty(&summary)?),
+        Format::Text => super::print_out(&text(&world, &summary)),
+        Format::Json => super::print_out(&(serde_json::to_string_pretty(&summary)? + "\n")),
     }
     Ok(())
 }

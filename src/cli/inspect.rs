@@ -148,9 +148,9 @@ pub fn run(args: InspectArgs) -> Result<()> {
         verify(&bytes, &inspection).with_context(|| name.clone())?;
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&inspection)?);
+        super::print_out(&(serde_json::to_string_pretty(&inspection)? + "\n"));
     } else {
-        print!("{}", text(&name, &inspection));
+        super::print_out(&text(&name, &inspection));
     }
     Ok(())
 }

@@ -3,6 +3,7 @@
 //! code 1; clap's own usage errors exit with 2.
 
 mod check;
+mod diff;
 mod inspect;
 mod plan;
 mod report;
@@ -43,6 +44,9 @@ enum Command {
     Merge(sweep::MergeArgs),
     /// Draw a recorded run as a self-contained HTML page, or one SVG or PNG.
     Report(report::ReportArgs),
+    /// Compare two recordings of the same world as a replanning-behaviour
+    /// regression (exit 0 the same within tolerances, 3 not).
+    Diff(diff::DiffArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -55,6 +59,7 @@ pub fn main() -> ExitCode {
         Command::Sweep(args) => sweep::run(args),
         Command::Merge(args) => sweep::merge(args),
         Command::Report(args) => report::run(args).map(|()| 0),
+        Command::Diff(args) => diff::run(args),
     };
     match result {
         Ok(code) => ExitCode::from(code),
@@ -63,6 +68,16 @@ pub fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// Writes `text` to stdout. A reader that closed early (`| head`) wants no
+/// more: a broken pipe ends the output quietly, not in a panic.
+pub fn print_out(text: &str) {
+    use std::io::Write as _;
+    let mut stdout = std::io::stdout().lock();
+    let _ = stdout
+        .write_all(text.as_bytes())
+        .and_then(|()| stdout.flush());
 }
 
 /// Exit code of a run stopped by Ctrl-C: 128 + SIGINT, as shells report it.

@@ -707,7 +707,7 @@ fn emit(args: &PlanArgs, text: &str) -> Result<()> {
             if text.is_empty() {
                 bail!("nothing to write");
             }
-            print!("{text}");
+            super::print_out(text);
         }
     }
     Ok(())

@@ -241,11 +241,11 @@ pub fn run(args: RunArgs) -> Result<u8> {
         let mut value = serde_json::to_value(&summary)?;
         // Wall-clock figures, kept out of the deterministic summary.
         value["timing"] = summary.timing.to_json();
-        println!("{}", serde_json::to_string_pretty(&value)?);
+        super::print_out(&(serde_json::to_string_pretty(&value)? + "\n"));
     } else if args.quiet {
-        println!("{}: {}", world.file, summary.verdict());
+        super::print_out(&format!("{}: {}\n", world.file, summary.verdict()));
     } else {
-        print!("{}", summary_text(&world.file, &summary));
+        super::print_out(&summary_text(&world.file, &summary));
     }
     Ok(match summary.outcome {
         Outcome::Interrupted { .. } => super::EXIT_INTERRUPTED,

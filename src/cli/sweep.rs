@@ -114,7 +114,7 @@ pub fn run(args: SweepArgs) -> Result<u8> {
     let mut json = vec![args.out.join("results.json")];
     json.extend(args.json.clone());
     write_reports(&report, &json, args.junit.as_ref())?;
-    print!("{}", report.table());
+    super::print_out(&report.table());
     speed_line(&report, wall, jobs, &args.out);
     Ok(if stop() {
         super::EXIT_INTERRUPTED
@@ -238,6 +238,6 @@ pub fn merge(args: MergeArgs) -> Result<u8> {
     }
     let merged = SweepResults::merge(&reports)?;
     write_reports(&merged, args.json.as_slice(), args.junit.as_ref())?;
-    print!("{}", merged.table());
+    super::print_out(&merged.table());
     Ok(if merged.ok() { 0 } else { 3 })
 }

@@ -18,6 +18,7 @@
 //! (viewers show 1970-01-01 00:00:00 as the start); never the wall clock.
 //! Root frame `world`, robot frame `base_link`.
 
+pub mod diff;
 pub mod inspect;
 pub mod messages;
 pub mod output;

@@ -90,8 +90,14 @@ pub struct EstimateSample {
 pub struct ReplanSample {
     /// Time, s.
     pub t: f64,
-    /// `planned`, `final_approach` or `failed`.
+    /// `planned`, `degraded`, `final_approach` or `failed`.
     pub outcome: String,
+    /// The plan's `kf*`, steps (0 without a plan).
+    pub kf_star: u32,
+    /// The plan's time to goal, s (0 without a plan).
+    pub tf: f64,
+    /// Whether the plan starts with a recovery from outside the limits.
+    pub recovery: bool,
 }
 
 /// A recorded run, as series.
@@ -339,6 +345,9 @@ fn add(log: &mut RunLog, topic: &str, t: f64, m: &DynamicMessage) {
         "/planner/stats" => log.replans.push(ReplanSample {
             t,
             outcome: text(m, "outcome"),
+            kf_star: field(m, "kf_star").and_then(|v| v.as_u32()).unwrap_or(0),
+            tf: f(m, "tf"),
+            recovery: !text(m, "recovery").is_empty(),
         }),
         "/planner/timing" => log.solve_times_ms.push(f(m, "solve_time_ms")),
         _ => {}
