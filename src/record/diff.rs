@@ -220,8 +220,10 @@ impl Figures {
         let count = |p: &dyn Fn(&super::read::ReplanSample) -> bool| {
             log.replans.iter().filter(|r| p(r)).count() as f64
         };
-        let largest = |x: &dyn Fn(&(f64, f64, f64, f64)) -> f64| {
-            log.tracking.iter().map(|t| x(t).abs()).fold(0.0, f64::max)
+        // Largest cross-track (0) or heading (1) error.
+        let largest = |i: usize| {
+            let error = |t: &(f64, f64, f64, f64)| [t.1, t.2][i].abs();
+            log.tracking.iter().map(error).fold(0.0, f64::max)
         };
         let mut ratios = [0.0; 3];
         for (i, ratio) in ratios.iter_mut().enumerate() {
@@ -237,8 +239,8 @@ impl Figures {
             recoveries: count(&|r| r.recovery),
             degraded: count(&|r| r.outcome == "degraded"),
             failures: count(&|r| r.outcome == "failed"),
-            cross_track: largest(&|t| t.1),
-            heading: largest(&|t| t.2),
+            cross_track: largest(0),
+            heading: largest(1),
             ratios,
             end: end_time(log),
         }
