@@ -167,6 +167,8 @@ fn the_foxglove_layout_names_only_recorded_topics_and_fields() {
             other => panic!("{id}: a {other} panel is not checked here"),
         }
     }
-    // v, a, j each against ± their limit, tracking errors, solve time.
-    assert!(plotted >= 3 * 5 + 3 + 1, "{plotted} plotted series");
+    // v, a, j (estimated, true, reference) each against ± their limit,
+    // three tracking errors, the solve time.
+    let expected = 3 * 5 + 3 + 1;
+    assert!(plotted >= expected, "{plotted} plotted series");
 }
