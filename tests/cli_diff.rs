@@ -134,3 +134,53 @@ fn bad_tolerances_and_files_are_refused_with_their_reason() {
         format!("error: {world}: not an MCAP file: it does not begin with the MCAP magic bytes\n")
     );
 }
+
+#[test]
+fn report_against_a_second_run_overlays_both() {
+    let (a, _) = record("overlay_a.mcap", "worlds/s_curve.toml", &[]);
+    let (b, _) = record(
+        "overlay_b.mcap",
+        "worlds/s_curve.toml",
+        &["supervisor.kind=trapezoid"],
+    );
+    let dir = a.parent().unwrap();
+    let svg = dir.join("overlay.svg");
+    let o = itersteer(&["report", p(&a), "--against", p(&b), "--out", p(&svg)]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    for (label, count) in [
+        (format!("top view: {} and {}", p(&a), p(&b)), 1),
+        (format!("{}: driven, replans as dots", p(&a)), 1),
+        (format!("{}: driven, replans as dots", p(&b)), 1),
+        (format!("(top {}, bottom {})", p(&a), p(&b)), 3),
+    ] {
+        assert_eq!(text.matches(label.as_str()).count(), count, "{label}");
+    }
+    for name in ["true v;", "true a;", "true j;"] {
+        assert!(text.contains(name), "{name}");
+    }
+    let html = dir.join("overlay.html");
+    let o = itersteer(&["report", p(&a), "--against", p(&b), "--out", p(&html)]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let page = std::fs::read_to_string(&html).unwrap();
+    assert!(page.contains("<figure id=\"overlay\">\n<svg"), "{page}");
+
+    let (other, _) = record("overlay_c.mcap", "worlds/corridor.toml", &[]);
+    let o = itersteer(&["report", p(&a), "--against", p(&other), "--out", p(&svg)]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(
+        stderr(&o),
+        format!(
+            "error: {} is world \"s-curve\", {} is world \"corridor\": --against overlays two recordings of the same world\n",
+            p(&a),
+            p(&other)
+        )
+    );
+    let world = "worlds/s_curve.toml";
+    let o = itersteer(&["report", p(&a), "--against", world, "--out", p(&svg)]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(
+        stderr(&o),
+        format!("error: {world}: not an MCAP file: it does not begin with the MCAP magic bytes\n")
+    );
+}

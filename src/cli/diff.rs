@@ -51,14 +51,8 @@ pub fn run(args: DiffArgs) -> Result<u8> {
     }
     let a = load(&args.a)?;
     let b = load(&args.b)?;
-    let (world_a, world_b) = (world(&a), world(&b));
-    if world_a != world_b {
-        bail!(
-            "{} is world \"{world_a}\", {} is world \"{world_b}\": diff compares two recordings of the same world",
-            args.a.display(),
-            args.b.display()
-        );
-    }
+    same_world(&args.a, &a, &args.b, &b, "diff compares")?;
+    let world_a = a.world().to_string();
     let tolerances = Tolerances::default()
         .time(args.time_tolerance)
         .steps(args.step_tolerance)
@@ -78,13 +72,24 @@ fn load(path: &PathBuf) -> Result<RunLog> {
     read(&bytes).with_context(|| format!("{}", path.display()))
 }
 
-/// The world a recording ran, from its `run` metadata.
-fn world(log: &RunLog) -> String {
-    log.metadata
-        .get("run")
-        .and_then(|m| m.get("world"))
-        .cloned()
-        .unwrap_or_default()
+/// An error unless recordings `a` and `b` ran the same world; `what`
+/// says what needs that (e.g. "diff compares").
+pub fn same_world(
+    a_path: &std::path::Path,
+    a: &RunLog,
+    b_path: &std::path::Path,
+    b: &RunLog,
+    what: &str,
+) -> Result<()> {
+    let (world_a, world_b) = (a.world(), b.world());
+    if world_a != world_b {
+        bail!(
+            "{} is world \"{world_a}\", {} is world \"{world_b}\": {what} two recordings of the same world",
+            a_path.display(),
+            b_path.display()
+        );
+    }
+    Ok(())
 }
 
 fn text(args: &DiffArgs, world: &str, c: &Comparison) -> String {

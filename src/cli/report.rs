@@ -7,6 +7,7 @@ use clap::Args;
 
 use itersteer::record::output::write_atomically;
 use itersteer::record::read;
+use itersteer::report::overlay::Overlay;
 use itersteer::report::{self, run_report, Format};
 
 /// Draw a recorded run: top view, v/a/j against the plan and the limits,
@@ -20,6 +21,11 @@ pub struct ReportArgs {
     /// FILE.svg or FILE.png.
     #[arg(long, value_name = "FILE.html|FILE.svg|FILE.png")]
     out: Option<PathBuf>,
+    /// Draw this second recording of the same world over the first: both
+    /// tracks in the top view, both runs' true v, a, j and replan instants
+    /// (what `itersteer diff` compares).
+    #[arg(long, value_name = "B.mcap")]
+    against: Option<PathBuf>,
 }
 
 pub fn run(args: ReportArgs) -> Result<()> {
@@ -41,13 +47,42 @@ pub fn run(args: ReportArgs) -> Result<()> {
         })?)
     };
     let name = args.file.display().to_string();
-    let bytes = std::fs::read(&args.file).with_context(|| format!("cannot read {name}"))?;
-    let log = read::read(&bytes).with_context(|| name.clone())?;
-    let contents = match format {
-        None => run_report::html(&log, &name)?.into_bytes(),
-        Some(format) => report::render(&run_report::Report(&log), format)?,
+    let log = load(&args.file)?;
+    let contents = match &args.against {
+        Some(other) => {
+            let other_name = other.display().to_string();
+            let other_log = load(other)?;
+            super::diff::same_world(&args.file, &log, other, &other_log, "--against overlays")?;
+            let overlay = Overlay {
+                a: (&log, &name),
+                b: (&other_log, &other_name),
+            };
+            match format {
+                None => overlay_page(&overlay)?.into_bytes(),
+                Some(format) => report::render(&overlay, format)?,
+            }
+        }
+        None => match format {
+            None => run_report::html(&log, &name)?.into_bytes(),
+            Some(format) => report::render(&run_report::Report(&log), format)?,
+        },
     };
     write_atomically(&out, &contents)?;
     eprintln!("wrote {}", out.display());
     Ok(())
+}
+
+fn load(path: &std::path::Path) -> Result<read::RunLog> {
+    let name = path.display();
+    let bytes = std::fs::read(path).with_context(|| format!("cannot read {name}"))?;
+    read::read(&bytes).with_context(|| name.to_string())
+}
+
+/// A self-contained page with the overlay as inline SVG.
+fn overlay_page(overlay: &Overlay) -> Result<String> {
+    let svg = String::from_utf8(report::render(overlay, Format::Svg)?)?;
+    let title = quick_xml::escape::escape(format!("{} against {}", overlay.a.1, overlay.b.1));
+    Ok(format!(
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>itersteer: {title}</title>\n</head>\n<body>\n<h1>{title}</h1>\n<figure id=\"overlay\">\n{svg}\n</figure>\n</body>\n</html>\n"
+    ))
 }

@@ -124,6 +124,14 @@ pub struct RunLog {
 }
 
 impl RunLog {
+    /// The name of the world the run ran (its `run` metadata), or "".
+    pub fn world(&self) -> &str {
+        self.metadata
+            .get("run")
+            .and_then(|m| m.get("world"))
+            .map_or("", String::as_str)
+    }
+
     /// The planned replans: when a new plan took over (degraded plans
     /// included).
     pub fn planned(&self) -> impl Iterator<Item = &ReplanSample> {

@@ -3,6 +3,7 @@
 //! as text, so tests and browsers can read it) or PNG (DejaVu Sans, embedded
 //! through the `dejavu` crate, so no system font is needed).
 
+pub mod overlay;
 pub mod plan_figure;
 pub mod run_report;
 

@@ -22,22 +22,22 @@ pub const WIDTH: u32 = 900;
 pub const REPLAN_MARKER: RGBColor = RGBColor(255, 140, 0);
 /// Replan instants in the profiles.
 pub const REPLAN_LINE: RGBColor = RGBColor(255, 160, 64);
-const PATH: RGBColor = RGBColor(20, 140, 60);
+pub(super) const PATH: RGBColor = RGBColor(20, 140, 60);
 const OBSTACLE: RGBColor = RGBColor(120, 120, 130);
 const ZONE: RGBColor = RGBColor(60, 130, 230);
 const SPEED_ZONE: RGBColor = RGBColor(150, 80, 200);
 const MEASURED: RGBColor = RGBColor(150, 170, 220);
-const TRUE: RGBColor = RGBColor(20, 60, 170);
+pub(super) const TRUE: RGBColor = RGBColor(20, 60, 170);
 const REFERENCE: RGBColor = RGBColor(0, 0, 0);
-const LIMIT: RGBColor = RGBColor(200, 40, 40);
+pub(super) const LIMIT: RGBColor = RGBColor(200, 40, 40);
 
-type Area<'a, DB> = DrawingArea<DB, Shift>;
+pub(super) type Area<'a, DB> = DrawingArea<DB, Shift>;
 
-fn err<E: std::fmt::Display>(e: E) -> FigureError {
+pub(super) fn err<E: std::fmt::Display>(e: E) -> FigureError {
     FigureError::Draw(e.to_string())
 }
 
-fn span(values: impl Iterator<Item = f64>, pad: f64) -> std::ops::Range<f64> {
+pub(super) fn span(values: impl Iterator<Item = f64>, pad: f64) -> std::ops::Range<f64> {
     let (lo, hi) = values
         .filter(|v| v.is_finite())
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
@@ -98,7 +98,10 @@ impl TopView<'_> {
 /// The top view's x and y ranges (m): the path, the driven poses and the
 /// obstacles with a margin, the narrower one widened so that both axes
 /// have one scale on a `(w, h)`-pixel area.
-fn equal_scale(log: &RunLog, (w, h): (u32, u32)) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
+pub(super) fn equal_scale(
+    log: &RunLog,
+    (w, h): (u32, u32),
+) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
     let s = &log.scene;
     // Axis k (0 for x, 1 for y) of everything drawn.
     let axis = |k: usize| {
@@ -126,7 +129,7 @@ fn equal_scale(log: &RunLog, (w, h): (u32, u32)) -> (std::ops::Range<f64>, std::
 }
 
 /// Friction zones, filled and labelled with their coefficient.
-fn friction_zones<'a, DB: DrawingBackend + 'a>(
+pub(super) fn friction_zones<'a, DB: DrawingBackend + 'a>(
     chart: &mut TimeChart<'a, DB>,
     zones: &[(crate::record::read::Polygon, String)],
 ) -> Result<(), FigureError> {
@@ -149,7 +152,7 @@ fn friction_zones<'a, DB: DrawingBackend + 'a>(
 }
 
 /// Obstacles, filled: boxes and walls as polygons, circles as discs.
-fn obstacles<'a, DB: DrawingBackend + 'a>(
+pub(super) fn obstacles<'a, DB: DrawingBackend + 'a>(
     chart: &mut TimeChart<'a, DB>,
     s: &crate::record::read::Scene,
 ) -> Result<(), FigureError> {
@@ -274,11 +277,12 @@ fn replan_marks(log: &RunLog) -> (Vec<f64>, String) {
     (degraded, label)
 }
 
-type TimeChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+pub(super) type TimeChart<'a, DB> =
+    ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// Speed zones: a polygon filled, a stretch as a wide band along the path;
 /// each labelled with its limit.
-fn speed_zones<'a, DB: DrawingBackend + 'a>(
+pub(super) fn speed_zones<'a, DB: DrawingBackend + 'a>(
     chart: &mut TimeChart<'a, DB>,
     zones: &[SpeedZoneShape],
 ) -> Result<(), FigureError> {
@@ -318,7 +322,7 @@ fn speed_zones<'a, DB: DrawingBackend + 'a>(
 
 /// The series legend of `chart` at `position`, in a `size`-pixel font on a
 /// light box.
-fn legend<'a, DB: DrawingBackend + 'a>(
+pub(super) fn legend<'a, DB: DrawingBackend + 'a>(
     chart: &mut TimeChart<'a, DB>,
     position: SeriesLabelPosition,
     size: u32,
@@ -334,7 +338,7 @@ fn legend<'a, DB: DrawingBackend + 'a>(
 }
 
 /// A panel over time `t` (s) with its caption, mesh and axis labels.
-fn time_panel<'a, DB: DrawingBackend>(
+pub(super) fn time_panel<'a, DB: DrawingBackend>(
     area: &Area<'a, DB>,
     caption: &str,
     y_desc: &str,
@@ -363,7 +367,7 @@ fn time_panel<'a, DB: DrawingBackend>(
 /// Estimated, true and reference `v`, `a`, `j` with limits and replan lines.
 pub struct Profiles<'a>(pub &'a RunLog);
 
-fn t_range(log: &RunLog) -> std::ops::Range<f64> {
+pub(super) fn t_range(log: &RunLog) -> std::ops::Range<f64> {
     let end = log.states.last().map_or(1.0, |s| s.t).max(1e-3);
     0.0..end
 }
