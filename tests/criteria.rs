@@ -188,3 +188,70 @@ fn check_lines_align_the_actual_values_in_one_column() {
         assert!(!line[head.len()..].starts_with(' '), "{line:?}");
     }
 }
+
+#[test]
+fn every_check_has_a_margin_of_the_sign_of_its_verdict_and_in_its_unit() {
+    // Every criterion set, some tight enough to fail.
+    let world = with_criteria(
+        "max_rms_cross_track_error = 0.0001\nmax_heading_error = 0.2\nmax_time_over_limit = 0.5\nmax_recoveries = 0\nmax_time_over_first_plan = 0.001\noptional = [\"max_rms_cross_track_error\", \"max_time_over_first_plan\"]",
+    );
+    let s = run_world(&world);
+    assert_eq!(s.checks.len(), CHECK_NAMES.len());
+    for c in &s.checks {
+        assert_eq!(c.passed, c.margin >= 0.0, "{c:?}");
+        assert!(c.margin.is_finite(), "{c:?}");
+    }
+    let get = |check: Check| s.checks.iter().find(|c| c.name == check).unwrap();
+    let c = &world.spec.criteria;
+    // Shares of the bound left, from the summary's own figures.
+    let share = |value: f64, bound: f64| (bound - value) / bound;
+    assert_eq!(
+        get(Check::MaxCrossTrackError).margin,
+        share(s.cross_track_max, c.max_cross_track_error)
+    );
+    assert_eq!(
+        get(Check::MaxRmsCrossTrackError).margin,
+        share(s.cross_track_rms, 0.0001)
+    );
+    assert!(get(Check::MaxRmsCrossTrackError).margin < 0.0);
+    let v_bound = s.velocity.limit * (1.0 + c.limit_tolerance);
+    assert_eq!(
+        get(Check::VelocityLimit).margin,
+        share(s.velocity.true_max, v_bound)
+    );
+    let reached = s.duration;
+    assert_eq!(
+        get(Check::ReachGoal).margin,
+        share(reached, world.spec.goal.timeout)
+    );
+    // Counts: allowed − count + ½.
+    assert_eq!(
+        get(Check::MaxRecoveries).margin,
+        0.5 - f64::from(s.recoveries)
+    );
+    assert_eq!(get(Check::NoCollision).margin, 1.0);
+    // The run's margin is the smallest of the checks that decide it.
+    let deciding = s.checks.iter().filter(|c| !c.optional);
+    let smallest = deciding.map(|c| c.margin).fold(f64::INFINITY, f64::min);
+    assert_eq!(s.margin(), smallest);
+    assert!(s.margin() >= 0.0 && s.passed);
+}
+
+#[test]
+fn a_goal_not_reached_has_minus_the_share_of_the_route_left() {
+    let world = with_criteria("");
+    let mut short = world.spec.clone();
+    short.goal.timeout = 5.0;
+    let text = toml::to_string(&short).unwrap();
+    let world = World::parse(&text, "short.toml").unwrap();
+    let s = run_world(&world);
+    let goal = s
+        .checks
+        .iter()
+        .find(|c| c.name == Check::ReachGoal)
+        .unwrap();
+    assert!(!goal.passed);
+    let route = world.goal_s - world.start_s;
+    assert!(s.goal_distance > 0.0 && s.goal_distance < route);
+    assert_eq!(goal.margin, -s.goal_distance / route);
+}

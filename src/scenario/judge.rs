@@ -238,6 +238,7 @@ impl<'a> Judge<'a> {
 
     /// The verdict.
     pub fn finish(mut self, outcome: Outcome, world: &World, timing: Timing) -> RunSummary {
+        self.summary.goal_distance = (world.goal_s - self.s_true.get()).abs();
         self.summary.finish(outcome, world, timing);
         self.summary
     }

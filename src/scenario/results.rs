@@ -240,18 +240,22 @@ impl SweepResults {
         let mut out = String::new();
         let _ = writeln!(
             out,
-            "{:<width$} {:>5} {:>5} {:>5}  {:>9} {:>9} {:>8} {:>6} {:>6} {:>6} {:>5} {:>5} {:>6} {:>8}",
+            "{:<width$} {:>5} {:>5} {:>5}  {:>9} {:>9} {:>8} {:>6} {:>6} {:>6} {:>5} {:>5} {:>6} {:>8} {:>7}",
             "world", "runs", "ok", "not", "xtrack m", "rms m", "head rad", "v/lim", "a/lim",
-            "j/lim", "recov", "fails", "t/tf1", "end s"
+            "j/lim", "recov", "fails", "t/tf1", "end s", "margin"
         );
         for (key, cases) in &by_variant {
             let ok = cases.iter().filter(|c| c.ok).count();
             let finished = || cases.iter().filter(|c| c.error.is_none());
-            let worst = finished().fold(CaseMetrics::default(), |w, c| w.worst(&c.metrics));
+            let best = CaseMetrics {
+                margin: f64::INFINITY,
+                ..CaseMetrics::default()
+            };
+            let worst = finished().fold(best, |w, c| w.worst(&c.metrics));
             let end = finished().map(|c| c.duration).fold(0.0, f64::max);
             let _ = writeln!(
                 out,
-                "{:<width$} {:>5} {:>5} {:>5}  {:>9.4} {:>9.4} {:>8.4} {:>6.3} {:>6.3} {:>6.3} {:>5} {:>5} {:>6.3} {:>8.3}",
+                "{:<width$} {:>5} {:>5} {:>5}  {:>9.4} {:>9.4} {:>8.4} {:>6.3} {:>6.3} {:>6.3} {:>5} {:>5} {:>6.3} {:>8.3} {:>7.3}",
                 label(key),
                 cases.len(),
                 ok,
@@ -265,7 +269,8 @@ impl SweepResults {
                 worst.recoveries,
                 worst.planner_failures,
                 worst.time_over_first_plan,
-                end
+                end,
+                worst.margin
             );
         }
         let ok = self.cases.iter().filter(|c| c.ok).count();

@@ -153,16 +153,34 @@ struct Checks<'a> {
 }
 
 impl Checks<'_> {
-    fn add(&mut self, name: Check, expected: String, actual: String, passed: bool) {
+    /// A check that holds when its `margin` is `≥ 0`.
+    fn add(&mut self, name: Check, expected: String, actual: String, margin: f64) {
         let optional = self.optional.iter().any(|o| o == name.name());
         self.list.push(CheckResult {
             name,
             expected,
             actual,
-            passed,
+            passed: margin >= 0.0,
             optional,
+            margin,
         });
     }
+}
+
+/// The margin of `value ≤ bound`: `(bound − value) / bound`, the share of
+/// the bound left; `bound − value` for a bound of 0.
+fn below(value: f64, bound: f64) -> f64 {
+    if bound > 0.0 {
+        (bound - value) / bound
+    } else {
+        bound - value
+    }
+}
+
+/// The margin of `count ≤ allowed`: `allowed − count + ½`, so that one
+/// more than allowed is `−½`.
+fn at_most(count: u32, allowed: u32) -> f64 {
+    f64::from(allowed) - f64::from(count) + 0.5
 }
 
 /// One criterion's check.
@@ -179,6 +197,12 @@ pub struct CheckResult {
     /// Reported only: it does not decide the verdict.
     #[serde(default)]
     pub optional: bool,
+    /// Its robustness margin, in the manner of STL robustness: positive
+    /// when the check passes, negative when it fails, and continuous in
+    /// the run's figures where the check is (see [`Check`] for each one's
+    /// unit). It holds exactly when the margin is `≥ 0`.
+    #[serde(default)]
+    pub margin: f64,
 }
 
 impl CheckResult {
@@ -251,6 +275,8 @@ pub struct RunSummary {
     pub no_jerk_bound: f64,
     /// Simulated time at the end, s.
     pub duration: f64,
+    /// The true distance along the path left to the goal at the end, m.
+    pub goal_distance: f64,
     /// Largest true cross-track error, m.
     pub cross_track_max: f64,
     /// RMS true cross-track error, m.
@@ -361,6 +387,17 @@ impl std::fmt::Display for Verdict {
 }
 
 impl RunSummary {
+    /// The smallest margin of the checks that decide the verdict: how far
+    /// the run is from failing (negative: how far it failed); `+inf`
+    /// without such a check.
+    pub fn margin(&self) -> f64 {
+        self.checks
+            .iter()
+            .filter(|c| !c.optional)
+            .map(|c| c.margin)
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// [`Verdict::Pass`], [`Verdict::Fail`], or [`Verdict::Interrupted`]
     /// for a run stopped from outside before it could be judged.
     pub fn verdict(&self) -> Verdict {
@@ -386,6 +423,7 @@ impl RunSummary {
             first_plan_tf: None,
             no_jerk_bound: world.no_jerk_bound(),
             duration: 0.0,
+            goal_distance: 0.0,
             cross_track_max: 0.0,
             cross_track_rms: 0.0,
             heading_error_max: 0.0,
@@ -486,7 +524,7 @@ impl RunSummary {
         self.tracking_checks(c, &mut check);
         self.limit_checks(c, &mut check);
         self.collision_and_planner_checks(c, &mut check, outcome);
-        self.first_plan_check(c, &mut check, outcome);
+        self.first_plan_check(c, &mut check, outcome, world);
         self.decide(check.list, c);
     }
 
@@ -516,8 +554,21 @@ impl RunSummary {
                     world.spec.goal.tolerance, world.spec.goal.timeout
                 ),
                 outcome.describe(),
-                matches!(outcome, Outcome::GoalReached { .. }),
+                self.goal_margin(outcome, world),
             );
+        }
+    }
+
+    /// Reached: the share of the time-out left, `(timeout − t)/timeout`.
+    /// Not reached: minus the share of the route left (at least a
+    /// nanometre's worth, so that it is negative).
+    fn goal_margin(&self, outcome: Outcome, world: &World) -> f64 {
+        match outcome {
+            Outcome::GoalReached { time } => below(time, world.spec.goal.timeout),
+            _ => {
+                let route = (world.goal_s - world.start_s).abs().max(1e-9);
+                -(self.goal_distance / route).max(1e-9)
+            }
         }
     }
 
@@ -527,14 +578,14 @@ impl RunSummary {
             Check::MaxCrossTrackError,
             format!("<= {} m", c.max_cross_track_error),
             format!("{:.4} m", self.cross_track_max),
-            self.cross_track_max <= c.max_cross_track_error,
+            below(self.cross_track_max, c.max_cross_track_error),
         );
         if let Some(bound) = c.max_rms_cross_track_error {
             check.add(
                 Check::MaxRmsCrossTrackError,
                 format!("<= {bound} m"),
                 format!("{:.4} m", self.cross_track_rms),
-                self.cross_track_rms <= bound,
+                below(self.cross_track_rms, bound),
             );
         }
         if let Some(bound) = c.max_heading_error {
@@ -542,7 +593,7 @@ impl RunSummary {
                 Check::MaxHeadingError,
                 format!("<= {bound} rad"),
                 format!("{:.4} rad", self.heading_error_max),
-                self.heading_error_max <= bound,
+                below(self.heading_error_max, bound),
             );
         }
     }
@@ -568,7 +619,7 @@ impl RunSummary {
                     (s.true_max / s.limit - 1.0) * 100.0,
                     s.share_above * 100.0
                 ),
-                s.true_max <= bound,
+                below(s.true_max, bound),
             );
         }
         if let Some(bound) = c.max_time_over_limit {
@@ -585,7 +636,7 @@ impl RunSummary {
                 Check::MaxTimeOverLimit,
                 format!("<= {:.2} % of the time above a limit", bound * 100.0),
                 format!("{:.2} % ({name})", worst * 100.0),
-                worst <= bound,
+                below(worst, bound),
             );
         }
     }
@@ -593,37 +644,50 @@ impl RunSummary {
     /// Contact, planner failures, degraded plans and recoveries.
     fn collision_and_planner_checks(&self, c: &CriteriaSpec, check: &mut Checks, outcome: Outcome) {
         if c.no_collision {
+            // Without contact +1 (no clearance is measured yet); with it,
+            // minus the steps in contact (at least one for a collision).
+            let touched = self.contact_steps > 0 || matches!(outcome, Outcome::Collision { .. });
+            let margin = match touched {
+                false => 1.0,
+                true => -(self.contact_steps.max(1) as f64),
+            };
             check.add(
                 Check::NoCollision,
                 "no contact".into(),
                 format!("{} steps in contact", self.contact_steps),
-                self.contact_steps == 0 && !matches!(outcome, Outcome::Collision { .. }),
+                margin,
             );
         }
         check.add(
             Check::MaxPlannerFailures,
             format!("<= {}", c.max_planner_failures),
             self.planner_failures.to_string(),
-            self.planner_failures <= c.max_planner_failures,
+            at_most(self.planner_failures, c.max_planner_failures),
         );
         check.add(
             Check::MaxDegradedPlans,
             format!("<= {}", c.max_degraded_plans),
             self.degraded_plans.to_string(),
-            self.degraded_plans <= c.max_degraded_plans,
+            at_most(self.degraded_plans, c.max_degraded_plans),
         );
         if let Some(bound) = c.max_recoveries {
             check.add(
                 Check::MaxRecoveries,
                 format!("<= {bound}"),
                 self.recoveries.to_string(),
-                self.recoveries <= bound,
+                at_most(self.recoveries, bound),
             );
         }
     }
 
     /// The time to goal against the first plan's `tf`.
-    fn first_plan_check(&self, c: &CriteriaSpec, check: &mut Checks, outcome: Outcome) {
+    fn first_plan_check(
+        &self,
+        c: &CriteriaSpec,
+        check: &mut Checks,
+        outcome: Outcome,
+        world: &World,
+    ) {
         if let Some(margin) = c.max_time_over_first_plan {
             let (expected, actual, passed) = match (outcome, self.first_plan_tf) {
                 (Outcome::GoalReached { time }, Some(tf)) => (
@@ -633,7 +697,7 @@ impl RunSummary {
                         margin * 100.0
                     ),
                     format!("{time:.3} s ({:+.1} %)", (time / tf - 1.0) * 100.0),
-                    time <= tf * (1.0 + margin),
+                    below(time, tf * (1.0 + margin)),
                 ),
                 (_, tf) => (
                     format!("goal within the first plan's tf + {:.0} %", margin * 100.0),
@@ -641,7 +705,7 @@ impl RunSummary {
                         Some(_) => format!("goal not reached ({})", outcome.describe()),
                         None => "no plan".into(),
                     },
-                    false,
+                    self.goal_margin(outcome, world).min(-1e-9),
                 ),
             };
             check.add(Check::MaxTimeOverFirstPlan, expected, actual, passed);

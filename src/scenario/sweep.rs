@@ -302,6 +302,10 @@ pub struct CaseMetrics {
     pub planner_failures: u32,
     /// Time to the end over the first plan's `tf` (1 = on time).
     pub time_over_first_plan: f64,
+    /// The smallest margin of the checks that decide the verdict
+    /// ([`RunSummary::margin`]).
+    #[serde(default)]
+    pub margin: f64,
 }
 
 impl CaseMetrics {
@@ -316,6 +320,7 @@ impl CaseMetrics {
             recoveries: s.recoveries,
             planner_failures: s.planner_failures,
             time_over_first_plan: s.first_plan_tf.map_or(0.0, |tf| s.duration / tf),
+            margin: s.margin(),
         }
     }
 
@@ -331,6 +336,7 @@ impl CaseMetrics {
             recoveries: self.recoveries.max(other.recoveries),
             planner_failures: self.planner_failures.max(other.planner_failures),
             time_over_first_plan: self.time_over_first_plan.max(other.time_over_first_plan),
+            margin: self.margin.min(other.margin),
         }
     }
 }

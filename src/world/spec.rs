@@ -651,30 +651,37 @@ pub struct CriteriaSpec {
 #[serde(rename_all = "snake_case")]
 pub enum Check {
     /// The goal is reached within its tolerance before the time-out.
+    /// Margin: the share of the time-out left; not reached, minus the
+    /// share of the route left.
     ReachGoal,
-    /// The largest cross-track error.
+    /// The largest cross-track error. Margin: the share of its bound left.
     MaxCrossTrackError,
-    /// The RMS cross-track error.
+    /// The RMS cross-track error. Margin: the share of its bound left.
     MaxRmsCrossTrackError,
-    /// The largest heading error.
+    /// The largest heading error. Margin: the share of its bound left.
     MaxHeadingError,
-    /// The true speed against `v_max`.
+    /// The true speed against `v_max`. Margin: the share of
+    /// `v_max (1 + limit_tolerance)` left.
     VelocityLimit,
-    /// The true acceleration against its limits.
+    /// The true acceleration against its limits. Margin: as for the speed.
     AccelerationLimit,
-    /// The true jerk against `j_max`.
+    /// The true jerk against `j_max`. Margin: as for the speed.
     JerkLimit,
-    /// The share of the run above a limit.
+    /// The share of the run above a limit. Margin: the share of its bound
+    /// left.
     MaxTimeOverLimit,
-    /// No contact with an obstacle.
+    /// No contact with an obstacle. Margin: +1 without contact (no
+    /// clearance is measured yet), minus the steps in contact with it.
     NoCollision,
-    /// Planner failures.
+    /// Planner failures. Margin: allowed − failures + ½.
     MaxPlannerFailures,
-    /// Degraded (least-violation) plans.
+    /// Degraded (least-violation) plans. Margin: allowed − count + ½.
     MaxDegradedPlans,
-    /// Recoveries from states outside the limits.
+    /// Recoveries from states outside the limits. Margin: allowed −
+    /// count + ½.
     MaxRecoveries,
-    /// The time to goal against the first plan's `tf`.
+    /// The time to goal against the first plan's `tf`. Margin: the share
+    /// of `tf (1 + margin)` left; goal not reached, as for `reach_goal`.
     MaxTimeOverFirstPlan,
 }
 
