@@ -7,10 +7,10 @@ use plotters::prelude::*;
 
 use super::plan_figure::{fraction, quiet_corner};
 use super::run_report::{
-    equal_scale, err, friction_zones, legend, obstacles, span, speed_zones, t_range, time_panel,
-    Area, TimeChart, LIMIT, PATH, TRUE, WIDTH,
+    equal_scale, err, friction_zones, ground_chart, legend, obstacles, span, speed_zones, t_range,
+    time_panel, Area, TimeChart, LIMIT, PATH, TRUE, WIDTH,
 };
-use super::{Figure, FigureError, FONT};
+use super::{Figure, FigureError};
 use crate::record::read::{RunLog, StateSample};
 
 /// The second run's colour.
@@ -43,23 +43,8 @@ impl Overlay<'_> {
     fn top_view<DB: DrawingBackend>(&self, root: &Area<DB>) -> Result<(), FigureError> {
         let (a, b) = (self.a.0, self.b.0);
         let (x, y) = equal_scale(a, root.dim_in_pixel());
-        let mut chart = ChartBuilder::on(root)
-            .caption(
-                format!("top view: {} and {}", self.a.1, self.b.1),
-                (FONT, 16),
-            )
-            .margin(10)
-            .x_label_area_size(35)
-            .y_label_area_size(45)
-            .build_cartesian_2d(x.clone(), y.clone())
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc("x [m]")
-            .y_desc("y [m]")
-            .label_style((FONT, 12))
-            .draw()
-            .map_err(err)?;
+        let caption = format!("top view: {} and {}", self.a.1, self.b.1);
+        let mut chart = ground_chart(root, &caption, &x, &y)?;
         friction_zones(&mut chart, &a.scene.zones)?;
         speed_zones(&mut chart, &a.scene.speed_zones)?;
         obstacles(&mut chart, &a.scene)?;

@@ -65,22 +65,7 @@ impl TopView<'_> {
         let s = &log.scene;
         let (x, y) = equal_scale(log, root.dim_in_pixel());
         let v_max = log.limits[0].max(1e-9);
-        let mut chart = ChartBuilder::on(root)
-            .caption("top view (world frame)", (FONT, 18))
-            .margin(10)
-            .x_label_area_size(35)
-            .y_label_area_size(45)
-            .build_cartesian_2d(x.clone(), y.clone())
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc("x [m]")
-            .y_desc("y [m]")
-            .x_label_formatter(&tick_label(x.end - x.start))
-            .y_label_formatter(&tick_label(y.end - y.start))
-            .label_style((FONT, 12))
-            .draw()
-            .map_err(err)?;
+        let mut chart = ground_chart(root, "top view (world frame)", &x, &y)?;
         friction_zones(&mut chart, &s.zones)?;
         speed_zones(&mut chart, &s.speed_zones)?;
         obstacles(&mut chart, s)?;
@@ -335,6 +320,33 @@ pub(super) fn legend<'a, DB: DrawingBackend + 'a>(
         .label_font((FONT, size))
         .draw()
         .map_err(err)
+}
+
+/// A top view over `x` and `y` (m, world frame) with its caption, mesh and
+/// axis labels.
+pub(super) fn ground_chart<'a, DB: DrawingBackend>(
+    area: &Area<'a, DB>,
+    caption: &str,
+    x: &std::ops::Range<f64>,
+    y: &std::ops::Range<f64>,
+) -> Result<TimeChart<'a, DB>, FigureError> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, (FONT, 18))
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(45)
+        .build_cartesian_2d(x.clone(), y.clone())
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("x [m]")
+        .y_desc("y [m]")
+        .x_label_formatter(&tick_label(x.end - x.start))
+        .y_label_formatter(&tick_label(y.end - y.start))
+        .label_style((FONT, 12))
+        .draw()
+        .map_err(err)?;
+    Ok(chart)
 }
 
 /// A panel over time `t` (s) with its caption, mesh and axis labels.
