@@ -14,7 +14,7 @@ use itersteer::scenario::{run, run_with, NullRecorder, RunOptions, RunSummary};
 use itersteer::steer::{PeriodicSupervisor, PlanTask, Planner};
 use itersteer::world::World;
 
-pub struct LowestCap;
+struct LowestCap;
 
 impl Planner for LowestCap {
     fn plan(&mut self, task: &PlanTask<'_>) -> Result<Trajectory, PlanError> {

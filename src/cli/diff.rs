@@ -4,11 +4,10 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use clap::Args;
 
 use itersteer::record::diff::{compare, Comparison, Tolerances};
-use itersteer::record::read::{read, RunLog};
 
 /// Compare two recordings of the same world: replan instants and count,
 /// each replan's `kf*` and `tf`, recoveries, degraded plans and failures,
@@ -49,9 +48,9 @@ pub fn run(args: DiffArgs) -> Result<u8> {
             bail!("{name} {value}: must be a finite number ≥ 0");
         }
     }
-    let a = load(&args.a)?;
-    let b = load(&args.b)?;
-    same_world(&args.a, &a, &args.b, &b, "diff compares")?;
+    let a = super::load_run(&args.a)?;
+    let b = super::load_run(&args.b)?;
+    super::same_world(&args.a, &a, &args.b, &b, "diff compares")?;
     let world_a = a.world().to_string();
     let tolerances = Tolerances::default()
         .time(args.time_tolerance)
@@ -65,31 +64,6 @@ pub fn run(args: DiffArgs) -> Result<u8> {
         super::print_out(&text(&args, &world_a, &comparison));
     }
     Ok(if comparison.same { 0 } else { 3 })
-}
-
-fn load(path: &PathBuf) -> Result<RunLog> {
-    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
-    read(&bytes).with_context(|| format!("{}", path.display()))
-}
-
-/// An error unless recordings `a` and `b` ran the same world; `what`
-/// says what needs that (e.g. "diff compares").
-pub fn same_world(
-    a_path: &std::path::Path,
-    a: &RunLog,
-    b_path: &std::path::Path,
-    b: &RunLog,
-    what: &str,
-) -> Result<()> {
-    let (world_a, world_b) = (a.world(), b.world());
-    if world_a != world_b {
-        bail!(
-            "{} is world \"{world_a}\", {} is world \"{world_b}\": {what} two recordings of the same world",
-            a_path.display(),
-            b_path.display()
-        );
-    }
-    Ok(())
 }
 
 fn text(args: &DiffArgs, world: &str, c: &Comparison) -> String {

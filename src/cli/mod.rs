@@ -80,6 +80,33 @@ pub fn print_out(text: &str) {
         .and_then(|()| stdout.flush());
 }
 
+/// A recorded run read back from `path`; errors name the file.
+pub fn load_run(path: &std::path::Path) -> Result<itersteer::record::read::RunLog> {
+    let name = path.display();
+    let bytes = std::fs::read(path).with_context(|| format!("cannot read {name}"))?;
+    itersteer::record::read::read(&bytes).with_context(|| name.to_string())
+}
+
+/// An error unless recordings `a` and `b` ran the same world; `what`
+/// says what needs that (e.g. "diff compares").
+pub fn same_world(
+    a_path: &std::path::Path,
+    a: &itersteer::record::read::RunLog,
+    b_path: &std::path::Path,
+    b: &itersteer::record::read::RunLog,
+    what: &str,
+) -> Result<()> {
+    let (world_a, world_b) = (a.world(), b.world());
+    if world_a != world_b {
+        anyhow::bail!(
+            "{} is world \"{world_a}\", {} is world \"{world_b}\": {what} two recordings of the same world",
+            a_path.display(),
+            b_path.display()
+        );
+    }
+    Ok(())
+}
+
 /// Exit code of a run stopped by Ctrl-C: 128 + SIGINT, as shells report it.
 pub const EXIT_INTERRUPTED: u8 = 130;
 

@@ -2,11 +2,10 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
 
 use itersteer::record::output::write_atomically;
-use itersteer::record::read;
 use itersteer::report::overlay::Overlay;
 use itersteer::report::{self, run_report, Format};
 
@@ -47,12 +46,12 @@ pub fn run(args: ReportArgs) -> Result<()> {
         })?)
     };
     let name = args.file.display().to_string();
-    let log = load(&args.file)?;
+    let log = super::load_run(&args.file)?;
     let contents = match &args.against {
         Some(other) => {
             let other_name = other.display().to_string();
-            let other_log = load(other)?;
-            super::diff::same_world(&args.file, &log, other, &other_log, "--against overlays")?;
+            let other_log = super::load_run(other)?;
+            super::same_world(&args.file, &log, other, &other_log, "--against overlays")?;
             let overlay = Overlay {
                 a: (&log, &name),
                 b: (&other_log, &other_name),
@@ -70,12 +69,6 @@ pub fn run(args: ReportArgs) -> Result<()> {
     write_atomically(&out, &contents)?;
     eprintln!("wrote {}", out.display());
     Ok(())
-}
-
-fn load(path: &std::path::Path) -> Result<read::RunLog> {
-    let name = path.display();
-    let bytes = std::fs::read(path).with_context(|| format!("cannot read {name}"))?;
-    read::read(&bytes).with_context(|| name.to_string())
 }
 
 /// A self-contained page with the overlay as inline SVG.

@@ -83,8 +83,9 @@ use crate::mtc::{
 use crate::world::{road, HorizonSampling, World};
 
 use super::supervisor::{
-    deviates, ActiveView, Replan, ReplanOutcome, Supervisor, DEVIATION_HOLDOFF,
+    approach_time, deviates, ActiveView, Replan, ReplanOutcome, Supervisor, DEVIATION_HOLDOFF,
 };
+
 /// With a bracket hint of `h` steps, a replan searches at most
 /// `2 h + HINT_EXTRA_STEPS` steps: an infeasible request need not walk far
 /// beyond the previous plan's length.
@@ -256,10 +257,9 @@ impl MtcSupervisor {
             return false;
         };
         let piece = self.road.as_ref().expect("a road plan").legs[leg].piece;
-        let l = &self.full_limits;
         let end_v = self.leg_goal(leg).v;
-        let approach = (piece.v_cap - end_v).max(0.0) / l.a_max + l.a_max / l.j_max;
-        let approach = approach + self.grid_absorption(piece.v_cap);
+        let approach = approach_time(piece.v_cap, end_v, &self.full_limits)
+            + self.grid_absorption(piece.v_cap);
         piece.s_end - measured.s < self.min_replan_distance
             || self.left_in_leg(active, step, leg) < approach
     }

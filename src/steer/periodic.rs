@@ -11,7 +11,7 @@
 use crate::mtc::{CapProfile, Limits, PlanError, State, Trajectory};
 use crate::world::{road, World};
 
-use super::supervisor::{deviates, ActiveView, Replan, ReplanOutcome, Supervisor};
+use super::supervisor::{approach_time, deviates, ActiveView, Replan, ReplanOutcome, Supervisor};
 use super::DEVIATION_HOLDOFF;
 
 /// What a [`Planner`] is asked for.
@@ -93,8 +93,7 @@ impl<P: Planner> Supervisor for PeriodicSupervisor<P> {
         let Some((trajectory, start_step)) = &self.active else {
             return step % self.replan_steps == 0;
         };
-        let l = &self.limits;
-        let approach = (l.v_max - self.goal.v).max(0.0) / l.a_max + l.a_max / l.j_max;
+        let approach = approach_time(self.limits.v_max, self.goal.v, &self.limits);
         let left = trajectory.duration() - step.saturating_sub(*start_step) as f64 * self.dt;
         if self.goal.s - estimated.s < self.min_replan_distance || left < approach {
             return false;

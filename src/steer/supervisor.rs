@@ -8,7 +8,7 @@
 //! so a user's replanning logic meets the same worlds, criteria,
 //! recordings and sweeps (`examples/04_your_own_planner.rs`).
 
-use crate::mtc::{Degradation, PlanError, Recovery, SearchStats, State, Trajectory};
+use crate::mtc::{Degradation, Limits, PlanError, Recovery, SearchStats, State, Trajectory};
 
 /// Velocity deviation from the active plan that triggers a replan, m/s.
 pub const DEVIATION_V: f64 = 0.05;
@@ -49,6 +49,15 @@ pub trait Supervisor {
 pub fn deviates(estimated: State, reference: State, a_max: f64) -> bool {
     (estimated.v - reference.v).abs() > DEVIATION_V
         || (estimated.a - reference.a).abs() > DEVIATION_A * a_max
+}
+
+/// The time a plan at the limits `l` takes to change its velocity from
+/// `v_from` down to `v_to` (m/s): `(v_from − v_to)/a_max + a_max/j_max`,
+/// s. With less time than this left, a minimum-time plan runs at its
+/// limits, where a state a hair off it has no replan that still stops on
+/// time; both supervisors keep the active plan then.
+pub fn approach_time(v_from: f64, v_to: f64, l: &Limits) -> f64 {
+    (v_from - v_to).max(0.0) / l.a_max + l.a_max / l.j_max
 }
 
 /// The active plan as the recorder sees it: the part the last replan

@@ -24,6 +24,9 @@ pub const TRAPEZOID_BRAKING: f64 = 0.5;
 pub const CREEP_SPEED: f64 = 0.01;
 /// The profile ends within this distance of the goal, m.
 pub const END_TOLERANCE: f64 = 1e-4;
+/// A profile at rest at its goal is within this of the goal's velocity,
+/// m/s, and of its acceleration, m/s².
+const SETTLED: (f64, f64) = (1e-3, 1e-2);
 /// Arc length over which the target's slope is differenced, m.
 const SLOPE_STEP: f64 = 0.01;
 /// Longest profile, s: a plan that has not reached the goal by then fails.
@@ -72,7 +75,7 @@ fn arrived(x: State, goal: State) -> bool {
     if goal.v.abs() >= CREEP_SPEED {
         return x.s >= goal.s;
     }
-    let settled = (x.v - goal.v).abs() < 1e-3 && (x.a - goal.a).abs() < 1e-2;
+    let settled = (x.v - goal.v).abs() < SETTLED.0 && (x.a - goal.a).abs() < SETTLED.1;
     goal.s - x.s <= END_TOLERANCE && settled
 }
 
