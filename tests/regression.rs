@@ -46,7 +46,7 @@ fn assert_all_as_expected(results: &[CaseResult]) {
 #[test]
 fn every_shipped_world_does_what_it_documents() {
     let files = world_files(Path::new("worlds")).unwrap();
-    assert_eq!(files.len(), 14);
+    assert_eq!(files.len(), 16);
     let results = run_sweep(&files, &[], None);
     assert_all_as_expected(&results);
     for r in &results {
@@ -122,4 +122,23 @@ fn noisy_worlds_keep_their_criteria_over_fifty_seeds() {
     let results = run_sweep(&files, &[], Some("1..50"));
     assert_eq!(results.len(), 150);
     assert_all_as_expected(&results);
+}
+
+#[test]
+fn randomized_worlds_keep_their_criteria_over_fifty_drawn_worlds() {
+    // Each seed draws another world from the file's distributions (and,
+    // for the sensors, another noise): fifty distinct worlds each.
+    let files = ["randomized_s_curve", "randomized_sensors"]
+        .map(|w| PathBuf::from(format!("worlds/{w}.toml")));
+    let results = run_sweep(&files, &[], Some("1..50"));
+    assert_eq!(results.len(), 100);
+    assert_all_as_expected(&results);
+    let masses: std::collections::BTreeSet<u64> = results
+        .iter()
+        .map(|r| match r.parameters[0].value {
+            itersteer::world::SampledValue::Number(m) => m.to_bits(),
+            _ => panic!("mass is a number"),
+        })
+        .collect();
+    assert_eq!(masses.len(), 100);
 }

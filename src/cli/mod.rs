@@ -4,6 +4,7 @@
 
 mod check;
 mod diff;
+mod falsify;
 mod inspect;
 mod plan;
 mod report;
@@ -47,6 +48,9 @@ enum Command {
     /// Compare two recordings of the same world as a replanning-behaviour
     /// regression (exit 0 the same within tolerances, 3 not).
     Diff(diff::DiffArgs),
+    /// Search a world's distributions for the parameters that break it,
+    /// and shrink the failure to a minimal world (exit 3 when found).
+    Falsify(falsify::FalsifyArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -60,6 +64,7 @@ pub fn main() -> ExitCode {
         Command::Merge(args) => sweep::merge(args),
         Command::Report(args) => report::run(args).map(|()| 0),
         Command::Diff(args) => diff::run(args),
+        Command::Falsify(args) => falsify::run(args),
     };
     match result {
         Ok(code) => ExitCode::from(code),

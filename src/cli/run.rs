@@ -42,6 +42,11 @@ pub struct RunArgs {
     /// the file then differs from run to run.
     #[arg(long, requires = "out")]
     solve_times: bool,
+    /// Write the concrete world this run drives — distributions replaced
+    /// by the values the seed drew, `sim.seed` set — as a plain world file
+    /// that reproduces it.
+    #[arg(long, value_name = "FILE.toml")]
+    dump_world: Option<PathBuf>,
 }
 
 /// Prints a line every 10 s of simulated time.
@@ -84,6 +89,9 @@ impl Recorder for Progress {
 pub fn summary_text(file: &str, s: &RunSummary) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "{file}: world \"{}\", seed {}", s.world, s.seed);
+    for p in &s.parameters {
+        let _ = writeln!(out, "  drawn              {} = {}", p.field, p.value);
+    }
     let end = s.outcome.describe();
     let first = s.first_plan_tf.map_or("-".into(), |t| format!("{t:.3} s"));
     let _ = writeln!(out, "  outcome            {end} (first plan's tf {first})");
@@ -211,18 +219,27 @@ fn check_lines(out: &mut String, s: &RunSummary) {
 }
 
 pub fn run(args: RunArgs) -> Result<u8> {
-    let world = match &args.world {
+    let loaded = match &args.world {
         Some(path) => World::load_with(path, &args.set)?,
         None if args.set.is_empty() => World::default_world(),
         None => World::parse_with(DEFAULT_WORLD, DEFAULT_WORLD_NAME, &args.set)?,
     };
+    let seed = args.seed.unwrap_or(loaded.spec.sim.seed);
+    let world = loaded.at_seed(seed)?;
+    if let Some(path) = &args.dump_world {
+        let text = world.concrete_text(seed)?;
+        itersteer::record::output::write_atomically(path, text.as_bytes())?;
+        if !args.quiet {
+            eprintln!("wrote {}", path.display());
+        }
+    }
     let mut progress = Progress {
         quiet: args.quiet,
         next: 10.0,
         goal_s: world.goal_s,
         replans: 0,
     };
-    let options = RunOptions { seed: args.seed };
+    let options = RunOptions { seed: Some(seed) };
     let interrupted = super::interrupt_flag()?;
     let stop = || interrupted.load(Ordering::SeqCst);
     let summary = match &args.out {

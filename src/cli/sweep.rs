@@ -177,7 +177,7 @@ fn plan_sweep(args: &SweepArgs) -> Result<(Sweep, Option<Shard>)> {
 }
 
 /// A progress bar of `len` runs on stderr, hidden when `quiet`.
-fn progress_bar(quiet: bool, len: usize) -> ProgressBar {
+pub(super) fn progress_bar(quiet: bool, len: usize) -> ProgressBar {
     if quiet {
         return ProgressBar::hidden();
     }
@@ -192,7 +192,11 @@ fn progress_bar(quiet: bool, len: usize) -> ProgressBar {
 
 /// The closing line on stderr: runs, wall time and speed.
 fn speed_line(report: &SweepResults, wall: f64, jobs: usize, out: &std::path::Path) {
-    let simulated: f64 = report.cases.iter().map(|c| c.duration).sum();
+    let simulated: f64 = report
+        .cases
+        .iter()
+        .map(|c| c.duration)
+        .fold(0.0, |t, d| t + d);
     eprintln!(
         "{} runs in {wall:.1} s on {jobs} jobs: {:.1} runs per minute, {:.0} s simulated ({:.1}x real time); results in {}",
         report.cases.len(),

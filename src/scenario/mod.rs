@@ -32,6 +32,7 @@
 //! noise as jerk. The estimated jerk is differenced the same way from the
 //! estimated acceleration.
 
+pub mod falsify;
 mod judge;
 pub mod recording;
 pub mod results;

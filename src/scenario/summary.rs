@@ -266,6 +266,10 @@ pub struct RunSummary {
     pub world: String,
     /// The seed used.
     pub seed: u64,
+    /// The values the seed drew for the world file's distributions, in
+    /// document order; absent for a world without any.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub parameters: Vec<crate::world::Sampled>,
     /// How it ended.
     pub outcome: Outcome,
     /// The first plan's `tf`, s.
@@ -417,6 +421,7 @@ impl RunSummary {
         RunSummary {
             world: world.spec.name.clone(),
             seed,
+            parameters: world.sampled.clone(),
             // Set by `finish`: a summary is handed out only once its run
             // has ended (`Judge::finish`).
             outcome: Outcome::Interrupted { time: 0.0 },

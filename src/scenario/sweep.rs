@@ -370,6 +370,30 @@ pub struct CaseResult {
     pub error: Option<String>,
     /// The MCAP file kept for it, if any.
     pub mcap: Option<String>,
+    /// The values its seed drew for the world's distributions.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub parameters: Vec<crate::world::Sampled>,
+}
+
+impl CaseResult {
+    /// A result with nothing run yet: an `ERROR` until filled in.
+    fn blank(case: &Case, world: &World) -> CaseResult {
+        CaseResult {
+            case: case.clone(),
+            world: world.spec.name.clone(),
+            verdict: Verdict::Error,
+            ok: false,
+            outcome: String::new(),
+            ended: None,
+            duration: 0.0,
+            checks: Vec::new(),
+            failed_checks: Vec::new(),
+            metrics: CaseMetrics::default(),
+            error: None,
+            mcap: None,
+            parameters: world.sampled.clone(),
+        }
+    }
 }
 
 fn verdict_of(s: &RunSummary) -> Verdict {
@@ -390,6 +414,19 @@ pub fn run_case(
     out_dir: &Path,
     stop: &dyn Fn() -> bool,
 ) -> CaseResult {
+    let drawn = match world.at_seed(case.seed) {
+        Ok(w) => w,
+        Err(e) => {
+            let mut r = CaseResult::blank(case, world);
+            r.parameters = world
+                .space
+                .as_ref()
+                .map_or_else(Vec::new, |s| s.values(&s.draw(case.seed)));
+            r.error = Some(e.to_string());
+            return r;
+        }
+    };
+    let world = &*drawn;
     let options = RunOptions {
         seed: Some(case.seed),
     };
@@ -414,20 +451,7 @@ pub fn run_case(
         )
         .map_err(|e| e.to_string()),
     };
-    let mut r = CaseResult {
-        case: case.clone(),
-        world: world.spec.name.clone(),
-        verdict: Verdict::Error,
-        ok: false,
-        outcome: String::new(),
-        ended: None,
-        duration: 0.0,
-        checks: Vec::new(),
-        failed_checks: Vec::new(),
-        metrics: CaseMetrics::default(),
-        error: None,
-        mcap: None,
-    };
+    let mut r = CaseResult::blank(case, world);
     match result {
         Ok(s) => {
             r.verdict = verdict_of(&s);

@@ -1,10 +1,12 @@
 //! World files: the TOML format ([`spec`]), parsing with file, line and
 //! field in every error, and validation into a [`World`] ready to run.
 
+pub mod distribution;
 pub mod envelope;
 pub mod geometry;
 mod overrides;
 pub mod road;
+pub mod space;
 pub mod spec;
 pub mod topp;
 mod validate;
@@ -17,7 +19,9 @@ use thiserror::Error;
 
 use crate::mtc::outside_limits::Proposition1;
 use crate::path::{Path, Pose, SpeedCapStretch};
+pub use distribution::{Sampled, SampledValue};
 pub use overrides::{label as override_label, Override};
+pub use space::Space;
 pub use spec::*;
 
 /// The world that `itersteer run` uses when none is given: the S-curve.
@@ -104,6 +108,11 @@ pub struct World {
     /// [`World::no_jerk_bound`], computed on first use: every seed of a
     /// sweep's variant shares it.
     pub(crate) no_jerk_bound: std::sync::OnceLock<f64>,
+    /// The space of worlds the file describes, when it has distributions.
+    pub space: Option<std::sync::Arc<Space>>,
+    /// The distributed fields' values in this world, in document order;
+    /// empty for a file without distributions.
+    pub sampled: Vec<Sampled>,
 }
 
 /// A stretch of the route under one speed zone: all of a stretch zone, or
@@ -199,10 +208,51 @@ impl World {
         World::parse(&edited, &overrides::label(file, overrides))
     }
 
-    /// Parses and validates world text; `file` names it in errors.
+    /// Parses and validates world text; `file` names it in errors. A file
+    /// with distributions ([`distribution`]) is checked over their whole
+    /// support and drawn at its own `sim.seed`; [`World::at_seed`] draws
+    /// it at another.
     pub fn parse(text: &str, file: &str) -> Result<World, WorldError> {
+        let Some(space) = Space::of(text, file)? else {
+            return World::parse_concrete(text, file);
+        };
+        let space = std::sync::Arc::new(space);
+        let nominal = space.world_at(&space.nominal(), "at nominal")?;
+        space.check_support()?;
+        space.world_of_seed(nominal.spec.sim.seed)
+    }
+
+    /// Parses and validates a world without distributions.
+    pub(crate) fn parse_concrete(text: &str, file: &str) -> Result<World, WorldError> {
         let spec: WorldSpec = toml::from_str(text).map_err(|e| syntax_error(text, file, &e))?;
         validate::validate(spec, text, file)
+    }
+
+    /// This world as `seed` draws it: itself for a file without
+    /// distributions, else a fresh draw from its [`Space`].
+    pub fn at_seed(&self, seed: u64) -> Result<std::borrow::Cow<'_, World>, WorldError> {
+        match &self.space {
+            None => Ok(std::borrow::Cow::Borrowed(self)),
+            Some(space) => space.world_of_seed(seed).map(std::borrow::Cow::Owned),
+        }
+    }
+
+    /// The concrete world file that reproduces a run of this world at
+    /// `seed`: distributions replaced by their values, `sim.seed` set, and
+    /// the drawn values listed in a closing comment.
+    pub fn concrete_text(&self, seed: u64) -> Result<String, WorldError> {
+        let sets = [Override {
+            field: "sim.seed".into(),
+            value: seed.to_string(),
+        }];
+        let mut text = overrides::apply(&self.source, &self.file, &sets)?;
+        if !self.sampled.is_empty() {
+            text.push_str(&format!("\n# Drawn from {} at seed {seed}:\n", self.file));
+            for s in &self.sampled {
+                text.push_str(&format!("#   {} = {}\n", s.field, s.value));
+            }
+        }
+        Ok(text)
     }
 
     /// The limits as the planner takes them.

@@ -105,6 +105,7 @@ fn set_in_table(
     path: &[Segment],
     walked: &str,
     value: &Value,
+    over: Over,
 ) -> Result<(), String> {
     let Some((Segment::Key(key), rest)) = path.split_first() else {
         return Err(format!("`{walked}` is a table: name a key below it"));
@@ -120,7 +121,7 @@ fn set_in_table(
         table.insert(key, Item::Value(fresh));
     }
     let item = table.get_mut(key).expect("present or just inserted");
-    set_in_item(item, rest, &join(walked, &Segment::Key(key)), value)
+    set_in_item(item, rest, &join(walked, &Segment::Key(key)), value, over)
 }
 
 fn set_in_item(
@@ -128,17 +129,24 @@ fn set_in_item(
     path: &[Segment],
     walked: &str,
     value: &Value,
+    over: Over,
 ) -> Result<(), String> {
     let Some((first, rest)) = path.split_first() else {
-        if item.is_table() || item.is_array_of_tables() || item.is_inline_table() {
+        let inline = item.is_inline_table() && over == Over::InlineTables;
+        if item.is_table() || item.is_array_of_tables() || (item.is_inline_table() && !inline) {
             return Err(format!("`{walked}` is a table, not a value"));
         }
+        // Keep the field's comment (`mass = 20.0  # kg`).
+        let decor = item.as_value().map(|v| v.decor().clone());
         *item = Item::Value(value.clone());
+        if let (Some(d), Some(v)) = (decor, item.as_value_mut()) {
+            *v.decor_mut() = d;
+        }
         return Ok(());
     };
     match first {
         Segment::Key(_) => match item.as_table_like_mut() {
-            Some(table) => set_in_table(table, path, walked, value),
+            Some(table) => set_in_table(table, path, walked, value, over),
             None => Err(format!("`{walked}` is not a table")),
         },
         Segment::Index(i) => {
@@ -148,30 +156,72 @@ fn set_in_item(
                 let table = tables
                     .get_mut(*i)
                     .ok_or_else(|| format!("`{walked}` has {len} elements, no [{i}]"))?;
-                return set_in_table(table, rest, &here, value);
+                return set_in_table(table, rest, &here, value, over);
             }
-            let Some(array) = item.as_array_mut() else {
+            match item.as_value_mut() {
+                Some(v) => set_in_value(v, path, walked, value, over),
+                None => Err(format!("`{walked}` is not an array")),
+            }
+        }
+    }
+}
+
+/// Sets `value` at `path` below a value: an array element, or a key of an
+/// inline table, at any depth (`path.waypoints[3][1]`).
+fn set_in_value(
+    target: &mut Value,
+    path: &[Segment],
+    walked: &str,
+    value: &Value,
+    over: Over,
+) -> Result<(), String> {
+    let Some((first, rest)) = path.split_first() else {
+        let decor = target.decor().clone();
+        *target = value.clone();
+        *target.decor_mut() = decor;
+        return Ok(());
+    };
+    match first {
+        Segment::Key(_) => match target.as_inline_table_mut() {
+            Some(table) => set_in_table(table, path, walked, value, over),
+            None => Err(format!("`{walked}` is not a table")),
+        },
+        Segment::Index(i) => {
+            let Some(array) = target.as_array_mut() else {
                 return Err(format!("`{walked}` is not an array"));
             };
             let len = array.len();
             let element = array
                 .get_mut(*i)
                 .ok_or_else(|| format!("`{walked}` has {len} elements, no [{i}]"))?;
-            if rest.is_empty() {
-                *element = value.clone();
-                return Ok(());
-            }
-            match element.as_inline_table_mut() {
-                Some(table) => set_in_table(table, rest, &here, value),
-                None => Err(format!("`{here}` is not a table")),
-            }
+            set_in_value(element, rest, &join(walked, first), value, over)
         }
     }
 }
 
 fn set(root: &mut Table, o: &Override) -> Result<(), String> {
-    let path = segments(&o.field)?;
-    set_in_table(root, &path, "", &typed(&o.value))
+    set_value(root, &o.field, &typed(&o.value), Over::Values)
+}
+
+/// What a value may replace.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(super) enum Over {
+    /// Only values: an override refuses to turn a table into a value.
+    Values,
+    /// Inline tables too: a drawn value replaces its distribution.
+    InlineTables,
+}
+
+/// Sets `value` at the dotted `field` below `root`: what an override and a
+/// drawn distribution do.
+pub(super) fn set_value(
+    root: &mut Table,
+    field: &str,
+    value: &Value,
+    over: Over,
+) -> Result<(), String> {
+    let path = segments(field)?;
+    set_in_table(root, &path, "", value, over)
 }
 
 /// `text` with every override applied, in order. `file` names the world in

@@ -23,6 +23,34 @@ struct Checker<'a> {
     table: Option<toml::Spanned<toml::de::DeTable<'a>>>,
 }
 
+/// Line of the deepest part of `field` that `text` spells out.
+pub(super) fn line_of(text: &str, field: &str) -> Option<usize> {
+    line_in(&toml::de::DeTable::parse(text).ok()?, text, field)
+}
+
+fn line_in(root: &toml::Spanned<toml::de::DeTable<'_>>, text: &str, field: &str) -> Option<usize> {
+    use toml::de::DeValue;
+    let mut span: Option<std::ops::Range<usize>> = None;
+    let mut table = Some(root.get_ref());
+    let mut array: Option<&[toml::Spanned<DeValue>]> = None;
+    for seg in segments(field).ok()? {
+        let value = match seg {
+            Segment::Key(k) => table.and_then(|t| t.get(k)),
+            Segment::Index(i) => array.and_then(|a| a.get(i)),
+        };
+        let Some(value) = value else { break };
+        span = Some(value.span());
+        table = None;
+        array = None;
+        match value.get_ref() {
+            DeValue::Table(t) => table = Some(t),
+            DeValue::Array(a) => array = Some(a),
+            _ => {}
+        }
+    }
+    span.map(|s| line_column(text, s.start).0)
+}
+
 impl<'a> Checker<'a> {
     fn new(text: &'a str, file: &'a str) -> Self {
         Self {
@@ -34,27 +62,7 @@ impl<'a> Checker<'a> {
 
     /// Line of the deepest part of `field` the file spells out.
     fn line(&self, field: &str) -> Option<usize> {
-        use toml::de::DeValue;
-        let root = self.table.as_ref()?;
-        let mut span: Option<std::ops::Range<usize>> = None;
-        let mut table = Some(root.get_ref());
-        let mut array: Option<&[toml::Spanned<DeValue>]> = None;
-        for seg in segments(field).ok()? {
-            let value = match seg {
-                Segment::Key(k) => table.and_then(|t| t.get(k)),
-                Segment::Index(i) => array.and_then(|a| a.get(i)),
-            };
-            let Some(value) = value else { break };
-            span = Some(value.span());
-            table = None;
-            array = None;
-            match value.get_ref() {
-                DeValue::Table(t) => table = Some(t),
-                DeValue::Array(a) => array = Some(a),
-                _ => {}
-            }
-        }
-        span.map(|s| line_column(self.text, s.start).0)
+        line_in(self.table.as_ref()?, self.text, field)
     }
 
     fn error(
@@ -147,6 +155,8 @@ pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World,
         spec,
         speed_zones,
         no_jerk_bound: std::sync::OnceLock::new(),
+        space: None,
+        sampled: Vec::new(),
     })
 }
 

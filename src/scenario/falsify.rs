@@ -1,0 +1,550 @@
+//! Falsification: search a world's [`Space`] for the parameters that make
+//! it fail, then shrink the failure to a minimal one.
+//!
+//! The objective is a run's robustness margin ([`RunSummary::margin`], or
+//! one named check's): negative is a failure. The search is CMA-ES (the
+//! `cmaes` crate) over the parameters' quantiles, folded into `(0, 1)`, from
+//! the nominal world, restarted with a doubled population (IPOP) when it
+//! converges without a failure. [`Method::Random`] draws the quantiles
+//! uniformly instead, as a baseline.
+//!
+//! Shrinking then moves each field back to its nominal value while the run
+//! still fails, and bisects toward nominal the fields that cannot go all
+//! the way: the result differs from nominal in as few fields, by as
+//! little, as the search could show.
+//!
+//! Everything is deterministic for a settings seed: each generation's runs
+//! go in parallel, and their results are sorted by their quantiles before
+//! anything reads them, so the outcome does not depend on the thread count.
+
+use std::sync::{Arc, Mutex};
+
+use cmaes::{CMAESOptions, DVector};
+use rand::{RngCore, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::{run, NullRecorder, RunOptions, RunSummary};
+use crate::world::{Check, Sampled, Space, World, WorldError};
+
+/// The objective of a world that is no world (its draw failed
+/// validation): far above any margin, so the search moves away.
+const INVALID_OBJECTIVE: f64 = 1e3;
+
+/// How the space is searched.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// CMA-ES on the quantiles, with IPOP restarts.
+    CmaEs,
+    /// Uniform random quantiles: the baseline.
+    Random,
+}
+
+/// Settings of a falsification.
+#[derive(Clone, Debug)]
+pub struct Settings {
+    /// Runs the search may spend, shrinking not counted. Default 200.
+    pub budget: usize,
+    /// The check whose margin is minimised; `None` (the default): the
+    /// smallest margin of every deciding check.
+    pub check: Option<Check>,
+    /// Seed of the search's own draws. Default 1.
+    pub seed: u64,
+    /// The search. Default [`Method::CmaEs`].
+    pub method: Method,
+    /// Bisection steps per field when shrinking: the value ends within
+    /// `2^-steps` of its distance to nominal. Default 10.
+    pub shrink_steps: u32,
+    /// CMA-ES's initial step, in quantiles. Default 0.25.
+    pub initial_step: f64,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            budget: 200,
+            check: None,
+            seed: 1,
+            method: Method::CmaEs,
+            shrink_steps: 10,
+            initial_step: 0.25,
+        }
+    }
+}
+
+impl Settings {
+    /// Sets [`Settings::budget`].
+    pub fn with_budget(mut self, budget: usize) -> Self {
+        self.budget = budget;
+        self
+    }
+    /// Sets [`Settings::check`].
+    pub fn with_check(mut self, check: Option<Check>) -> Self {
+        self.check = check;
+        self
+    }
+    /// Sets [`Settings::seed`].
+    pub fn with_seed(mut self, seed: u64) -> Self {
+        self.seed = seed;
+        self
+    }
+    /// Sets [`Settings::method`].
+    pub fn with_method(mut self, method: Method) -> Self {
+        self.method = method;
+        self
+    }
+}
+
+/// One run of the search.
+#[derive(Clone, Debug, Serialize)]
+pub struct Evaluation {
+    /// Its place among the search's runs, from 0.
+    pub index: usize,
+    /// Its generation, from 0.
+    pub generation: usize,
+    /// The parameters' values.
+    pub parameters: Vec<Sampled>,
+    /// The run's margin (the named check's, or the smallest); `None` when
+    /// the draw was no valid world.
+    pub margin: Option<f64>,
+    /// What the search minimised ([`Objective::objective`]).
+    pub objective: f64,
+    /// Why the draw was no valid world.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub invalid: Option<String>,
+}
+
+impl Evaluation {
+    /// Whether the run failed: its margin is negative.
+    pub fn failed(&self) -> bool {
+        self.margin.is_some_and(|m| m < 0.0)
+    }
+}
+
+/// What a falsification found.
+#[derive(Clone, Debug, Serialize)]
+pub struct Falsification {
+    /// The search that was run.
+    pub method: Method,
+    /// The objective: a check's name, or `smallest margin`.
+    pub objective: String,
+    /// The search's runs, in order.
+    pub evaluations: Vec<Evaluation>,
+    /// The smallest margin of each generation (`+inf` for one of only
+    /// invalid draws).
+    pub best_per_generation: Vec<f64>,
+    /// The first failing run, if any.
+    pub found: Option<usize>,
+    /// The deepest failure (smallest margin) after shrinking, if one was
+    /// found.
+    pub shrunk: Option<Shrunk>,
+}
+
+/// A failure shrunk toward nominal.
+#[derive(Clone, Debug, Serialize)]
+pub struct Shrunk {
+    /// The failing parameters the search found.
+    pub before: Vec<Sampled>,
+    /// After shrinking.
+    pub after: Vec<Sampled>,
+    /// The fields that still differ from nominal.
+    pub differing: Vec<String>,
+    /// The margin of the shrunk failure.
+    pub margin: f64,
+    /// Runs spent shrinking.
+    pub runs: usize,
+    /// Its quantiles, to rebuild the world with [`Space::world_at`].
+    pub quantiles: Vec<f64>,
+}
+
+/// Why a world cannot be falsified.
+#[derive(Debug, thiserror::Error)]
+pub enum FalsifyError {
+    /// The world file has no distribution.
+    #[error("{0}: has no distribution to search: give a field a uniform, normal or choice (see worlds/README.md)")]
+    NoSpace(String),
+    /// The world expects a failure already.
+    #[error("{file}: criteria.expected_failures = [{expected}]: falsify searches for failures of a world expected to pass")]
+    ExpectsFailure {
+        /// The world file.
+        file: String,
+        /// Its expected failures.
+        expected: String,
+    },
+    /// The named check is not one of the world's.
+    #[error("{file}: --check {check}: the world does not check it")]
+    UnknownCheck {
+        /// The world file.
+        file: String,
+        /// The check.
+        check: Check,
+    },
+    /// The nominal world is invalid.
+    #[error(transparent)]
+    World(#[from] WorldError),
+}
+
+/// The objective: runs a world and reads its margin.
+struct Objective<'a> {
+    space: &'a Arc<Space>,
+    check: Option<Check>,
+    /// Each deciding check's margin in the nominal world, when positive:
+    /// what the search divides that check's margin by.
+    nominal: Vec<(Check, f64)>,
+}
+
+impl Objective<'_> {
+    /// The run's margin: the named check's, or the smallest; negative
+    /// exactly when the run fails.
+    fn margin(&self, summary: &RunSummary) -> f64 {
+        match self.check {
+            None => summary.margin(),
+            Some(name) => summary
+                .checks
+                .iter()
+                .find(|c| c.name == name)
+                .map_or(f64::INFINITY, |c| c.margin),
+        }
+    }
+
+    /// What the search minimises: the named check's margin, or the
+    /// smallest of the checks' margins each divided by its nominal one.
+    /// The scaling keeps a check that rides its bound everywhere (the jerk
+    /// limit, which a time-optimal plan rides) from hiding the check that
+    /// moves; its sign, and so the failures, are the margin's.
+    fn objective(&self, summary: &RunSummary) -> f64 {
+        if self.check.is_some() {
+            return self.margin(summary);
+        }
+        summary
+            .checks
+            .iter()
+            .filter(|c| !c.optional)
+            .map(|c| {
+                let scale = self
+                    .nominal
+                    .iter()
+                    .find(|(name, _)| *name == c.name)
+                    .map_or(1.0, |(_, m)| *m);
+                c.margin / scale
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    fn evaluate(&self, u: &[f64]) -> Evaluation {
+        let parameters = self.space.values(u);
+        let (margin, invalid) = match self.space.world_at(u, "falsify") {
+            Ok(world) => {
+                let options = RunOptions {
+                    seed: Some(world.spec.sim.seed),
+                };
+                let summary = run(&world, options, &mut NullRecorder);
+                let scores = (self.margin(&summary), self.objective(&summary));
+                (Some(scores), None)
+            }
+            Err(e) => (None, Some(e.to_string())),
+        };
+        Evaluation {
+            index: 0,
+            generation: 0,
+            parameters,
+            margin: margin.map(|m| m.0),
+            objective: margin.map_or(INVALID_OBJECTIVE, |m| m.1),
+            invalid,
+        }
+    }
+
+    fn fails(&self, u: &[f64]) -> Option<f64> {
+        self.evaluate(u).margin.filter(|m| *m < 0.0)
+    }
+}
+
+/// Checks that `world` can be falsified: it has a space and expects to
+/// pass.
+pub fn space_of(world: &World) -> Result<Arc<Space>, FalsifyError> {
+    let space = world
+        .space
+        .clone()
+        .ok_or_else(|| FalsifyError::NoSpace(world.file.clone()))?;
+    let expected = &world.spec.criteria.expected_failures;
+    if !expected.is_empty() {
+        return Err(FalsifyError::ExpectsFailure {
+            file: world.file.clone(),
+            expected: expected.join(", "),
+        });
+    }
+    Ok(space)
+}
+
+/// Searches `world`'s space and shrinks the first failure; `progress`
+/// hears the runs spent and the best margin after every generation.
+pub fn falsify(
+    world: &World,
+    settings: &Settings,
+    progress: &(dyn Fn(usize, f64) + Sync),
+) -> Result<Falsification, FalsifyError> {
+    let space = space_of(world)?;
+    let mut objective = Objective {
+        space: &space,
+        check: settings.check,
+        nominal: Vec::new(),
+    };
+    let mut log = Log::default();
+    let nominal = nominal_run(world, &mut objective, &space)?;
+    log.generation(vec![nominal]);
+    match settings.method {
+        Method::CmaEs => cma_es(&objective, settings, &mut log, progress),
+        Method::Random => random(&objective, settings, &mut log, progress),
+    }
+    let found = log.evaluations.iter().position(Evaluation::failed);
+    // Shrink from the deepest failure: one barely over the boundary leaves
+    // no room to move any field toward nominal.
+    let deepest = log
+        .evaluations
+        .iter()
+        .filter(|e| e.failed())
+        .min_by(|a, b| a.margin.partial_cmp(&b.margin).expect("finite margins"))
+        .map(|e| e.index);
+    let shrunk = deepest.map(|i| {
+        let u: Vec<f64> = log.evaluations[i]
+            .parameters
+            .iter()
+            .map(|p| p.quantile)
+            .collect();
+        shrink(&objective, u, settings.shrink_steps)
+    });
+    Ok(Falsification {
+        method: settings.method,
+        objective: settings
+            .check
+            .map_or("smallest margin".into(), |c| c.to_string()),
+        evaluations: log.evaluations,
+        best_per_generation: log.best,
+        found,
+        shrunk,
+    })
+}
+
+/// Runs the nominal world, the search's generation 0, and checks that it
+/// has the objective's check.
+fn nominal_run(
+    world: &World,
+    objective: &mut Objective,
+    space: &Arc<Space>,
+) -> Result<Evaluation, FalsifyError> {
+    let u = space.nominal();
+    let nominal = space.world_at(&u, "at nominal")?;
+    let options = RunOptions {
+        seed: Some(nominal.spec.sim.seed),
+    };
+    let summary = run(&nominal, options, &mut NullRecorder);
+    if let Some(check) = objective.check {
+        if !summary.checks.iter().any(|c| c.name == check) {
+            return Err(FalsifyError::UnknownCheck {
+                file: world.file.clone(),
+                check,
+            });
+        }
+    }
+    objective.nominal = summary
+        .checks
+        .iter()
+        .filter(|c| c.margin.is_finite() && c.margin > 0.0)
+        .map(|c| (c.name, c.margin))
+        .collect();
+    Ok(Evaluation {
+        index: 0,
+        generation: 0,
+        parameters: space.values(&u),
+        margin: Some(objective.margin(&summary)),
+        objective: objective.objective(&summary),
+        invalid: None,
+    })
+}
+
+/// The runs so far, by generation.
+#[derive(Default)]
+struct Log {
+    evaluations: Vec<Evaluation>,
+    best: Vec<f64>,
+}
+
+impl Log {
+    /// Files one generation's runs, sorted by their quantiles (they ran in
+    /// parallel, in no fixed order).
+    fn generation(&mut self, mut runs: Vec<Evaluation>) {
+        let key = |e: &Evaluation| -> Vec<u64> {
+            e.parameters.iter().map(|p| p.quantile.to_bits()).collect()
+        };
+        runs.sort_by_key(key);
+        let generation = self.best.len();
+        let best = runs
+            .iter()
+            .filter_map(|e| e.margin)
+            .fold(f64::INFINITY, f64::min);
+        for mut e in runs {
+            e.index = self.evaluations.len();
+            e.generation = generation;
+            self.evaluations.push(e);
+        }
+        self.best.push(best);
+    }
+
+    fn best_so_far(&self) -> f64 {
+        self.best.iter().copied().fold(f64::INFINITY, f64::min)
+    }
+
+    fn done(&self, budget: usize, next: usize) -> bool {
+        self.evaluations.iter().any(Evaluation::failed) || self.evaluations.len() + next > budget
+    }
+}
+
+/// CMA-ES's default population for `d` parameters.
+fn population(d: usize) -> usize {
+    4 + (3.0 * (d as f64).ln()).floor() as usize
+}
+
+/// A search point folded into the quantiles' open box: reflected at 0 and
+/// 1, so CMA-ES needs no bounds.
+fn fold(x: &[f64]) -> Vec<f64> {
+    x.iter()
+        .map(|&x| {
+            let t = x.rem_euclid(2.0);
+            let u = if t > 1.0 { 2.0 - t } else { t };
+            u.clamp(
+                crate::world::distribution::QUANTILE_MIN,
+                crate::world::distribution::QUANTILE_MAX,
+            )
+        })
+        .collect()
+}
+
+fn cma_es(
+    objective: &Objective,
+    settings: &Settings,
+    log: &mut Log,
+    progress: &(dyn Fn(usize, f64) + Sync),
+) {
+    let nominal = objective.space.nominal();
+    let mut lambda = population(nominal.len()).max(4);
+    for restart in 0u64.. {
+        let runs = Mutex::new(Vec::new());
+        let f = |x: &DVector<f64>| -> f64 {
+            let e = objective.evaluate(&fold(x.as_slice()));
+            let value = e.objective;
+            runs.lock().expect("no panic holds it").push(e);
+            value
+        };
+        let built = CMAESOptions::new(nominal.clone(), settings.initial_step)
+            .population_size(lambda)
+            .seed(settings.seed.wrapping_mul(1000).wrapping_add(restart))
+            .build(f);
+        let Ok(mut cma) = built else { return };
+        loop {
+            if log.done(settings.budget, lambda) {
+                return;
+            }
+            let ended = cma.next_parallel();
+            let generation = std::mem::take(&mut *runs.lock().expect("no panic holds it"));
+            log.generation(generation);
+            progress(log.evaluations.len(), log.best_so_far());
+            if ended.is_some() {
+                break;
+            }
+        }
+        lambda *= 2;
+    }
+}
+
+fn random(
+    objective: &Objective,
+    settings: &Settings,
+    log: &mut Log,
+    progress: &(dyn Fn(usize, f64) + Sync),
+) {
+    let d = objective.space.parameters.len();
+    let lambda = population(d).max(4);
+    let mut rng = ChaCha8Rng::seed_from_u64(settings.seed);
+    let mut draw = || crate::world::distribution::quantile_of_bits(rng.next_u64());
+    while !log.done(settings.budget, lambda) {
+        let points: Vec<Vec<f64>> = (0..lambda)
+            .map(|_| (0..d).map(|_| draw()).collect())
+            .collect();
+        let runs = points.par_iter().map(|u| objective.evaluate(u)).collect();
+        log.generation(runs);
+        progress(log.evaluations.len(), log.best_so_far());
+    }
+}
+
+/// Moves each field of the failing `u` back to nominal while the run
+/// still fails, then bisects toward nominal the fields that must stay.
+fn shrink(objective: &Objective, mut u: Vec<f64>, steps: u32) -> Shrunk {
+    let space = objective.space;
+    let before = space.values(&u);
+    let nominal = space.nominal();
+    let mut runs = 0;
+    let mut margin = objective.fails(&u).unwrap_or(-0.0);
+    runs += 1;
+    // Drop whole fields first, until no more can go.
+    let mut dropped = true;
+    while dropped {
+        dropped = false;
+        for k in 0..u.len() {
+            if u[k] == nominal[k] {
+                continue;
+            }
+            let mut trial = u.clone();
+            trial[k] = nominal[k];
+            runs += 1;
+            if let Some(m) = objective.fails(&trial) {
+                (u, margin, dropped) = (trial, m, true);
+            }
+        }
+    }
+    for (k, p) in space.parameters.iter().enumerate() {
+        if u[k] == nominal[k] {
+            continue;
+        }
+        let value = |q: f64| numeric(p, q);
+        let (Some(mut pass), Some(mut fail)) = (value(nominal[k]), value(u[k])) else {
+            continue;
+        };
+        for _ in 0..steps {
+            let mid = 0.5 * (pass + fail);
+            let mut trial = u.clone();
+            trial[k] = p.distribution.rank(mid).expect("numeric");
+            runs += 1;
+            match objective.fails(&trial) {
+                Some(m) => (u, margin, fail) = (trial, m, mid),
+                None => pass = mid,
+            }
+        }
+    }
+    let differing = space
+        .parameters
+        .iter()
+        .zip(u.iter().zip(&nominal))
+        .filter(|(_, (a, b))| a != b)
+        .map(|(p, _)| p.field.clone())
+        .collect();
+    Shrunk {
+        before,
+        after: space.values(&u),
+        differing,
+        margin,
+        runs,
+        quantiles: u,
+    }
+}
+
+/// The number a numeric parameter takes at quantile `q`; `None` for a
+/// choice.
+fn numeric(p: &crate::world::distribution::Parameter, q: f64) -> Option<f64> {
+    p.distribution.rank(0.5)?;
+    match crate::world::distribution::sampled_value(&p.distribution.quantile(q)) {
+        crate::world::SampledValue::Number(x) => Some(x),
+        crate::world::SampledValue::Text(_) => None,
+    }
+}

@@ -1,0 +1,215 @@
+//! `itersteer falsify`: the search finds the randomized S-curve's failing
+//! corner, shrinks it to a minimal failing world, writes what reproduces
+//! it, and refuses worlds it cannot search with exact messages.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use rayon::prelude::*;
+
+use itersteer::scenario::falsify::{falsify, Method, Settings};
+use itersteer::scenario::{run, NullRecorder, RunOptions};
+use itersteer::world::World;
+
+const WORLD: &str = "worlds/randomized_s_curve.toml";
+
+fn itersteer(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_itersteer"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn dir(name: &str) -> PathBuf {
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).to_string()
+}
+
+fn passes(world: &World) -> bool {
+    let options = RunOptions {
+        seed: Some(world.spec.sim.seed),
+    };
+    run(world, options, &mut NullRecorder).passed
+}
+
+#[test]
+fn falsify_finds_a_failure_within_200_runs_in_9_of_10_searches() {
+    let world = World::load(WORLD).unwrap();
+    let found: Vec<Option<usize>> = (1..=10u64)
+        .into_par_iter()
+        .map(|seed| {
+            let settings = Settings::default().with_budget(200).with_seed(seed);
+            let f = falsify(&world, &settings, &|_, _| {}).unwrap();
+            assert!(f.evaluations.len() <= 200);
+            f.found
+        })
+        .collect();
+    let hits = found.iter().flatten().count();
+    assert!(hits >= 9, "{found:?}");
+}
+
+#[test]
+fn shrunk_failure_fails_and_each_remaining_field_is_needed() {
+    let world = World::load(WORLD).unwrap();
+    let settings = Settings::default().with_budget(200).with_seed(8);
+    let f = falsify(&world, &settings, &|_, _| {}).unwrap();
+    let shrunk = f.shrunk.expect("seed 8 finds the corner");
+    assert!(shrunk.margin < 0.0);
+    let space = world.space.clone().unwrap();
+    let minimal = space.world_at(&shrunk.quantiles, "shrunk").unwrap();
+    assert!(!passes(&minimal));
+    // Fewer fields than the search's failure, and each one needed: back at
+    // nominal, the run passes.
+    let before_differing = shrunk
+        .before
+        .iter()
+        .zip(space.nominal())
+        .filter(|(s, n)| s.quantile != *n)
+        .count();
+    assert!(shrunk.differing.len() < before_differing, "{shrunk:?}");
+    assert!(shrunk.differing.contains(&"start.y".to_string()));
+    let nominal = space.nominal();
+    for field in &shrunk.differing {
+        let k = space
+            .parameters
+            .iter()
+            .position(|p| &p.field == field)
+            .unwrap();
+        let mut u = shrunk.quantiles.clone();
+        u[k] = nominal[k];
+        assert!(passes(&space.world_at(&u, "test").unwrap()), "{field}");
+    }
+    // The fields not listed are at their nominal values.
+    for (s, n) in shrunk.after.iter().zip(&nominal) {
+        assert_eq!(shrunk.differing.contains(&s.field), s.quantile != *n);
+    }
+}
+
+#[test]
+fn falsify_writes_a_minimal_world_that_fails_its_recording_and_a_report() {
+    let out = dir("falsify_cli");
+    let o = itersteer(&[
+        "falsify",
+        WORLD,
+        "--budget",
+        "200",
+        "--seed",
+        "8",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("failure found at run 17"), "{text}");
+    let minimal = out.join("randomized_s_curve.minimal.toml");
+    let rerun = itersteer(&["run", minimal.to_str().unwrap(), "--quiet"]);
+    assert_eq!(rerun.status.code(), Some(3));
+    assert!(Path::new(&out.join("randomized_s_curve.minimal.mcap")).exists());
+    let report: serde_json::Value = serde_json::from_slice(
+        &std::fs::read(out.join("randomized_s_curve.falsify.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(report["method"], "cma_es");
+    assert_eq!(report["found"], 17);
+    let generations = report["best_per_generation"].as_array().unwrap();
+    assert_eq!(generations.len(), 3);
+    assert!(generations[2].as_f64().unwrap() < 0.0);
+    assert_eq!(report["shrunk"]["before"].as_array().unwrap().len(), 8);
+    assert_eq!(report["shrunk"]["after"].as_array().unwrap().len(), 8);
+    assert!(report["evaluations"][17]["margin"].as_f64().unwrap() < 0.0);
+}
+
+#[test]
+fn falsify_gives_the_same_search_on_one_job_and_on_two() {
+    let report = |jobs: &str| {
+        let out = dir(&format!("falsify_jobs{jobs}"));
+        let o = itersteer(&[
+            "falsify",
+            WORLD,
+            "--budget",
+            "40",
+            "--jobs",
+            jobs,
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(o.status.code() == Some(0) || o.status.code() == Some(3));
+        std::fs::read(out.join("randomized_s_curve.falsify.json")).unwrap()
+    };
+    assert_eq!(report("1"), report("2"));
+}
+
+#[test]
+fn falsify_exits_0_when_the_budget_runs_out_without_a_failure() {
+    let out = dir("falsify_budget");
+    let o = itersteer(&[
+        "falsify",
+        WORLD,
+        "--budget",
+        "20",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("no failure within the budget"));
+    assert!(!out.join("randomized_s_curve.minimal.toml").exists());
+    let report: serde_json::Value = serde_json::from_slice(
+        &std::fs::read(out.join("randomized_s_curve.falsify.json")).unwrap(),
+    )
+    .unwrap();
+    assert!(report["shrunk"].is_null());
+    // The nominal run and one whole generation of 10: a second one would
+    // pass the budget.
+    assert_eq!(report["evaluations"].as_array().unwrap().len(), 11);
+}
+
+#[test]
+fn random_search_is_the_baseline_method() {
+    let world = World::load(WORLD).unwrap();
+    let settings = Settings::default()
+        .with_budget(60)
+        .with_method(Method::Random)
+        .with_seed(3);
+    let f = falsify(&world, &settings, &|_, _| {}).unwrap();
+    assert_eq!(f.method, Method::Random);
+    // Its draws spread over the whole box, unlike a search from nominal.
+    let first = &f.evaluations[1].parameters;
+    assert!(first.iter().all(|p| p.quantile != 0.5));
+    assert!(f.evaluations.len() <= 60);
+}
+
+#[test]
+fn worlds_that_cannot_be_falsified_are_refused() {
+    let cases: [(&[&str], &str); 4] = [
+        (
+            &["falsify", "worlds/s_curve.toml"],
+            "error: worlds/s_curve.toml: has no distribution to search: give a field a uniform, normal or choice (see worlds/README.md)\n",
+        ),
+        (
+            &["falsify", WORLD, "--set", "criteria.expected_failures=[\"max_cross_track_error\"]"],
+            "error: worlds/randomized_s_curve.toml (with --set criteria.expected_failures=[\"max_cross_track_error\"]): criteria.expected_failures = [max_cross_track_error]: falsify searches for failures of a world expected to pass\n",
+        ),
+        (
+            &["falsify", WORLD, "--check", "max_heading_error"],
+            "error: worlds/randomized_s_curve.toml: --check max_heading_error: the world does not check it\n",
+        ),
+        (&["falsify", WORLD, "--budget", "0"], "error: --budget 0: needs at least one run\n"),
+    ];
+    for (args, message) in cases {
+        let out = dir("falsify_refused");
+        let mut args = args.to_vec();
+        args.extend(["--out", out.to_str().unwrap()]);
+        let o = itersteer(&args);
+        assert_eq!(o.status.code(), Some(1), "{args:?}");
+        assert_eq!(stderr(&o), message);
+        assert!(!out.exists(), "{args:?} wrote output");
+    }
+}
