@@ -46,7 +46,7 @@ fn assert_all_as_expected(results: &[CaseResult]) {
 #[test]
 fn every_shipped_world_does_what_it_documents() {
     let files = world_files(Path::new("worlds")).unwrap();
-    assert_eq!(files.len(), 16);
+    assert_eq!(files.len(), 17);
     let results = run_sweep(&files, &[], None);
     assert_all_as_expected(&results);
     for r in &results {
@@ -128,17 +128,23 @@ fn noisy_worlds_keep_their_criteria_over_fifty_seeds() {
 fn randomized_worlds_keep_their_criteria_over_fifty_drawn_worlds() {
     // Each seed draws another world from the file's distributions (and,
     // for the sensors, another noise): fifty distinct worlds each.
-    let files = ["randomized_s_curve", "randomized_sensors"]
-        .map(|w| PathBuf::from(format!("worlds/{w}.toml")));
+    let files = [
+        "randomized_push",
+        "randomized_s_curve",
+        "randomized_sensors",
+    ]
+    .map(|w| PathBuf::from(format!("worlds/{w}.toml")));
     let results = run_sweep(&files, &[], Some("1..50"));
-    assert_eq!(results.len(), 100);
+    assert_eq!(results.len(), 150);
     assert_all_as_expected(&results);
-    let masses: std::collections::BTreeSet<u64> = results
+    // Fifty distinct masses per world (the same field draws the same at
+    // the same seed in every file: its stream is keyed by its path).
+    let masses: std::collections::BTreeSet<(String, u64)> = results
         .iter()
         .map(|r| match r.parameters[0].value {
-            itersteer::world::SampledValue::Number(m) => m.to_bits(),
+            itersteer::world::SampledValue::Number(m) => (r.world.clone(), m.to_bits()),
             _ => panic!("mass is a number"),
         })
         .collect();
-    assert_eq!(masses.len(), 100);
+    assert_eq!(masses.len(), 150);
 }

@@ -259,3 +259,64 @@ fn a_relaxed_replan_counts_the_lps_of_its_failed_attempt() {
         plan.lp_solves()
     );
 }
+
+/// The push-recovery run with its shove replaced by one of `impulse` N·s
+/// at `time` s.
+fn pushed(time: f64, impulse: [f64; 2], angular: f64) -> World {
+    world(
+        "worlds/push_recovery.toml",
+        &[
+            &format!("disturbances[0].time={time}"),
+            &format!("disturbances[0].impulse=[{}, {}]", impulse[0], impulse[1]),
+            &format!("disturbances[0].angular={angular}"),
+        ],
+    )
+}
+
+#[test]
+fn a_shock_in_the_measured_acceleration_is_a_recovery_not_a_planner_failure() {
+    // What `itersteer falsify` shrank a failure of the randomized push world
+    // to: 0.06 N·s backwards, just before the 4.6 s replan. The
+    // accelerometer reads the one-step shock, −2.9 m/s², and no plan starts
+    // from it; the head starts from the acceleration limit instead.
+    let (summary, rec) = run_recorded(&pushed(4.598_640_266, [-0.063_458_968, 0.0], 0.0), 1);
+    assert_eq!(summary.planner_failures, 0);
+    assert_eq!(summary.degraded_plans, 0);
+    assert_eq!(summary.recoveries, 1);
+    let cause = rec.events.iter().find_map(|e| match e {
+        Event::Recovery { t, cause, .. } => Some((*t, cause.clone())),
+        _ => None,
+    });
+    let (t, cause) = cause.expect("a recovery event");
+    assert!((t - 4.6).abs() < 1e-9, "{t}");
+    assert_eq!(cause, "start.a >= limits.a_min");
+    assert!(summary.passed, "{:?}", summary.failed_checks);
+}
+
+#[test]
+fn a_shock_that_would_overshoot_the_speed_limit_holds_what_still_stops_at_it() {
+    // A sideways shove with a twist at 2.07 s on a lighter robot (a draw of
+    // the randomized push world): the accelerometer reads
+    // +1.8 m/s² at 0.78 m/s, above a_max, and from a_max the speed would
+    // still overshoot v_max: the planner's own recovery (Proposition 1,
+    // (14)) takes the head on from the acceleration limit.
+    let mut w = pushed(
+        2.070_709_380_578_086,
+        [0.0, 4.937_387_089_544_476],
+        0.299_681_912_680_689_1,
+    );
+    w = World::parse_with(
+        &w.source,
+        &w.file,
+        &[
+            "robot.mass=17.317915604122227".parse().unwrap(),
+            "robot.tyre_friction=0.8330257431392855".parse().unwrap(),
+            "start.y=-0.006722688288962761".parse().unwrap(),
+        ],
+    )
+    .unwrap();
+    let (summary, _) = run_recorded(&w, 1);
+    assert_eq!(summary.planner_failures, 0);
+    assert!(summary.recoveries >= 1);
+    assert!(summary.passed, "{:?}", summary.failed_checks);
+}

@@ -83,7 +83,7 @@ fn report_svg(mcap: &Path, name: &str) -> String {
 #[test]
 fn report_draws_every_panel_and_one_marker_per_replan_for_every_shipped_world() {
     let worlds = itersteer::scenario::sweep::world_files(Path::new("worlds")).unwrap();
-    assert_eq!(worlds.len(), 14);
+    assert_eq!(worlds.len(), 17);
     let mut beyond_cap = 0;
     for world in &worlds {
         let name = world.file_stem().unwrap().to_str().unwrap();

@@ -76,6 +76,7 @@
 //!   velocity takes), replans are skipped as on the final approach, and
 //!   the active plan runs on into the next leg.
 
+use crate::mtc::outside_limits::{ConditionViolation, LimitExcess, Recovery};
 use crate::mtc::{
     plan, plan_least_violation, plan_road, CapProfile, Leg, Limits, Plan, PlanError, PlanRequest,
     PlannerSettings, RoadPlan, State,
@@ -437,8 +438,46 @@ impl MtcSupervisor {
         let full = self.full_limits_capped(self.full_limits.v_max);
         match (self.road_from(measured, full).2, result) {
             (Ok(road), _) => self.adopt_road(step, measured, road, spent),
-            (Err(_), Ok(p)) => self.adopt(step, measured, p, spent, leg),
-            (Err(_), Err(e)) => self.failed(e),
+            (Err(_), fallback) => {
+                self.after_shock(step, measured, retry, settings, (fallback, spent), leg)
+            }
+        }
+    }
+
+    /// The last resort for a measured acceleration outside the limits that
+    /// no plan can start from: a shock (a push, a bump), which the
+    /// accelerometer reads as the impulse itself. Once it has passed, the
+    /// drive, not the state, sets the acceleration, so the head starts from
+    /// the nearest acceleration the limits allow ([`held_acceleration`]);
+    /// the replan counts as a recovery from the violated limit. Otherwise
+    /// the least-violation plan (degraded), or a planner failure.
+    fn after_shock(
+        &mut self,
+        step: u64,
+        measured: State,
+        request: PlanRequest,
+        settings: &PlannerSettings,
+        (fallback, spent): (Result<Plan, PlanError>, usize),
+        leg: usize,
+    ) -> ReplanOutcome {
+        let l = request.limits;
+        if let Some(cause) = acceleration_violation(request.start.a, &l) {
+            let start = State {
+                a: held_acceleration(request.start, &l),
+                ..request.start
+            };
+            if let Ok(mut p) = plan(&PlanRequest { start, ..request }, settings) {
+                if p.degradation.is_none() {
+                    if p.recovery.is_none() {
+                        p.recovery = Some(shock_recovery(cause, start, measured.a, &l));
+                    }
+                    return self.adopt(step, measured, p, spent, leg);
+                }
+            }
+        }
+        match fallback {
+            Ok(p) => self.adopt(step, measured, p, spent, leg),
+            Err(e) => self.failed(e),
         }
     }
 
@@ -618,5 +657,48 @@ impl Supervisor for MtcSupervisor {
             tail: self.tail().iter().map(|l| &l.plan.trajectory).collect(),
             search: Some(&active.plan.stats),
         })
+    }
+}
+
+/// The acceleration a drive holds after a shock at `x`: `x.a` within the
+/// limits, and no more than what still stops at the velocity limit
+/// (Proposition 1, (14)/(15)) from `x.v`.
+fn held_acceleration(x: State, l: &Limits) -> f64 {
+    let a = x.a.clamp(l.a_min, l.a_max);
+    let up = (2.0 * l.j_max * (l.v_max - x.v)).max(0.0).sqrt();
+    let down = -(2.0 * l.j_max * (x.v - l.v_min)).max(0.0).sqrt();
+    a.clamp(down.min(0.0), up.max(0.0))
+}
+
+/// The acceleration limit `a` violates, if any.
+fn acceleration_violation(a: f64, l: &Limits) -> Option<ConditionViolation> {
+    let (condition, bound) = if a > l.a_max {
+        ("start.a <= limits.a_max", l.a_max)
+    } else if a < l.a_min {
+        ("start.a >= limits.a_min", l.a_min)
+    } else {
+        return None;
+    };
+    Some(ConditionViolation {
+        condition,
+        quantity: "a0",
+        value: a,
+        bound,
+    })
+}
+
+/// A shock's recovery: none of the head's steps are spent on it, it
+/// hands over at once at the acceleration limit.
+fn shock_recovery(cause: ConditionViolation, handover: State, a: f64, l: &Limits) -> Recovery {
+    Recovery {
+        cause,
+        steps: 0,
+        duration: 0.0,
+        handover,
+        excess: LimitExcess {
+            a_above_max: (a - l.a_max).max(0.0),
+            a_below_min: (l.a_min - a).max(0.0),
+            ..LimitExcess::default()
+        },
     }
 }
