@@ -2,7 +2,10 @@
 //! it fail, then shrink the failure to a minimal one.
 //!
 //! The objective is a run's robustness margin ([`RunSummary::margin`], or
-//! one named check's): negative is a failure. The search is CMA-ES (the
+//! one named check's): negative is a failure. Without a named check, each
+//! check's margin is divided by its margin in the nominal world before the
+//! smallest is taken, so a check that rides its bound everywhere (the jerk
+//! limit of a time-optimal plan) does not hide the one that moves. The search is CMA-ES (the
 //! `cmaes` crate) over the parameters' quantiles, folded into `(0, 1)`, from
 //! the nominal world, restarted with a doubled population (IPOP) when it
 //! converges without a failure. [`Method::Random`] draws the quantiles
@@ -109,7 +112,8 @@ pub struct Evaluation {
     /// The run's margin (the named check's, or the smallest); `None` when
     /// the draw was no valid world.
     pub margin: Option<f64>,
-    /// What the search minimised ([`Objective::objective`]).
+    /// What the search minimised: the margin, without `--check` each
+    /// check's divided by its nominal-world margin (see the module docs).
     pub objective: f64,
     /// Why the draw was no valid world.
     #[serde(skip_serializing_if = "Option::is_none")]

@@ -31,6 +31,12 @@
 //! solver's quantization, and differencing them at 1 ms would report that
 //! noise as jerk. The estimated jerk is differenced the same way from the
 //! estimated acceleration.
+//!
+//! # Beyond one run
+//! [`sweep`] runs worlds × overrides × seeds in parallel and judges each;
+//! a world file with distributions draws another world at each seed
+//! ([`World::at_seed`]). [`falsify`] searches such a file's distributions
+//! for a failing world and shrinks it to a minimal one.
 
 pub mod falsify;
 mod judge;
@@ -73,7 +79,9 @@ pub const V_COMMAND_SLACK: f64 = 0.2;
 /// Options of one run.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct RunOptions {
-    /// Overrides the world's seed.
+    /// Overrides the world's seed, which draws the sensor noise. A world
+    /// file with distributions is drawn by [`World::at_seed`]: the CLI and
+    /// sweeps draw it with this same seed first.
     pub seed: Option<u64>,
 }
 

@@ -1,4 +1,4 @@
-//! A world file with [`distribution`](super::distribution)s: the space of
+//! A world file with distributions ([`super::distribution`]): the space of
 //! worlds it describes, each one a concrete world validated like a file.
 
 use std::sync::Arc;
