@@ -1,27 +1,15 @@
 //! Parameter distributions in world files: seeded draws, validation with
 //! exact messages, and the drawn values in every output.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod common;
+use common::{fresh_dir, itersteer};
+
+use std::path::Path;
 
 use itersteer::world::distribution::{draw, find, Distribution};
 use itersteer::world::{SampledValue, World};
 
 const S_CURVE: &str = include_str!("../worlds/s_curve.toml");
-
-fn itersteer(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_itersteer"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn dir(name: &str) -> PathBuf {
-    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 /// The S-curve with one line replaced, parsed as `f.toml`.
 fn s_curve_with(line: &str, by: &str) -> Result<World, String> {
@@ -201,7 +189,7 @@ fn a_support_that_leaves_the_fields_range_is_refused() {
 
 #[test]
 fn dumped_world_reproduces_the_seeded_run() {
-    let out = dir("dump_world");
+    let out = fresh_dir("dump_world");
     let dumped = out.join("drawn.toml");
     let first = itersteer(&[
         "run",
@@ -231,7 +219,7 @@ fn dumped_world_reproduces_the_seeded_run() {
 
 #[test]
 fn sweep_results_carry_the_drawn_values_in_json_and_junit() {
-    let out = dir("drawn_sweep");
+    let out = fresh_dir("drawn_sweep");
     let junit = out.join("results.xml");
     let o = itersteer(&[
         "sweep",
@@ -271,7 +259,7 @@ fn sweep_results_carry_the_drawn_values_in_json_and_junit() {
 
 #[test]
 fn recording_carries_the_drawn_values_and_the_drawn_world() {
-    let out = dir("drawn_recording");
+    let out = fresh_dir("drawn_recording");
     let file = out.join("run.mcap");
     let o = itersteer(&[
         "run",

@@ -2,8 +2,11 @@
 //! corner, shrinks it to a minimal failing world, writes what reproduces
 //! it, and refuses worlds it cannot search with exact messages.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+use common::{fresh_dir, itersteer};
+
+use std::path::Path;
+use std::process::Output;
 
 use rayon::prelude::*;
 
@@ -12,19 +15,6 @@ use itersteer::scenario::{run, NullRecorder, RunOptions};
 use itersteer::world::World;
 
 const WORLD: &str = "worlds/randomized_s_curve.toml";
-
-fn itersteer(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_itersteer"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn dir(name: &str) -> PathBuf {
-    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
 
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).to_string()
@@ -92,7 +82,7 @@ fn shrunk_failure_fails_and_each_remaining_field_is_needed() {
 
 #[test]
 fn falsify_writes_a_minimal_world_that_fails_its_recording_and_a_report() {
-    let out = dir("falsify_cli");
+    let out = fresh_dir("falsify_cli");
     let o = itersteer(&[
         "falsify",
         WORLD,
@@ -128,7 +118,7 @@ fn falsify_writes_a_minimal_world_that_fails_its_recording_and_a_report() {
 #[test]
 fn falsify_gives_the_same_search_on_one_job_and_on_two() {
     let report = |jobs: &str| {
-        let out = dir(&format!("falsify_jobs{jobs}"));
+        let out = fresh_dir(&format!("falsify_jobs{jobs}"));
         let o = itersteer(&[
             "falsify",
             WORLD,
@@ -148,7 +138,7 @@ fn falsify_gives_the_same_search_on_one_job_and_on_two() {
 
 #[test]
 fn falsify_exits_0_when_the_budget_runs_out_without_a_failure() {
-    let out = dir("falsify_budget");
+    let out = fresh_dir("falsify_budget");
     let o = itersteer(&[
         "falsify",
         WORLD,
@@ -204,12 +194,13 @@ fn worlds_that_cannot_be_falsified_are_refused() {
         (&["falsify", WORLD, "--budget", "0"], "error: --budget 0: needs at least one run\n"),
     ];
     for (args, message) in cases {
-        let out = dir("falsify_refused");
+        let out = fresh_dir("falsify_refused");
         let mut args = args.to_vec();
         args.extend(["--out", out.to_str().unwrap()]);
         let o = itersteer(&args);
         assert_eq!(o.status.code(), Some(1), "{args:?}");
         assert_eq!(stderr(&o), message);
-        assert!(!out.exists(), "{args:?} wrote output");
+        let written = std::fs::read_dir(&out).unwrap().count();
+        assert_eq!(written, 0, "{args:?} wrote output");
     }
 }

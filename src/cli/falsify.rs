@@ -72,13 +72,7 @@ pub fn run(args: FalsifyArgs) -> Result<u8> {
             MethodArg::Random => Method::Random,
         });
     falsify::space_of(&world)?;
-    let jobs = args
-        .jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs)
-        .build()
-        .context("cannot start the worker threads")?;
+    let (_, pool) = super::worker_pool(args.jobs)?;
     let bar = super::sweep::progress_bar(args.quiet, args.budget);
     let progress = |runs: usize, best: f64| {
         bar.set_position(runs as u64);

@@ -112,6 +112,16 @@ pub fn same_world(
     Ok(())
 }
 
+/// The worker threads for `--jobs` (default: every core), and how many.
+pub fn worker_pool(jobs: Option<usize>) -> Result<(usize, rayon::ThreadPool)> {
+    let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .context("cannot start the worker threads")?;
+    Ok((jobs, pool))
+}
+
 /// Exit code of a run stopped by Ctrl-C: 128 + SIGINT, as shells report it.
 pub const EXIT_INTERRUPTED: u8 = 130;
 

@@ -91,13 +91,7 @@ pub fn run(args: SweepArgs) -> Result<u8> {
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
 
-    let jobs = args
-        .jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs)
-        .build()
-        .context("cannot start the worker threads")?;
+    let (jobs, pool) = super::worker_pool(args.jobs)?;
     let bar = progress_bar(args.quiet, cases.len());
     let interrupted = super::interrupt_flag()?;
     let stop = || interrupted.load(Ordering::SeqCst);

@@ -136,13 +136,13 @@ fn set_in_item(
         if item.is_table() || item.is_array_of_tables() || (item.is_inline_table() && !inline) {
             return Err(format!("`{walked}` is a table, not a value"));
         }
-        // Keep the field's comment (`mass = 20.0  # kg`).
-        let decor = item.as_value().map(|v| v.decor().clone());
-        *item = Item::Value(value.clone());
-        if let (Some(d), Some(v)) = (decor, item.as_value_mut()) {
-            *v.decor_mut() = d;
-        }
-        return Ok(());
+        return match item.as_value_mut() {
+            Some(v) => set_in_value(v, &[], walked, value, over),
+            None => {
+                *item = Item::Value(value.clone());
+                Ok(())
+            }
+        };
     };
     match first {
         Segment::Key(_) => match item.as_table_like_mut() {
@@ -176,6 +176,7 @@ fn set_in_value(
     over: Over,
 ) -> Result<(), String> {
     let Some((first, rest)) = path.split_first() else {
+        // Keep the field's comment (`mass = 20.0  # kg`).
         let decor = target.decor().clone();
         *target = value.clone();
         *target.decor_mut() = decor;

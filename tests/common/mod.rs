@@ -74,3 +74,19 @@ pub fn svg_texts(svg: &str) -> Vec<String> {
     out
 }
 pub mod random_plans;
+
+/// Runs the `itersteer` binary with `args`.
+pub fn itersteer(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_itersteer"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// An empty directory `name` under the tests' scratch directory.
+pub fn fresh_dir(name: &str) -> std::path::PathBuf {
+    let d = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
