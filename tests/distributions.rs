@@ -295,5 +295,19 @@ fn recording_carries_the_drawn_values_and_the_drawn_world() {
         })
         .unwrap();
     assert_eq!(String::from_utf8(attachment).unwrap(), drawn.source);
+    // The `run` metadata, written before the first message, has them too,
+    // and `inspect` shows them.
+    let run_meta = summary
+        .metadata_indexes
+        .iter()
+        .map(|i| mcap::read::metadata(&bytes, i).unwrap())
+        .find(|m| m.name == "run")
+        .unwrap();
+    let at_start: serde_json::Value = serde_json::from_str(&run_meta.metadata["drawn"]).unwrap();
+    assert_eq!(at_start, run["parameters"]);
+    let shown = itersteer(&["inspect", file.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&shown.stdout);
+    let y = drawn.spec.start.y.unwrap();
+    assert!(text.contains(&format!("  drawn start.y = {y}\n")), "{text}");
     assert!(Path::new(&file).exists());
 }

@@ -8,6 +8,7 @@ use clap::Args;
 
 use itersteer::record::inspect::{inspect, verify, Inspection};
 use itersteer::scenario::CheckResult;
+use itersteer::world::Sampled;
 
 /// Show a recorded run's channels, message counts and rates, time span,
 /// attachments, and its summary and verdict from the metadata.
@@ -115,6 +116,7 @@ pub fn text(file: &str, i: &Inspection) -> String {
         if let Some(criteria) = run.get("criteria") {
             let _ = writeln!(out, "  criteria {criteria}");
         }
+        drawn_lines(&mut out, run.get("drawn"));
     }
     match i.metadata.get("summary") {
         Some(summary) => {
@@ -153,4 +155,14 @@ pub fn run(args: InspectArgs) -> Result<()> {
         super::print_out(&text(&name, &inspection));
     }
     Ok(())
+}
+
+/// One line per value the seed drew (`run` metadata `drawn`), if any.
+fn drawn_lines(out: &mut String, drawn: Option<&String>) {
+    let Some(Ok(values)) = drawn.map(|d| serde_json::from_str::<Vec<Sampled>>(d)) else {
+        return;
+    };
+    for v in values {
+        let _ = writeln!(out, "  drawn {} = {}", v.field, v.value);
+    }
 }

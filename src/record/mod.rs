@@ -287,7 +287,7 @@ impl<W: Write + Seek> McapWriter<W> {
             data: std::borrow::Cow::Borrowed(world.source.as_bytes()),
         })?;
         let spec = &world.spec;
-        let meta: BTreeMap<String, String> = [
+        let mut meta: BTreeMap<String, String> = [
             ("world", spec.name.clone()),
             ("world_file", world.file.clone()),
             ("seed", seed.to_string()),
@@ -308,6 +308,10 @@ impl<W: Write + Seek> McapWriter<W> {
         .into_iter()
         .map(|(k, v)| (k.to_string(), v))
         .collect();
+        if !world.sampled.is_empty() {
+            // The values the seed drew for the file's distributions.
+            meta.insert("drawn".into(), json(&world.sampled));
+        }
         writer.write_metadata(&mcap::records::Metadata {
             name: "run".into(),
             metadata: meta,
