@@ -58,3 +58,22 @@ fn example_04_runs_a_users_planner_beside_the_shipped_supervisor() {
         "{out}"
     );
 }
+
+#[test]
+fn example_05_finds_shrinks_and_reruns_a_failure() {
+    let world = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/worlds/randomized_s_curve.toml"
+    );
+    let out = run_example("05_hunt_a_failure", &[world]);
+    let lines: Vec<&str> = out.lines().collect();
+    assert!(
+        lines[0].starts_with("failure at run 17; off nominal: ["),
+        "{out}"
+    );
+    assert!(lines[0].contains("\"start.y\""), "{out}");
+    assert_eq!(
+        lines[1], "minimal world: FAIL, failed max_cross_track_error",
+        "{out}"
+    );
+}
