@@ -149,6 +149,8 @@ fn malformed_distributions_are_refused_with_field_value_and_reason() {
         (mass, "mass = { normal = { mean = 20, std = 2, min = 25, max = 30 } }", "f.toml:10: robot.mass = { normal = { mean = 20, std = 2, min = 25, max = 30 } }: the mean 20 lies outside its truncation"),
         (mass, "mass = { uniform = [10, 30], spread = 2 }", "f.toml:10: robot.mass = { uniform = [10, 30], spread = 2 }: `spread` is not a distribution key (uniform, normal, choice, nominal)"),
         (mass, "mass = { uniform = [10, 30], normal = { mean = 1, std = 1 } }", "f.toml:10: robot.mass = { uniform = [10, 30], normal = { mean = 1, std = 1 } }: names both uniform and normal"),
+        (mass, "mass = { uniform = [nan, 10.0] }", "f.toml:10: robot.mass = { uniform = [nan, 10.0] }: the range's low end must be finite"),
+        (mass, "mass = { normal = { mean = 20, std = inf } }", "f.toml:10: robot.mass = { normal = { mean = 20, std = inf } }: std must be finite"),
         (mass, "mass = { choice = [] }", "f.toml:10: robot.mass = { choice = [] }: choice takes a non-empty list of values"),
         (mass, "mass = { uniform = [10, 30], nominal = 40 }", "f.toml:10: robot.mass = { uniform = [10, 30], nominal = 40 }: nominal = 40 lies outside the support"),
         ("seed = 1", "seed = { choice = [1, 2] }", "f.toml:39: sim.seed = { choice = [1, 2] }: the seed draws the distributions and cannot be one"),
