@@ -143,10 +143,13 @@ fn summary_text(
         .fold(f64::INFINITY, f64::min);
     let _ = writeln!(
         out,
-        "{file}: {} runs in {} generations ({:?}, objective {}), best margin {best:+.5}",
+        "{file}: {} runs in {} generations ({}, objective {}), best margin {best:+.5}",
         found.evaluations.len(),
         found.best_per_generation.len(),
-        found.method,
+        match found.method {
+            Method::CmaEs => "CMA-ES",
+            Method::Random => "random",
+        },
         found.objective
     );
     match (&found.shrunk, found.found, minimal) {
