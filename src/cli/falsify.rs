@@ -71,7 +71,6 @@ pub fn run(args: FalsifyArgs) -> Result<u8> {
             MethodArg::CmaEs => Method::CmaEs,
             MethodArg::Random => Method::Random,
         });
-    falsify::space_of(&world)?;
     let (_, pool) = super::worker_pool(args.jobs)?;
     let bar = super::sweep::progress_bar(args.quiet, args.budget);
     let progress = |runs: usize, best: f64| {

@@ -237,27 +237,33 @@ impl Objective<'_> {
             .fold(f64::INFINITY, f64::min)
     }
 
-    fn evaluate(&self, u: &[f64]) -> Evaluation {
-        let parameters = self.space.values(u);
-        let (margin, invalid) = match self.space.world_at(u, "falsify") {
-            Ok(world) => {
-                let options = RunOptions {
-                    seed: Some(world.spec.sim.seed),
-                };
-                let summary = run(&world, options, &mut NullRecorder);
-                let scores = (self.margin(&summary), self.objective(&summary));
-                (Some(scores), None)
-            }
-            Err(e) => (None, Some(e.to_string())),
+    /// Runs the world at quantiles `u`; `how` names the draw in errors.
+    fn summary_at(&self, u: &[f64], how: &str) -> Result<RunSummary, WorldError> {
+        let world = self.space.world_at(u, how)?;
+        let options = RunOptions {
+            seed: Some(world.spec.sim.seed),
+        };
+        Ok(run(&world, options, &mut NullRecorder))
+    }
+
+    /// The evaluation of a run at `u`, or of a draw that was no world.
+    fn scored(&self, u: &[f64], summary: Result<RunSummary, WorldError>) -> Evaluation {
+        let (margin, objective, invalid) = match summary {
+            Ok(s) => (Some(self.margin(&s)), self.objective(&s), None),
+            Err(e) => (None, INVALID_OBJECTIVE, Some(e.to_string())),
         };
         Evaluation {
             index: 0,
             generation: 0,
-            parameters,
-            margin: margin.map(|m| m.0),
-            objective: margin.map_or(INVALID_OBJECTIVE, |m| m.1),
+            parameters: self.space.values(u),
+            margin,
+            objective,
             invalid,
         }
+    }
+
+    fn evaluate(&self, u: &[f64]) -> Evaluation {
+        self.scored(u, self.summary_at(u, "falsify"))
     }
 
     fn fails(&self, u: &[f64]) -> Option<f64> {
@@ -282,7 +288,7 @@ pub fn space_of(world: &World) -> Result<Arc<Space>, FalsifyError> {
     Ok(space)
 }
 
-/// Searches `world`'s space and shrinks the first failure; `progress`
+/// Searches `world`'s space and shrinks the deepest failure; `progress`
 /// hears the runs spent and the best margin after every generation.
 pub fn falsify(
     world: &World,
@@ -312,12 +318,10 @@ pub fn falsify(
         .min_by(|a, b| a.margin.partial_cmp(&b.margin).expect("finite margins"))
         .map(|e| e.index);
     let shrunk = deepest.map(|i| {
-        let u: Vec<f64> = log.evaluations[i]
-            .parameters
-            .iter()
-            .map(|p| p.quantile)
-            .collect();
-        shrink(&objective, u, settings.shrink_steps)
+        let e = &log.evaluations[i];
+        let u: Vec<f64> = e.parameters.iter().map(|p| p.quantile).collect();
+        let margin = e.margin.expect("a failed run has a margin");
+        shrink(&objective, u, margin, settings.shrink_steps)
     });
     Ok(Falsification {
         method: settings.method,
@@ -336,14 +340,10 @@ pub fn falsify(
 fn nominal_run(
     world: &World,
     objective: &mut Objective,
-    space: &Arc<Space>,
+    space: &Space,
 ) -> Result<Evaluation, FalsifyError> {
     let u = space.nominal();
-    let nominal = space.world_at(&u, "at nominal")?;
-    let options = RunOptions {
-        seed: Some(nominal.spec.sim.seed),
-    };
-    let summary = run(&nominal, options, &mut NullRecorder);
+    let summary = objective.summary_at(&u, "at nominal")?;
     if let Some(check) = objective.check {
         if !summary.checks.iter().any(|c| c.name == check) {
             return Err(FalsifyError::UnknownCheck {
@@ -358,14 +358,7 @@ fn nominal_run(
         .filter(|c| c.margin.is_finite() && c.margin > 0.0)
         .map(|c| (c.name, c.margin))
         .collect();
-    Ok(Evaluation {
-        index: 0,
-        generation: 0,
-        parameters: space.values(&u),
-        margin: Some(objective.margin(&summary)),
-        objective: objective.objective(&summary),
-        invalid: None,
-    })
+    Ok(objective.scored(&u, Ok(summary)))
 }
 
 /// The runs so far, by generation.
@@ -432,7 +425,7 @@ fn cma_es(
     progress: &(dyn Fn(usize, f64) + Sync),
 ) {
     let nominal = objective.space.nominal();
-    let mut lambda = population(nominal.len()).max(4);
+    let mut lambda = population(nominal.len());
     for restart in 0u64.. {
         let runs = Mutex::new(Vec::new());
         let f = |x: &DVector<f64>| -> f64 {
@@ -469,7 +462,7 @@ fn random(
     progress: &(dyn Fn(usize, f64) + Sync),
 ) {
     let d = objective.space.parameters.len();
-    let lambda = population(d).max(4);
+    let lambda = population(d);
     let mut rng = ChaCha8Rng::seed_from_u64(settings.seed);
     let mut draw = || crate::world::distribution::quantile_of_bits(rng.next_u64());
     while !log.done(settings.budget, lambda) {
@@ -482,15 +475,14 @@ fn random(
     }
 }
 
-/// Moves each field of the failing `u` back to nominal while the run
-/// still fails, then bisects toward nominal the fields that must stay.
-fn shrink(objective: &Objective, mut u: Vec<f64>, steps: u32) -> Shrunk {
+/// Moves each field of the failing `u` (of `margin`) back to nominal while
+/// the run still fails, then bisects toward nominal the fields that must
+/// stay.
+fn shrink(objective: &Objective, mut u: Vec<f64>, mut margin: f64, steps: u32) -> Shrunk {
     let space = objective.space;
     let before = space.values(&u);
     let nominal = space.nominal();
     let mut runs = 0;
-    let mut margin = objective.fails(&u).unwrap_or(-0.0);
-    runs += 1;
     // Drop whole fields first, until no more can go.
     let mut dropped = true;
     while dropped {
@@ -546,9 +538,8 @@ fn shrink(objective: &Objective, mut u: Vec<f64>, steps: u32) -> Shrunk {
 /// The number a numeric parameter takes at quantile `q`; `None` for a
 /// choice.
 fn numeric(p: &crate::world::distribution::Parameter, q: f64) -> Option<f64> {
-    p.distribution.rank(0.5)?;
-    match crate::world::distribution::sampled_value(&p.distribution.quantile(q)) {
-        crate::world::SampledValue::Number(x) => Some(x),
-        crate::world::SampledValue::Text(_) => None,
+    match p.distribution {
+        crate::world::distribution::Distribution::Choice(_) => None,
+        _ => p.distribution.quantile(q).as_float(),
     }
 }
