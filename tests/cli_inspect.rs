@@ -53,6 +53,7 @@ fn inspect_lists_channels_counts_rates_and_the_verdict() {
     for (id, channel) in &summary.channels {
         let schema = &channel.schema.as_ref().unwrap().name;
         let count = stats.channel_message_counts[id];
+        assert!(count > 0, "{}: a channel without messages", channel.topic);
         let line = text
             .lines()
             .find(|l| l.split_whitespace().next() == Some(channel.topic.as_str()))
@@ -89,7 +90,10 @@ fn inspect_json_matches_the_statistics() {
     assert_eq!(doc["bytes"], bytes.len());
     assert_eq!(doc["compression"], "zstd");
     assert_eq!(doc["metadata"]["summary"]["verdict"], "PASS");
-    assert_eq!(doc["channels"].as_array().unwrap().len(), 12);
+    // 12 protobuf channels (no /planner/timing), the clouds of the path,
+    // the goal, the footprint, the track and the plan (no obstacles or
+    // zones in this world), and four signals.
+    assert_eq!(doc["channels"].as_array().unwrap().len(), 12 + 5 + 4);
 }
 
 #[test]

@@ -40,6 +40,9 @@ fn recording() -> (BTreeMap<String, MessageDescriptor>, DynamicMessage) {
         let message = message.unwrap();
         let channel = &message.channel;
         let schema = channel.schema.as_ref().expect("every channel has a schema");
+        if schema.encoding != "protobuf" {
+            continue; // the ROS 2 signals for Rerun; the layout plots /state
+        }
         let pool = DescriptorPool::decode(schema.data.as_ref()).unwrap();
         let descriptor = pool.get_message_by_name(&schema.name).unwrap();
         if channel.topic == "/tf" && tf.is_none() {

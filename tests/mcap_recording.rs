@@ -43,6 +43,9 @@ fn decode_all(bytes: &[u8]) -> Vec<(String, u64, DynamicMessage)> {
     for message in mcap::MessageStream::new(bytes).unwrap() {
         let message = message.unwrap();
         let channel = &message.channel;
+        if channel.message_encoding != "protobuf" {
+            continue; // the CDR signals: see `cdr_doubles`
+        }
         let descriptor = pools.entry(channel.id).or_insert_with(|| {
             let schema = channel.schema.as_ref().expect("a schema");
             let pool = DescriptorPool::decode(schema.data.as_ref())
@@ -123,19 +126,31 @@ fn every_channel_is_indexed_decodes_with_its_schema_and_is_in_time_order() {
     assert_eq!(summary.metadata_indexes.len(), 2);
 
     let topics: BTreeSet<String> = summary.channels.values().map(|c| c.topic.clone()).collect();
-    let expected: BTreeSet<String> = Topic::ALL
-        .iter()
-        .filter(|t| **t != Topic::PlannerTiming)
+    let expected: BTreeSet<String> = Topic::all()
+        .filter(|t| *t != Topic::PlannerTiming)
         .map(|t| t.name().to_string())
         .collect();
     assert_eq!(topics, expected, "solve times are off by default");
     for c in summary.channels.values() {
-        assert_eq!(c.message_encoding, "protobuf");
-        assert_eq!(c.schema.as_ref().unwrap().encoding, "protobuf");
+        let schema = c.schema.as_ref().unwrap();
+        if c.topic.starts_with("/signals/") {
+            assert_eq!(c.message_encoding, "cdr");
+            assert_eq!(schema.encoding, "ros2msg");
+            assert_eq!(schema.name, "std_msgs/msg/Float64MultiArray");
+        } else {
+            assert_eq!(c.message_encoding, "protobuf");
+            assert_eq!(schema.encoding, "protobuf");
+        }
     }
 
     let decoded = decode_all(&bytes);
-    assert_eq!(decoded.len() as u64, stats.message_count);
+    let cdr: u64 = summary
+        .channels
+        .iter()
+        .filter(|(_, c)| c.message_encoding == "cdr")
+        .map(|(id, _)| stats.channel_message_counts.get(id).copied().unwrap_or(0))
+        .sum();
+    assert_eq!(decoded.len() as u64 + cdr, stats.message_count);
     let mut counts: BTreeMap<u16, u64> = BTreeMap::new();
     let mut previous = 0;
     for message in mcap::MessageStream::new(&bytes).unwrap() {
@@ -509,5 +524,123 @@ fn every_recorded_plan_runs_to_the_goal() {
         // Every plan arrives when the first said, within 3 %.
         let at = arrival(m);
         assert!((at / first - 1.0).abs() < 0.03, "{at} against {first}");
+    }
+}
+
+/// The doubles of a CDR `std_msgs/msg/Float64MultiArray` (little endian,
+/// one dimension), decoded by hand from the layout the ROS 2 type defines.
+fn cdr_doubles(data: &[u8]) -> Vec<f64> {
+    assert_eq!(&data[..4], &[0, 1, 0, 0], "CDR little-endian header");
+    let body = &data[4..];
+    let u32_at = |i: usize| u32::from_le_bytes(body[i..i + 4].try_into().unwrap()) as usize;
+    let dims = u32_at(0);
+    let mut at = 4;
+    for _ in 0..dims {
+        let label = u32_at(at);
+        at += 4 + label;
+        at = at.div_ceil(4) * 4;
+        at += 8; // size, stride
+    }
+    at += 4; // data_offset
+    let n = u32_at(at);
+    at = (at + 4).div_ceil(8) * 8;
+    (0..n)
+        .map(|k| f64::from_le_bytes(body[at + 8 * k..at + 8 * k + 8].try_into().unwrap()))
+        .collect()
+}
+
+#[test]
+fn signals_repeat_the_state_and_limits_as_ros2_arrays() {
+    let (_, bytes) = record("worlds/paper_example_1.toml", "signals");
+    let decoded = decode_all(&bytes);
+    let states: Vec<&DynamicMessage> = decoded
+        .iter()
+        .filter(|(topic, _, _)| topic == "/state")
+        .map(|(_, _, m)| m)
+        .collect();
+    let mut v_rows = Vec::new();
+    for message in mcap::MessageStream::new(&bytes).unwrap() {
+        let message = message.unwrap();
+        if message.channel.topic == "/signals/v" {
+            v_rows.push(cdr_doubles(&message.data));
+        }
+    }
+    assert_eq!(v_rows.len(), states.len());
+    let l = itersteer::world::World::load("worlds/paper_example_1.toml")
+        .unwrap()
+        .limits();
+    for (row, state) in v_rows.iter().zip(&states) {
+        let expected = [
+            f64_field(state, "v_reference"),
+            f64_field(state, "v_true"),
+            f64_field(state, "v_measured"),
+            l.v_max,
+            l.v_min,
+        ];
+        assert_eq!(row[..], expected);
+    }
+}
+
+#[test]
+fn point_clouds_outline_the_scene_in_its_frames() {
+    let (_, bytes) = record("worlds/corridor.toml", "clouds");
+    let decoded = decode_all(&bytes);
+    let cloud = |topic: &str| {
+        decoded
+            .iter()
+            .find(|(t, _, _)| t == topic)
+            .unwrap_or_else(|| panic!("no {topic}"))
+            .2
+            .clone()
+    };
+    for (topic, frame) in [
+        ("/world/path", "world"),
+        ("/world/obstacles", "world"),
+        ("/robot/footprint", "base_link"),
+        ("/robot/track", "world"),
+        ("/plan/path", "world"),
+    ] {
+        let m = cloud(topic);
+        assert_eq!(str_field(&m, "frame_id"), frame, "{topic}");
+        let stride = m
+            .get_field_by_name("point_stride")
+            .unwrap()
+            .as_u32()
+            .unwrap();
+        assert_eq!(stride, 16, "{topic}");
+        let data = m.get_field_by_name("data").unwrap();
+        let n = data.as_bytes().unwrap().len();
+        assert!(n > 0 && n % 16 == 0, "{topic}: {n} bytes");
+    }
+    // Every point of the obstacles' cloud is on the outline of an obstacle
+    // that `/scene` draws.
+    let m = cloud("/world/obstacles");
+    let data = m.get_field_by_name("data").unwrap();
+    let raw = data.as_bytes().unwrap();
+    let scene = itersteer::record::read::read(&bytes).unwrap().scene;
+    let f32_at = |i: usize| f32::from_le_bytes(raw[i..i + 4].try_into().unwrap()) as f64;
+    let on_segment = |p: [f64; 2], a: [f64; 2], b: [f64; 2]| {
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let u = (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
+        (p[0] - a[0] - u * dx).hypot(p[1] - a[1] - u * dy)
+    };
+    for k in 0..raw.len() / 16 {
+        let p = [f32_at(16 * k), f32_at(16 * k + 4)];
+        let edge = scene
+            .obstacles
+            .iter()
+            .flat_map(|poly| (0..poly.len()).map(move |i| (poly[i], poly[(i + 1) % poly.len()])))
+            .map(|(a, b)| on_segment(p, a, b))
+            .chain(
+                scene
+                    .discs
+                    .iter()
+                    .map(|&(c, r)| ((p[0] - c[0]).hypot(p[1] - c[1]) - r).abs()),
+            )
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            edge < 1e-5,
+            "point {p:?} is {edge} m off every obstacle outline"
+        );
     }
 }

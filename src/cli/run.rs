@@ -7,6 +7,7 @@ use std::sync::atomic::Ordering;
 use anyhow::Result;
 use clap::Args;
 
+use itersteer::record::live::{LiveServer, LiveSettings, DEFAULT_ADDRESS};
 use itersteer::record::RecordSettings;
 use itersteer::scenario::{
     self, Event, Outcome, Recorder, ReplanRecord, RunOptions, RunSummary, StepRecord,
@@ -47,6 +48,18 @@ pub struct RunArgs {
     /// that reproduces it.
     #[arg(long, value_name = "FILE.toml")]
     dump_world: Option<PathBuf>,
+    /// Serve the run while it runs over the Foxglove WebSocket protocol at
+    /// ADDR (default 127.0.0.1:8765, loopback only), for Foxglove and
+    /// Lichtblick: the recording's channels, schemas and messages. After the
+    /// run it serves until the last viewer disconnects.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = DEFAULT_ADDRESS)]
+    live: Option<String>,
+    /// With --live: simulated seconds per wall-clock second (1 = real time).
+    #[arg(long, requires = "live", default_value_t = 1.0)]
+    rate: f64,
+    /// With --live: start the run only once a viewer has subscribed.
+    #[arg(long, requires = "live")]
+    wait: bool,
 }
 
 /// Prints a line every 10 s of simulated time.
@@ -226,6 +239,7 @@ pub fn run(args: RunArgs) -> Result<u8> {
     };
     let seed = args.seed.unwrap_or(loaded.spec.sim.seed);
     let world = loaded.at_seed(seed)?;
+    let live = start_live(&args, &world)?;
     if let Some(path) = &args.dump_world {
         let text = world.concrete_text(seed)?;
         itersteer::record::output::write_atomically(path, text.as_bytes())?;
@@ -242,18 +256,29 @@ pub fn run(args: RunArgs) -> Result<u8> {
     let options = RunOptions { seed: Some(seed) };
     let interrupted = super::interrupt_flag()?;
     let stop = || interrupted.load(Ordering::SeqCst);
-    let summary = match &args.out {
-        None => scenario::run_until(&world, options, &mut progress, &stop),
-        Some(path) => {
-            let settings = RecordSettings::default().with_solve_times(args.solve_times);
-            let summary =
-                scenario::run_to_file(&world, options, path, settings, &mut progress, &stop)?;
-            if !args.quiet {
-                eprintln!("wrote {}", path.display());
-            }
-            summary
+    if let (Some(server), true) = (&live, args.wait) {
+        eprintln!("waiting for a viewer to subscribe (Ctrl-C stops)");
+        server.wait_for_viewer(&stop);
+    }
+    let settings = RecordSettings::default().with_solve_times(args.solve_times);
+    let summary = match (&args.out, &live) {
+        (None, None) => scenario::run_until(&world, options, &mut progress, &stop),
+        (Some(path), None) => {
+            scenario::run_to_file(&world, options, path, settings, &mut progress, &stop)?
         }
+        (path, Some(server)) => scenario::run_mirrored(
+            &world,
+            options,
+            path.as_deref(),
+            settings,
+            server.publisher(),
+            &mut progress,
+            &stop,
+        )?,
     };
+    if let (Some(path), false) = (&args.out, args.quiet) {
+        eprintln!("wrote {}", path.display());
+    }
     if args.json {
         let mut value = serde_json::to_value(&summary)?;
         // Wall-clock figures, kept out of the deterministic summary.
@@ -264,9 +289,34 @@ pub fn run(args: RunArgs) -> Result<u8> {
     } else {
         super::print_out(&summary_text(&world.file, &summary));
     }
+    if let Some(server) = live {
+        if server.clients() > 0 {
+            eprintln!("run finished; serving until the viewers disconnect (Ctrl-C stops)");
+        }
+        server.finish(&stop);
+    }
     Ok(match summary.outcome {
         Outcome::Interrupted { .. } => super::EXIT_INTERRUPTED,
         _ if summary.passed => 0,
         _ => 3,
     })
+}
+
+/// The live server `--live` asks for, listening before the run starts.
+fn start_live(args: &RunArgs, world: &World) -> Result<Option<LiveServer>> {
+    let Some(address) = &args.live else {
+        return Ok(None);
+    };
+    let settings = LiveSettings::default()
+        .with_address(address.as_str())
+        .with_rate(args.rate);
+    let record = RecordSettings::default().with_solve_times(args.solve_times);
+    let topics = itersteer::record::topics(world, &record);
+    let server = LiveServer::start(&settings, &topics)?;
+    eprintln!(
+        "serving live at ws://{} (Foxglove or Lichtblick: open a connection, Foxglove WebSocket), {}x real time",
+        server.address(),
+        args.rate
+    );
+    Ok(Some(server))
 }

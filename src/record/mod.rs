@@ -20,7 +20,9 @@
 
 pub mod diff;
 pub mod inspect;
+pub mod live;
 pub mod messages;
+pub mod native;
 pub mod output;
 pub mod read;
 mod scene;
@@ -29,8 +31,8 @@ use std::collections::BTreeMap;
 use std::io::{Seek, Write};
 
 use foxglove::messages::{
-    FrameTransform, FrameTransforms, Log, Pose, PoseInFrame, PosesInFrame, Quaternion, SceneUpdate,
-    Timestamp, Vector3,
+    FrameTransform, FrameTransforms, Log, PointCloud, Pose, PoseInFrame, PosesInFrame, Quaternion,
+    SceneUpdate, Timestamp, Vector3,
 };
 use foxglove::Encode;
 use thiserror::Error;
@@ -43,10 +45,11 @@ use messages::{
     EstimatorState, LimitChecks, PlanProfile, PlannerStats, PlannerTiming, RobotState,
     TrackingErrors,
 };
+use native::{Cloud, Signal, Track};
 
 /// Version of the channel layout, in the `run` metadata; bumped whenever a
 /// channel or field changes meaning.
-pub const LAYOUT_VERSION: u32 = 1;
+pub const LAYOUT_VERSION: u32 = 2;
 /// Largest number of samples in a `/plan/profile` message.
 pub const PROFILE_SAMPLES: usize = 500;
 /// Largest number of poses in a `/plan/trajectory` message.
@@ -150,11 +153,23 @@ pub enum Topic {
     PlannerTiming,
     /// Log lines, foxglove.Log.
     Events,
+    /// A point cloud for viewers that map only well-known schemas.
+    Cloud(Cloud),
+    /// A scalar series for viewers that map only well-known schemas.
+    Signal(Signal),
 }
 
 impl Topic {
     /// Every topic, in channel-id order.
-    pub const ALL: [Topic; 13] = [
+    pub fn all() -> impl Iterator<Item = Topic> {
+        Topic::PROTOBUF
+            .into_iter()
+            .chain(Cloud::ALL.map(Topic::Cloud))
+            .chain(Signal::ALL.map(Topic::Signal))
+    }
+
+    /// The topics of itersteer's own and Foxglove's protobuf messages.
+    const PROTOBUF: [Topic; 13] = [
         Topic::Tf,
         Topic::RobotPose,
         Topic::Path,
@@ -186,11 +201,28 @@ impl Topic {
             Topic::PlannerStats => "/planner/stats",
             Topic::PlannerTiming => "/planner/timing",
             Topic::Events => "/events",
+            Topic::Cloud(c) => c.name(),
+            Topic::Signal(s) => s.name(),
         }
     }
 
-    fn schema(self) -> Option<foxglove::Schema> {
+    /// The channel's message encoding.
+    pub fn message_encoding(self) -> &'static str {
         match self {
+            Topic::Signal(_) => "cdr",
+            _ => "protobuf",
+        }
+    }
+
+    /// The channel's schema.
+    pub fn schema(self) -> Option<foxglove::Schema> {
+        match self {
+            Topic::Cloud(_) => PointCloud::get_schema(),
+            Topic::Signal(_) => Some(foxglove::Schema::new(
+                native::FLOAT64_MULTI_ARRAY.0,
+                "ros2msg",
+                native::FLOAT64_MULTI_ARRAY.1.as_bytes().to_vec(),
+            )),
             Topic::Tf => FrameTransforms::get_schema(),
             Topic::RobotPose => PoseInFrame::get_schema(),
             Topic::Path | Topic::PlanTrajectory => PosesInFrame::get_schema(),
@@ -204,6 +236,63 @@ impl Topic {
             Topic::PlannerTiming => PlannerTiming::get_schema(),
             Topic::Events => Log::get_schema(),
         }
+    }
+}
+
+/// The channels a recording of `world` has: every topic but
+/// `/planner/timing` unless asked for, and but the scene's clouds that
+/// would stay empty (a world without obstacles has no `/world/obstacles`).
+pub fn topics(world: &World, settings: &RecordSettings) -> Vec<Topic> {
+    let clouds = native::scene_clouds(&scene(world));
+    Topic::all()
+        .filter(|&topic| match topic {
+            Topic::PlannerTiming => settings.solve_times,
+            Topic::Cloud(c) => clouds
+                .iter()
+                .find(|(kind, _)| *kind == c)
+                .is_none_or(|(_, points)| !points.is_empty()),
+            _ => true,
+        })
+        .collect()
+}
+
+/// Where a recording's messages also go as they are written: the live
+/// server of `itersteer run --live`.
+pub trait Mirror: Send {
+    /// `data`, encoded as in the file, on `topic` at `ns` nanoseconds of
+    /// simulated time.
+    fn message(&mut self, topic: Topic, ns: u64, data: &[u8]);
+}
+
+/// A sink that keeps nothing: the file of a live run that records none.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Discard {
+    position: u64,
+    end: u64,
+}
+
+impl Write for Discard {
+    fn write(&mut self, data: &[u8]) -> std::io::Result<usize> {
+        self.position += data.len() as u64;
+        self.end = self.end.max(self.position);
+        Ok(data.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+impl Seek for Discard {
+    fn seek(&mut self, to: std::io::SeekFrom) -> std::io::Result<u64> {
+        let target = match to {
+            std::io::SeekFrom::Start(p) => p as i128,
+            std::io::SeekFrom::End(d) => self.end as i128 + d as i128,
+            std::io::SeekFrom::Current(d) => self.position as i128 + d as i128,
+        };
+        self.position = u64::try_from(target).map_err(|_| {
+            std::io::Error::new(std::io::ErrorKind::InvalidInput, "seek before the start")
+        })?;
+        Ok(self.position)
     }
 }
 
@@ -264,7 +353,20 @@ pub struct McapWriter<W: Write + Seek> {
     path_poses: Vec<Pose>,
     path: crate::path::Path,
     last_time: f64,
+    /// The static clouds, from the scene.
+    clouds: Vec<(Cloud, Vec<[f64; 2]>)>,
+    /// The robot's outline, in `base_link`.
+    footprint: Vec<[f64; 2]>,
+    /// The limits as `(min, max)` of `v`, `a`, `j`.
+    bounds: [(f64, f64); 3],
+    track: Track,
+    /// When `/robot/track` is next written, s.
+    next_track: f64,
+    mirror: Option<Box<dyn Mirror>>,
 }
+
+/// Period of `/robot/track`, s.
+pub const TRACK_PERIOD: f64 = 1.0;
 
 impl<W: Write + Seek> McapWriter<W> {
     /// Starts a recording of `world` run with `seed` into `sink`.
@@ -319,15 +421,17 @@ impl<W: Write + Seek> McapWriter<W> {
         // Channels after the attachment and metadata, so that their records
         // share the first chunk with the first messages.
         let mut channels = BTreeMap::new();
-        for topic in Topic::ALL {
-            if topic == Topic::PlannerTiming && !settings.solve_times {
-                continue;
-            }
+        for topic in topics(world, &settings) {
             let schema = topic
                 .schema()
                 .ok_or_else(|| RecordError::Write(format!("no schema for {}", topic.name())))?;
             let schema_id = writer.add_schema(&schema.name, &schema.encoding, &schema.data)?;
-            let id = writer.add_channel(schema_id, topic.name(), "protobuf", &BTreeMap::new())?;
+            let id = writer.add_channel(
+                schema_id,
+                topic.name(),
+                topic.message_encoding(),
+                &BTreeMap::new(),
+            )?;
             channels.insert(topic, Channel { id, sequence: 0 });
         }
         let path_poses = world
@@ -336,16 +440,29 @@ impl<W: Write + Seek> McapWriter<W> {
             .into_iter()
             .map(|(s, p)| pose(p.x, p.y, world.path.heading(s)))
             .collect();
+        let scene = scene(world);
+        let l = world.limits();
         Ok(Self {
             writer,
             channels,
             error: None,
             settings,
-            scene: scene(world),
+            clouds: native::scene_clouds(&scene),
+            scene,
             path_poses,
             path: world.path.clone(),
             last_time: 0.0,
+            footprint: native::footprint(&world.spec.robot.footprint),
+            bounds: [(l.v_min, l.v_max), (l.a_min, l.a_max), (-l.j_max, l.j_max)],
+            track: Track::default(),
+            next_track: 0.0,
+            mirror: None,
         })
+    }
+
+    /// Hands every message written from now on to `mirror` as well.
+    pub fn set_mirror(&mut self, mirror: Box<dyn Mirror>) {
+        self.mirror = Some(mirror);
     }
 
     /// The settings it was made with.
@@ -364,9 +481,6 @@ impl<W: Write + Seek> McapWriter<W> {
         if self.error.is_some() {
             return;
         }
-        let Some(channel) = self.channels.get_mut(&topic) else {
-            return;
-        };
         let mut data = Vec::new();
         if let Err(e) = message.encode(&mut data) {
             self.error = Some(RecordError::Encode {
@@ -375,6 +489,17 @@ impl<W: Write + Seek> McapWriter<W> {
             });
             return;
         }
+        self.write_bytes(topic, t, &data);
+    }
+
+    /// Writes the encoded message `data` on `topic` at `t` (s).
+    fn write_bytes(&mut self, topic: Topic, t: f64, data: &[u8]) {
+        if self.error.is_some() {
+            return;
+        }
+        let Some(channel) = self.channels.get_mut(&topic) else {
+            return;
+        };
         let (ns, _) = timestamp(t);
         let header = mcap::records::MessageHeader {
             channel_id: channel.id,
@@ -384,9 +509,55 @@ impl<W: Write + Seek> McapWriter<W> {
         };
         channel.sequence += 1;
         self.last_time = self.last_time.max(t);
-        if let Err(e) = self.writer.write_to_known_channel(&header, &data) {
+        if let Err(e) = self.writer.write_to_known_channel(&header, data) {
             self.error = Some(e.into());
         }
+        if let Some(mirror) = &mut self.mirror {
+            mirror.message(topic, ns, data);
+        }
+    }
+
+    /// A point cloud on `cloud`'s channel at `t` (s).
+    fn write_cloud(&mut self, cloud: Cloud, t: f64, points: &[[f64; 2]]) {
+        let message = native::point_cloud(cloud, t, points);
+        self.write(Topic::Cloud(cloud), t, &message);
+    }
+
+    /// `values` on `signal`'s channel at `t` (s), in [`Signal::series`]
+    /// order.
+    fn write_signal(&mut self, signal: Signal, t: f64, values: &[f64]) {
+        self.write_bytes(Topic::Signal(signal), t, &native::float64_array(values));
+    }
+
+    /// `/signals/...` at `t` (s): the reference, true and measured `v`,
+    /// `a`, `j` of `state` against their limits, and the cross-track (m) and
+    /// heading (rad) errors.
+    pub fn write_signals(&mut self, t: f64, state: &RobotState, cross_track: f64, heading: f64) {
+        let values = [
+            [state.v_reference, state.v_true, state.v_measured],
+            [state.a_reference, state.a_true, state.a_measured],
+            [state.j_reference, state.j_true, state.j_measured],
+        ];
+        for ((signal, [r, tr, m]), (min, max)) in [Signal::V, Signal::A, Signal::J]
+            .into_iter()
+            .zip(values)
+            .zip(self.bounds)
+        {
+            self.write_signal(signal, t, &[r, tr, m, max, min]);
+        }
+        self.write_signal(Signal::Tracking, t, &[cross_track, heading]);
+    }
+
+    /// The static clouds and the footprint at `t`.
+    fn write_static(&mut self, t: f64) {
+        let clouds = std::mem::take(&mut self.clouds);
+        for (cloud, points) in clouds.iter().filter(|(_, p)| !p.is_empty()) {
+            self.write_cloud(*cloud, t, points);
+        }
+        self.clouds = clouds;
+        let footprint = std::mem::take(&mut self.footprint);
+        self.write_cloud(Cloud::Footprint, t, &footprint);
+        self.footprint = footprint;
     }
 
     /// `/scene` and `/path` at `t`.
@@ -397,6 +568,7 @@ impl<W: Write + Seek> McapWriter<W> {
             e.timestamp = Some(stamp);
         }
         self.write(Topic::Scene, t, &update);
+        self.write_static(t);
         let path = PosesInFrame {
             timestamp: Some(stamp),
             frame_id: "world".into(),
@@ -430,6 +602,16 @@ impl<W: Write + Seek> McapWriter<W> {
                 pose: Some(pose(x, y, theta)),
             },
         );
+        self.track.push(x, y);
+        if t >= self.next_track {
+            self.next_track = t + TRACK_PERIOD;
+            self.write_track(t);
+        }
+    }
+
+    fn write_track(&mut self, t: f64) {
+        let points = self.track.points();
+        self.write_cloud(Cloud::Track, t, &points);
     }
 
     /// `/plan/profile` and `/plan/trajectory` of a plan that starts at `t`
@@ -474,12 +656,16 @@ impl<W: Write + Seek> McapWriter<W> {
             },
         );
         // The planned future path: the plan's arc lengths on the fixed path.
-        let poses = picks(TRAJECTORY_POSES)
+        let poses: Vec<Pose> = picks(TRAJECTORY_POSES)
             .into_iter()
             .map(|i| {
                 let p = self.path.point(states[i].s);
                 pose(p.x, p.y, self.path.heading(states[i].s))
             })
+            .collect();
+        let ahead: Vec<[f64; 2]> = poses
+            .iter()
+            .filter_map(|p| p.position.as_ref().map(|q| [q.x, q.y]))
             .collect();
         self.write(
             Topic::PlanTrajectory,
@@ -490,6 +676,7 @@ impl<W: Write + Seek> McapWriter<W> {
                 poses,
             },
         );
+        self.write_cloud(Cloud::Plan, t, &native::sample(&ahead, false));
     }
 
     /// An `/events` line from `name` (`supervisor`, `planner`, `criteria`,
@@ -518,6 +705,8 @@ impl<W: Write + Seek> McapWriter<W> {
         verdict: &str,
         entries: BTreeMap<String, String>,
     ) -> Result<W, RecordError> {
+        // The track reaches the end of the run.
+        self.write_track(self.last_time);
         if let Some(e) = self.error.take() {
             return Err(e);
         }

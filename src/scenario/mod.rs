@@ -49,8 +49,8 @@ use std::time::{Duration, Instant};
 
 pub use judge::{Differ, Judge, Sample};
 pub use recording::{
-    run_to_file, Event, McapRecorder, MemoryRecorder, NullRecorder, Recorder, RecordingError,
-    ReplanRecord, StepRecord, Tee,
+    run_mirrored, run_to_file, Event, McapRecorder, MemoryRecorder, NullRecorder, Recorder,
+    RecordingError, ReplanRecord, StepRecord, Tee,
 };
 pub use summary::{
     nees2, CheckResult, EstimationStats, LimitStat, Outcome, RunSummary, Timing, Verdict,

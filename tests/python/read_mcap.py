@@ -11,6 +11,7 @@ from mcap.reader import SeekingReader, make_reader
 from mcap.records import MessageIndex
 from mcap.stream_reader import StreamReader
 from mcap_protobuf.decoder import DecoderFactory
+from mcap_ros2.decoder import DecoderFactory as Ros2DecoderFactory
 
 
 def fail(message):
@@ -35,7 +36,9 @@ def indexed_counts(f, summary):
 
 def main(path):
     with open(path, "rb") as f:
-        reader = make_reader(f, validate_crcs=True, decoder_factories=[DecoderFactory()])
+        reader = make_reader(
+            f, validate_crcs=True, decoder_factories=[DecoderFactory(), Ros2DecoderFactory()]
+        )
         if not isinstance(reader, SeekingReader):
             fail("not opened with the index-driven reader")
         summary = reader.get_summary()
@@ -56,6 +59,12 @@ def main(path):
             last_time = message.log_time
             if message.publish_time != message.log_time:
                 fail(f"{channel.topic}: publish_time differs from log_time")
+            if schema.encoding == "ros2msg":
+                # The signals: a ROS 2 Float64MultiArray of one dimension.
+                if len(proto.data) != proto.layout.dim[0].size:
+                    fail(f"{channel.topic}: {len(proto.data)} values, layout says otherwise")
+                decoded[channel.id] = decoded.get(channel.id, 0) + 1
+                continue
             if proto.DESCRIPTOR.full_name != schema.name:
                 fail(f"{channel.topic}: decoded as {proto.DESCRIPTOR.full_name}")
             if "t" in proto.DESCRIPTOR.fields_by_name and channel.topic != "/plan/profile":

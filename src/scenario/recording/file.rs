@@ -13,7 +13,7 @@ use thiserror::Error;
 
 use super::{McapRecorder, Recorder, Tee};
 use crate::record::output::{commit, temporary_path, OutputError};
-use crate::record::{RecordError, RecordSettings};
+use crate::record::{Discard, Mirror, RecordError, RecordSettings};
 use crate::scenario::{run_until, RunOptions, RunSummary};
 use crate::world::World;
 
@@ -70,6 +70,41 @@ pub fn run_to_file(
     observer: &mut dyn Recorder,
     stop: &dyn Fn() -> bool,
 ) -> Result<RunSummary, RecordingError> {
+    run_to_file_mirrored(world, options, path, settings, None, observer, stop)
+}
+
+/// Runs `world` with its recording's messages handed to `mirror` (the live
+/// server) as they are written, and into the MCAP file `path` when there is
+/// one (as [`run_to_file`]).
+pub fn run_mirrored(
+    world: &World,
+    options: RunOptions,
+    path: Option<&Path>,
+    settings: RecordSettings,
+    mirror: Box<dyn Mirror>,
+    observer: &mut dyn Recorder,
+    stop: &dyn Fn() -> bool,
+) -> Result<RunSummary, RecordingError> {
+    let Some(path) = path else {
+        let seed = options.seed.unwrap_or(world.spec.sim.seed);
+        let mut mcap =
+            McapRecorder::new(Discard::default(), world, seed, settings)?.with_mirror(mirror);
+        let summary = run_until(world, options, &mut Tee(observer, &mut mcap), stop);
+        mcap.finish(&summary)?;
+        return Ok(summary);
+    };
+    run_to_file_mirrored(world, options, path, settings, Some(mirror), observer, stop)
+}
+
+fn run_to_file_mirrored(
+    world: &World,
+    options: RunOptions,
+    path: &Path,
+    settings: RecordSettings,
+    mirror: Option<Box<dyn Mirror>>,
+    observer: &mut dyn Recorder,
+    stop: &dyn Fn() -> bool,
+) -> Result<RunSummary, RecordingError> {
     let seed = options.seed.unwrap_or(world.spec.sim.seed);
     let tmp = temporary_path(path)?;
     let file = std::fs::File::create(&tmp).map_err(|source| OutputError::Write {
@@ -78,6 +113,9 @@ pub fn run_to_file(
     })?;
     let result = (|| -> Result<RunSummary, RecordingError> {
         let mut mcap = McapRecorder::new(BufWriter::new(file), world, seed, settings)?;
+        if let Some(mirror) = mirror {
+            mcap = mcap.with_mirror(mirror);
+        }
         let ran = catch_unwind(AssertUnwindSafe(|| {
             run_until(world, options, &mut Tee(observer, &mut mcap), stop)
         }));

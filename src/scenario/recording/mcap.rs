@@ -10,7 +10,7 @@ use crate::record::messages::{
     EstimatorState, LimitCheck, LimitChecks, PlannerStats, PlannerTiming, RobotState,
     TrackingErrors,
 };
-use crate::record::{LogLevel, McapWriter, RecordError, RecordSettings, Topic};
+use crate::record::{LogLevel, McapWriter, Mirror, RecordError, RecordSettings, Topic};
 use crate::scenario::{RunSummary, Verdict};
 use crate::steer::{Replan, ReplanOutcome};
 use crate::world::World;
@@ -47,6 +47,13 @@ impl<W: Write + Seek> McapRecorder<W> {
             scene_steps: steps(settings.scene_period),
             limits: world.limits(),
         })
+    }
+
+    /// Hands every message from now on to `mirror` as well (the live
+    /// server), with the bytes the file gets.
+    pub fn with_mirror(mut self, mirror: Box<dyn Mirror>) -> Self {
+        self.writer.set_mirror(mirror);
+        self
     }
 
     /// Simulated time of the latest message, s.
@@ -92,25 +99,24 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
         }
         let p = r.truth.pose;
         self.writer.write_robot_pose(r.t, p.x, p.y, p.theta);
-        self.writer.write(
-            Topic::State,
-            r.t,
-            &RobotState {
-                t: r.t,
-                s_measured: r.estimate.s,
-                v_measured: r.estimate.v,
-                a_measured: r.estimate.a,
-                j_measured: r.j_estimated,
-                s_true: r.s_true,
-                v_true: r.truth.v_forward,
-                a_true: r.a_true,
-                j_true: r.j_true,
-                s_reference: r.reference.s,
-                v_reference: r.reference.v,
-                a_reference: r.reference.a,
-                j_reference: r.reference_jerk,
-            },
-        );
+        let state = RobotState {
+            t: r.t,
+            s_measured: r.estimate.s,
+            v_measured: r.estimate.v,
+            a_measured: r.estimate.a,
+            j_measured: r.j_estimated,
+            s_true: r.s_true,
+            v_true: r.truth.v_forward,
+            a_true: r.a_true,
+            j_true: r.j_true,
+            s_reference: r.reference.s,
+            v_reference: r.reference.v,
+            a_reference: r.reference.a,
+            j_reference: r.reference_jerk,
+        };
+        self.writer.write(Topic::State, r.t, &state);
+        self.writer
+            .write_signals(r.t, &state, r.true_errors.lateral, r.true_errors.heading);
         let check = |value: f64, limit: f64| LimitCheck {
             value,
             limit,

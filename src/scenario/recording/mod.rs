@@ -12,7 +12,7 @@ mod file;
 mod mcap;
 
 pub(crate) use file::panic_message;
-pub use file::{run_to_file, RecordingError};
+pub use file::{run_mirrored, run_to_file, RecordingError};
 pub use mcap::McapRecorder;
 
 use std::time::Duration;

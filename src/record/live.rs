@@ -1,0 +1,243 @@
+//! `itersteer run --live`: the recording's channels, with the same schemas
+//! and the same message bytes, served over the Foxglove WebSocket protocol
+//! (the `foxglove` crate's server) while the run runs, so that Foxglove and
+//! Lichtblick can connect to it.
+//!
+//! Messages go out paced at `rate` × real time against the simulated time
+//! they carry, and the server broadcasts that time (the protocol's `time`
+//! capability), so a viewer's clock is the simulation's. The pacing reads
+//! the wall clock; nothing the simulation computes or records depends on it.
+
+use std::collections::BTreeMap;
+use std::net::{SocketAddr, ToSocketAddrs};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use foxglove::websocket::{Capability, ChannelView, Client, ServerListener};
+use foxglove::{ChannelBuilder, Context, PartialMetadata, RawChannel, WebSocketServer};
+use thiserror::Error;
+
+use super::{Mirror, Topic};
+
+/// The address `--live` binds without one: loopback only.
+pub const DEFAULT_ADDRESS: &str = "127.0.0.1:8765";
+/// How long the subscriptions must stay unchanged before a waiting run
+/// starts, s: a viewer subscribes to its panels' topics in a burst.
+const SETTLE: Duration = Duration::from_millis(500);
+/// Messages queued per client before the oldest are dropped.
+const BACKLOG: usize = 1 << 20;
+
+/// Why the live server could not start.
+#[derive(Debug, Error, PartialEq)]
+pub enum LiveError {
+    /// The address does not parse or resolve.
+    #[error("--live {0}: not an address (expected HOST:PORT, e.g. {DEFAULT_ADDRESS})")]
+    Address(String),
+    /// The address could not be bound.
+    #[error("--live {address}: cannot listen there: {reason}")]
+    Bind {
+        /// As given.
+        address: String,
+        /// The operating system's reason.
+        reason: String,
+    },
+    /// The pacing factor is not a positive, finite number.
+    #[error("--rate {0}: must be a positive, finite factor of real time")]
+    Rate(f64),
+}
+
+/// Where to serve and how fast.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LiveSettings {
+    /// `HOST:PORT` to bind. Default [`DEFAULT_ADDRESS`] (loopback).
+    pub address: String,
+    /// Simulated seconds per wall-clock second. Default 1.0 (real time).
+    pub rate: f64,
+}
+
+impl Default for LiveSettings {
+    fn default() -> Self {
+        Self {
+            address: DEFAULT_ADDRESS.into(),
+            rate: 1.0,
+        }
+    }
+}
+
+impl LiveSettings {
+    /// Sets [`Self::address`].
+    pub fn with_address(mut self, address: impl Into<String>) -> Self {
+        self.address = address.into();
+        self
+    }
+    /// Sets [`Self::rate`].
+    pub fn with_rate(mut self, rate: f64) -> Self {
+        self.rate = rate;
+        self
+    }
+}
+
+/// Counts subscriptions, so that a run can wait for its first viewer.
+#[derive(Default)]
+struct Subscriptions {
+    count: AtomicUsize,
+    changes: AtomicUsize,
+}
+
+impl ServerListener for Subscriptions {
+    fn on_subscribe(&self, _client: Client, _channel: ChannelView) {
+        self.count.fetch_add(1, Ordering::SeqCst);
+        self.changes.fetch_add(1, Ordering::SeqCst);
+    }
+    fn on_unsubscribe(&self, _client: Client, _channel: ChannelView) {
+        self.count.fetch_sub(1, Ordering::SeqCst);
+        self.changes.fetch_add(1, Ordering::SeqCst);
+    }
+}
+
+/// A running live server.
+pub struct LiveServer {
+    /// Owns the channels' registrations: dropping it would close them.
+    _context: Arc<Context>,
+    handle: Arc<foxglove::WebSocketServerHandle>,
+    address: SocketAddr,
+    subscriptions: Arc<Subscriptions>,
+    channels: Arc<BTreeMap<Topic, Arc<RawChannel>>>,
+    rate: f64,
+}
+
+fn resolve(address: &str) -> Result<SocketAddr, LiveError> {
+    address
+        .to_socket_addrs()
+        .ok()
+        .and_then(|mut a| a.next())
+        .ok_or_else(|| LiveError::Address(address.into()))
+}
+
+impl LiveServer {
+    /// Binds the address and advertises `topics` (a recording's
+    /// [`super::topics`]).
+    pub fn start(settings: &LiveSettings, topics: &[Topic]) -> Result<Self, LiveError> {
+        if !(settings.rate.is_finite() && settings.rate > 0.0) {
+            return Err(LiveError::Rate(settings.rate));
+        }
+        let address = resolve(&settings.address)?;
+        let bind_error = |reason: String| LiveError::Bind {
+            address: settings.address.clone(),
+            reason,
+        };
+        // Bind once ourselves first: the server's own error on a taken port
+        // does not say which port or why.
+        std::net::TcpListener::bind(address).map_err(|e| bind_error(e.to_string()))?;
+        let context = Context::new();
+        let mut channels = BTreeMap::new();
+        for &topic in topics {
+            let Some(schema) = topic.schema() else {
+                continue;
+            };
+            let channel = ChannelBuilder::new(topic.name())
+                .message_encoding(topic.message_encoding())
+                .schema(schema)
+                .context(&context)
+                .build_raw()
+                .map_err(|e| bind_error(e.to_string()))?;
+            channels.insert(topic, channel);
+        }
+        let subscriptions = Arc::new(Subscriptions::default());
+        let handle = WebSocketServer::new()
+            .name("itersteer")
+            .bind(address.ip().to_string(), address.port())
+            .context(&context)
+            .capabilities([Capability::Time])
+            .listener(subscriptions.clone())
+            .message_backlog_size(BACKLOG)
+            .start_blocking()
+            .map_err(|e| bind_error(e.to_string()))?;
+        let address = SocketAddr::new(address.ip(), handle.port());
+        Ok(Self {
+            _context: context,
+            handle: Arc::new(handle),
+            address,
+            subscriptions,
+            channels: Arc::new(channels),
+            rate: settings.rate,
+        })
+    }
+
+    /// The address it listens on (the port the system chose for port 0).
+    pub fn address(&self) -> SocketAddr {
+        self.address
+    }
+
+    /// Blocks until a client has subscribed and its subscriptions have
+    /// settled, or `stop` says so.
+    pub fn wait_for_viewer(&self, stop: &dyn Fn() -> bool) {
+        let s = &self.subscriptions;
+        while s.count.load(Ordering::SeqCst) == 0 && !stop() {
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        let mut seen = s.changes.load(Ordering::SeqCst);
+        while !stop() {
+            std::thread::sleep(SETTLE);
+            let now = s.changes.load(Ordering::SeqCst);
+            if now == seen {
+                return;
+            }
+            seen = now;
+        }
+    }
+
+    /// What the recording hands its messages to.
+    pub fn publisher(&self) -> Box<dyn Mirror> {
+        Box::new(Publisher {
+            channels: self.channels.clone(),
+            server: self.handle.clone(),
+            rate: self.rate,
+            start: None,
+        })
+    }
+
+    /// After the run: serves until every client has disconnected or `stop`
+    /// says so, then shuts the server down.
+    pub fn finish(self, stop: &dyn Fn() -> bool) {
+        while self.handle.client_count() > 0 && !stop() {
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        // The publisher, and with it the last other handle, went with the
+        // recording.
+        if let Ok(handle) = Arc::try_unwrap(self.handle) {
+            handle.stop().wait_blocking();
+        }
+    }
+
+    /// Clients connected now.
+    pub fn clients(&self) -> usize {
+        self.handle.client_count()
+    }
+}
+
+/// Hands each recorded message to its channel at its time.
+struct Publisher {
+    channels: Arc<BTreeMap<Topic, Arc<RawChannel>>>,
+    /// Broadcasts the simulated time to every client.
+    server: Arc<foxglove::WebSocketServerHandle>,
+    rate: f64,
+    /// Wall-clock instant of simulated time 0.
+    start: Option<Instant>,
+}
+
+impl Mirror for Publisher {
+    fn message(&mut self, topic: Topic, ns: u64, data: &[u8]) {
+        let Some(channel) = self.channels.get(&topic) else {
+            return;
+        };
+        let start = *self.start.get_or_insert_with(Instant::now);
+        let due = start + Duration::from_secs_f64(ns as f64 * 1e-9 / self.rate);
+        if let Some(wait) = due.checked_duration_since(Instant::now()) {
+            std::thread::sleep(wait);
+        }
+        self.server.broadcast_time(ns);
+        channel.log_with_meta(data, PartialMetadata { log_time: Some(ns) });
+    }
+}
