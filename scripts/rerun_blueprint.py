@@ -1,10 +1,13 @@
 """Writes itersteer's default Rerun blueprint (an .rbl file).
 
 Usage: python scripts/rerun_blueprint.py OUT.rbl [APPLICATION_ID] [--at-end]
+           [--eye X,Y,Z,TX,TY,TZ]
 
 APPLICATION_ID defaults to `itersteer`, the id `rerun mcap convert
 --application-id itersteer` gives a recording. With --at-end the viewer opens
-on the end of the run instead of its start.
+on the end of the run instead of its start. --eye places the top view's
+camera at (X, Y, Z) looking at (TX, TY, TZ), in metres in the world frame;
+without it the view frames the whole scene.
 
 Needs the rerun-sdk Python package (the same one that installs the `rerun`
 viewer). The blueprint lays out a recording of `itersteer run`: the top view
@@ -33,7 +36,12 @@ PLOTS = [
 ]
 
 
-def blueprint(at_end: bool) -> rrb.Blueprint:
+def blueprint(at_end: bool, eye: list[float] | None) -> rrb.Blueprint:
+    eye_controls = None
+    if eye is not None:
+        eye_controls = rrb.EyeControls3D(
+            kind=rrb.Eye3DKind.Orbital, position=eye[:3], look_target=eye[3:], eye_up=[0, 0, 1]
+        )
     top = rrb.Spatial3DView(
         name="top view",
         origin="/",
@@ -43,6 +51,7 @@ def blueprint(at_end: bool) -> rrb.Blueprint:
         spatial_information=rrb.SpatialInformation(
             target_frame="world", axes=rr.ViewCoordinates.RIGHT_HAND_Z_UP
         ),
+        eye_controls=eye_controls,
     )
     plots = [
         rrb.TimeSeriesView(
@@ -68,11 +77,20 @@ def blueprint(at_end: bool) -> rrb.Blueprint:
 
 
 def main() -> None:
-    args = [a for a in sys.argv[1:] if a != "--at-end"]
+    args = sys.argv[1:]
+    at_end = "--at-end" in args
+    args = [a for a in args if a != "--at-end"]
+    eye = None
+    if "--eye" in args:
+        i = args.index("--eye")
+        eye = [float(x) for x in args[i + 1].split(",")]
+        if len(eye) != 6:
+            sys.exit("--eye: six numbers, X,Y,Z,TX,TY,TZ")
+        del args[i : i + 2]
     if len(args) not in (1, 2):
         sys.exit(__doc__)
     application_id = args[1] if len(args) == 2 else "itersteer"
-    blueprint("--at-end" in sys.argv).save(application_id, args[0])
+    blueprint(at_end, eye).save(application_id, args[0])
 
 
 if __name__ == "__main__":

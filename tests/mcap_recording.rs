@@ -126,11 +126,19 @@ fn every_channel_is_indexed_decodes_with_its_schema_and_is_in_time_order() {
     assert_eq!(summary.metadata_indexes.len(), 2);
 
     let topics: BTreeSet<String> = summary.channels.values().map(|c| c.topic.clone()).collect();
+    // Solve times are off by default; a world without obstacles or zones
+    // has no clouds of them.
+    let absent = [
+        "/planner/timing",
+        "/world/obstacles",
+        "/world/friction_zones",
+        "/world/speed_zones",
+    ];
     let expected: BTreeSet<String> = Topic::all()
-        .filter(|t| *t != Topic::PlannerTiming)
         .map(|t| t.name().to_string())
+        .filter(|name| !absent.contains(&name.as_str()))
         .collect();
-    assert_eq!(topics, expected, "solve times are off by default");
+    assert_eq!(topics, expected);
     for c in summary.channels.values() {
         let schema = c.schema.as_ref().unwrap();
         if c.topic.starts_with("/signals/") {

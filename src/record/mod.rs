@@ -363,6 +363,8 @@ pub struct McapWriter<W: Write + Seek> {
     /// When `/robot/track` is next written, s.
     next_track: f64,
     mirror: Option<Box<dyn Mirror>>,
+    /// Whether the static clouds went out.
+    static_written: bool,
 }
 
 /// Period of `/robot/track`, s.
@@ -379,6 +381,10 @@ impl<W: Write + Seek> McapWriter<W> {
         let mut writer = mcap::WriteOptions::new()
             .profile("itersteer")
             .compression(Some(mcap::Compression::Zstd))
+            // 4 MiB chunks (the crate's default is 768 KiB): zstd finds more
+            // to share across the many small per-step messages, 6 % smaller
+            // on the figure-eight, and a seek still decompresses one chunk.
+            .chunk_size(Some(4 << 20))
             .compression_threads(0)
             .create(sink)?;
         writer.attach(&mcap::Attachment {
@@ -457,6 +463,7 @@ impl<W: Write + Seek> McapWriter<W> {
             track: Track::default(),
             next_track: 0.0,
             mirror: None,
+            static_written: false,
         })
     }
 
@@ -548,16 +555,21 @@ impl<W: Write + Seek> McapWriter<W> {
         self.write_signal(Signal::Tracking, t, &[cross_track, heading]);
     }
 
-    /// The static clouds and the footprint at `t`.
+    /// The static clouds and the footprint, once: they never change, and
+    /// Rerun and Foxglove both show a channel's latest message at any later
+    /// time (unlike `/scene`, republished for viewers that only draw what
+    /// they have seen since a seek).
     fn write_static(&mut self, t: f64) {
+        if self.static_written {
+            return;
+        }
+        self.static_written = true;
         let clouds = std::mem::take(&mut self.clouds);
         for (cloud, points) in clouds.iter().filter(|(_, p)| !p.is_empty()) {
             self.write_cloud(*cloud, t, points);
         }
-        self.clouds = clouds;
         let footprint = std::mem::take(&mut self.footprint);
         self.write_cloud(Cloud::Footprint, t, &footprint);
-        self.footprint = footprint;
     }
 
     /// `/scene` and `/path` at `t`.
@@ -676,7 +688,7 @@ impl<W: Write + Seek> McapWriter<W> {
                 poses,
             },
         );
-        self.write_cloud(Cloud::Plan, t, &native::sample(&ahead, false));
+        self.write_cloud(Cloud::Plan, t, &native::thin(native::sample(&ahead, false)));
     }
 
     /// An `/events` line from `name` (`supervisor`, `planner`, `criteria`,

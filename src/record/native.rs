@@ -126,7 +126,24 @@ impl Signal {
 pub const POINT_SPACING: f64 = 0.02;
 /// Most points in one `/robot/track` message: older points are thinned to
 /// every other one when it fills.
-pub const TRACK_POINTS: usize = 1000;
+pub const TRACK_POINTS: usize = 500;
+/// Most points in one `/plan/path` message.
+pub const PLAN_POINTS: usize = 500;
+
+/// `points` thinned by a whole stride to at most [`PLAN_POINTS`], the last
+/// point kept.
+pub fn thin(points: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
+    let stride = points.len().div_ceil(PLAN_POINTS).max(1);
+    if stride == 1 {
+        return points;
+    }
+    let last = points.last().copied();
+    let mut kept: Vec<[f64; 2]> = points.into_iter().step_by(stride).collect();
+    if kept.last().copied() != last {
+        kept.extend(last);
+    }
+    kept
+}
 
 /// The ROS 2 name and `ros2msg` text of the signals' schema.
 pub const FLOAT64_MULTI_ARRAY: (&str, &str) = (

@@ -11,7 +11,8 @@ it receives with its channel's advertised schema, and stops after
 EXPECTED_MESSAGES messages (or TIMEOUT_S seconds). Prints, as JSON, each
 topic's schema, encoding, message count and log times in order of arrival,
 whether the arrival order kept log time order, the time broadcasts seen,
-and the first decoded /state message.
+the first decoded /state message, and the wall-clock span of the arrivals
+against the span of their log times.
 """
 
 import asyncio
@@ -19,6 +20,7 @@ import base64
 import json
 import struct
 import sys
+import time
 
 import websockets
 from mcap.records import Schema
@@ -55,6 +57,7 @@ async def run(url: str, expected: int, timeout: float) -> dict:
     received = 0
     times = 0
     first_state = None
+    arrivals = []
     async with websockets.connect(
         url, subprotocols=["foxglove.sdk.v1"], max_size=None
     ) as ws:
@@ -102,6 +105,7 @@ async def run(url: str, expected: int, timeout: float) -> dict:
                 ordered = False
             last = log_time
             received += 1
+            arrivals.append(time.monotonic())
             if channel["topic"] == "/state" and first_state is None:
                 first_state = as_dict(message)
     return {
@@ -110,6 +114,8 @@ async def run(url: str, expected: int, timeout: float) -> dict:
         "time_broadcasts": times,
         "topics": topics,
         "first_state": first_state,
+        "arrival_span_s": arrivals[-1] - arrivals[0] if arrivals else 0.0,
+        "log_span_s": last * 1e-9 if last > 0 else 0.0,
     }
 
 

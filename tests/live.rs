@@ -1,0 +1,203 @@
+//! `itersteer run --live`: the run served over the Foxglove WebSocket
+//! protocol while it runs, checked by an independent client
+//! (`tests/python/live_client.py`: Python `websockets` and Foxglove's MCAP
+//! decoders, pinned in `tests/python/requirements.txt`), and its refusals.
+
+mod common;
+
+use std::collections::BTreeMap;
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+use common::python::venv_python;
+use serde_json::Value;
+
+const WORLD: &str = "worlds/paper_example_2.toml";
+
+fn world() -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join(WORLD)
+        .to_string_lossy()
+        .into_owned()
+}
+
+/// Messages per topic, from the file's statistics.
+fn counts(path: &Path) -> BTreeMap<String, u64> {
+    let bytes = std::fs::read(path).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let stats = summary.stats.unwrap();
+    summary
+        .channels
+        .iter()
+        .map(|(id, c)| (c.topic.clone(), stats.channel_message_counts[id]))
+        .collect()
+}
+
+/// Runs the world live (port chosen by the system, waiting for a viewer,
+/// recording to `out`), connects the independent client for `expected`
+/// messages, and returns its report and the run's exit code.
+fn serve_and_watch(out: &Path, rate: &str, expected: u64) -> (Value, Option<i32>) {
+    let mut run = Command::new(env!("CARGO_BIN_EXE_itersteer"))
+        .args([
+            "run",
+            &world(),
+            "--live",
+            "127.0.0.1:0",
+            "--wait",
+            "--rate",
+            rate,
+        ])
+        .args(["--quiet", "--out", out.to_str().unwrap()])
+        .stderr(Stdio::piped())
+        .stdout(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut stderr = BufReader::new(run.stderr.take().unwrap());
+    let mut line = String::new();
+    let url = loop {
+        line.clear();
+        assert!(stderr.read_line(&mut line).unwrap() > 0, "no address line");
+        if let Some(rest) = line.split("serving live at ").nth(1) {
+            break rest.split_whitespace().next().unwrap().to_string();
+        }
+    };
+    let client = Command::new(venv_python())
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/live_client.py"))
+        .args([url.as_str(), &expected.to_string(), "60"])
+        .output()
+        .unwrap();
+    assert!(
+        client.status.success(),
+        "{}",
+        String::from_utf8_lossy(&client.stderr)
+    );
+    let status = run.wait().unwrap();
+    (
+        serde_json::from_slice(&client.stdout).unwrap(),
+        status.code(),
+    )
+}
+
+fn reference(dir: &Path) -> PathBuf {
+    let path = dir.join("reference.mcap");
+    let o = common::itersteer(&["run", &world(), "--quiet", "--out", path.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0));
+    path
+}
+
+#[test]
+fn live_run_serves_every_recorded_message_in_time_order_and_records_the_same_file() {
+    let dir = common::fresh_dir("live_serves");
+    let reference = reference(&dir);
+    let expected = counts(&reference);
+    let total: u64 = expected.values().sum();
+    let live = dir.join("live.mcap");
+    let (report, code) = serve_and_watch(&live, "8", total);
+    assert_eq!(code, Some(0));
+    assert_eq!(report["received"], total);
+    assert_eq!(report["arrival_in_log_time_order"], true);
+    assert!(report["time_broadcasts"].as_u64().unwrap() > 0);
+    let topics = report["topics"].as_object().unwrap();
+    let served: BTreeMap<String, u64> = topics
+        .iter()
+        .map(|(t, v)| (t.clone(), v["messages"].as_u64().unwrap()))
+        .collect();
+    assert_eq!(served, expected, "messages per channel");
+    for (topic, v) in topics {
+        assert_eq!(v["log_times_sorted"], true, "{topic}");
+    }
+    assert_eq!(topics["/state"]["schema"], "robotstate.RobotState");
+    assert_eq!(topics["/signals/v"]["encoding"], "cdr");
+    // The client decoded with the advertised schemas what the file holds.
+    let log = itersteer::record::read::read(&std::fs::read(&reference).unwrap()).unwrap();
+    let first = &report["first_state"];
+    assert_eq!(first["v_reference"].as_f64(), Some(log.states[0].v[2]));
+    assert_eq!(first["j_reference"].as_f64(), Some(log.states[0].j[2]));
+    // The recording is unchanged by serving it.
+    assert_eq!(
+        std::fs::read(&live).unwrap(),
+        std::fs::read(&reference).unwrap()
+    );
+}
+
+#[test]
+fn live_run_is_paced_no_faster_than_its_rate() {
+    // A lower bound only: the pacing sleeps until each message is due, so
+    // a slow machine can only stretch the span, never shorten it.
+    let dir = common::fresh_dir("live_paced");
+    let total: u64 = counts(&reference(&dir)).values().sum();
+    let (report, code) = serve_and_watch(&dir.join("live.mcap"), "4", total);
+    assert_eq!(code, Some(0));
+    let log_span = report["log_span_s"].as_f64().unwrap();
+    let arrival_span = report["arrival_span_s"].as_f64().unwrap();
+    assert!(log_span > 3.0, "{log_span}");
+    assert!(
+        arrival_span >= 0.9 * log_span / 4.0,
+        "{arrival_span} s of arrivals for {log_span} s of run at 4x"
+    );
+}
+
+fn refusal(args: &[&str]) -> (Option<i32>, String) {
+    let o = common::itersteer(args);
+    (o.status.code(), String::from_utf8(o.stderr).unwrap())
+}
+
+#[test]
+fn live_refuses_a_port_in_use_before_the_run_and_writes_nothing() {
+    let taken = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let address = taken.local_addr().unwrap().to_string();
+    let dir = common::fresh_dir("live_port_in_use");
+    let out = dir.join("never.mcap");
+    let (code, stderr) = refusal(&[
+        "run",
+        &world(),
+        "--live",
+        &address,
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(1));
+    assert_eq!(
+        stderr,
+        format!(
+            "error: --live {address}: cannot listen there: Address already in use (os error 98)\n"
+        )
+    );
+    assert!(std::fs::read_dir(&dir).unwrap().next().is_none());
+}
+
+#[test]
+fn live_refuses_an_address_it_cannot_bind() {
+    // 192.0.2.1 (TEST-NET-1) is no address of this machine.
+    let (code, stderr) = refusal(&["run", &world(), "--live", "192.0.2.1:8765"]);
+    assert_eq!(code, Some(1));
+    assert_eq!(
+        stderr,
+        "error: --live 192.0.2.1:8765: cannot listen there: Cannot assign requested address (os error 99)\n"
+    );
+}
+
+#[test]
+fn live_refuses_an_address_that_is_not_one() {
+    let (code, stderr) = refusal(&["run", &world(), "--live", "nowhere"]);
+    assert_eq!(code, Some(1));
+    assert_eq!(
+        stderr,
+        "error: --live nowhere: not an address (expected HOST:PORT, e.g. 127.0.0.1:8765)\n"
+    );
+}
+
+#[test]
+fn live_refuses_a_rate_that_is_not_a_positive_factor() {
+    for rate in ["0", "-2", "NaN", "inf"] {
+        let flag = format!("--rate={rate}");
+        let (code, stderr) = refusal(&["run", &world(), "--live", "127.0.0.1:0", &flag]);
+        assert_eq!(code, Some(1), "{rate}");
+        let shown = rate.parse::<f64>().unwrap();
+        assert_eq!(
+            stderr,
+            format!("error: --rate {shown}: must be a positive, finite factor of real time\n")
+        );
+    }
+}
