@@ -33,18 +33,6 @@ fn out(name: &str) -> PathBuf {
     dir.join(name)
 }
 
-/// Our own reading of the statistics: messages per topic.
-fn own_counts(path: &Path) -> BTreeMap<String, u64> {
-    let bytes = std::fs::read(path).unwrap();
-    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
-    let stats = summary.stats.unwrap();
-    summary
-        .channels
-        .iter()
-        .map(|(id, c)| (c.topic.clone(), stats.channel_message_counts[id]))
-        .collect()
-}
-
 fn their_counts(report: &serde_json::Value) -> BTreeMap<String, u64> {
     report["channels"]
         .as_object()
@@ -75,7 +63,7 @@ fn independent_reader_decodes_every_message_of_a_recorded_run() {
         String::from_utf8_lossy(&o.stderr)
     );
     let report = read(&path).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(their_counts(&report), own_counts(&path));
+    assert_eq!(their_counts(&report), common::message_counts(&path));
     // 13 protobuf channels (with /planner/timing), the clouds of the path,
     // the goal, the footprint, the track and the plan, and four signals.
     assert_eq!(report["channels"].as_object().unwrap().len(), 13 + 5 + 4);
@@ -168,7 +156,7 @@ fn run_interrupted_by_sigint_leaves_a_finished_file_with_its_stop_reason() {
     assert!(rest.contains("wrote "), "{rest}");
 
     let report = read(&path).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(their_counts(&report), own_counts(&path));
+    assert_eq!(their_counts(&report), common::message_counts(&path));
     let summary = &report["metadata"]["summary"];
     assert_eq!(summary["stopped"], "interrupted");
     assert_eq!(summary["verdict"], "INTERRUPTED");

@@ -22,18 +22,6 @@ fn world() -> String {
         .into_owned()
 }
 
-/// Messages per topic, from the file's statistics.
-fn counts(path: &Path) -> BTreeMap<String, u64> {
-    let bytes = std::fs::read(path).unwrap();
-    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
-    let stats = summary.stats.unwrap();
-    summary
-        .channels
-        .iter()
-        .map(|(id, c)| (c.topic.clone(), stats.channel_message_counts[id]))
-        .collect()
-}
-
 /// Runs the world live (port chosen by the system, waiting for a viewer,
 /// recording to `out`), connects the independent client for `expected`
 /// messages, and returns its report and the run's exit code.
@@ -90,7 +78,7 @@ fn reference(dir: &Path) -> PathBuf {
 fn live_run_serves_every_recorded_message_in_time_order_and_records_the_same_file() {
     let dir = common::fresh_dir("live_serves");
     let reference = reference(&dir);
-    let expected = counts(&reference);
+    let expected = common::message_counts(&reference);
     let total: u64 = expected.values().sum();
     let live = dir.join("live.mcap");
     let (report, code) = serve_and_watch(&live, "8", total);
@@ -126,7 +114,7 @@ fn live_run_is_paced_no_faster_than_its_rate() {
     // A lower bound only: the pacing sleeps until each message is due, so
     // a slow machine can only stretch the span, never shorten it.
     let dir = common::fresh_dir("live_paced");
-    let total: u64 = counts(&reference(&dir)).values().sum();
+    let total: u64 = common::message_counts(&reference(&dir)).values().sum();
     let (report, code) = serve_and_watch(&dir.join("live.mcap"), "4", total);
     assert_eq!(code, Some(0));
     let log_span = report["log_span_s"].as_f64().unwrap();

@@ -11,7 +11,7 @@ use foxglove::messages::{
     SceneUpdate,
 };
 
-use super::{pose, timestamp};
+use super::{pose, read, timestamp};
 use crate::world::spec::Footprint;
 
 /// A point-cloud channel: outlines sampled every [`POINT_SPACING`].
@@ -348,30 +348,17 @@ fn yaw_of(pose: Option<&Pose>) -> f64 {
 /// The corners of a cube's footprint, m.
 fn rectangle(cube: &CubePrimitive) -> Vec<[f64; 2]> {
     let [x, y] = centre(cube.pose.as_ref());
-    let (c, s) = (
-        yaw_of(cube.pose.as_ref()).cos(),
-        yaw_of(cube.pose.as_ref()).sin(),
-    );
     let (l, w) = cube.size.as_ref().map_or((0.0, 0.0), |s| (s.x, s.y));
-    [(1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0)]
-        .iter()
-        .map(|(u, v)| {
-            let (dx, dy) = (u * l / 2.0, v * w / 2.0);
-            [x + c * dx - s * dy, y + s * dx + c * dy]
-        })
-        .collect()
+    read::rectangle((x, y, yaw_of(cube.pose.as_ref())), l, w)
 }
 
 /// The robot's outline and a heading line from its centre, in `base_link`.
 pub fn footprint(footprint: &Footprint) -> Vec<[f64; 2]> {
     let (mut points, nose) = match *footprint {
-        Footprint::Box { length, width } => {
-            let corners: Vec<[f64; 2]> = [(1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0)]
-                .iter()
-                .map(|(u, v)| [u * length / 2.0, v * width / 2.0])
-                .collect();
-            (sample(&corners, true), length / 2.0)
-        }
+        Footprint::Box { length, width } => (
+            sample(&read::rectangle((0.0, 0.0, 0.0), length, width), true),
+            length / 2.0,
+        ),
         Footprint::Circle { radius } => (circle([0.0, 0.0], radius), radius),
     };
     points.extend(sample(&[[0.0, 0.0], [nose, 0.0]], false));

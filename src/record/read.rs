@@ -200,7 +200,9 @@ fn pose(m: &DynamicMessage) -> (f64, f64, f64) {
     (x, y, yaw)
 }
 
-fn rectangle(centre: (f64, f64, f64), length: f64, width: f64) -> Polygon {
+/// The corners of a `length` × `width` rectangle (m) centred at `(x, y)`
+/// and turned by `yaw` (rad), counter-clockwise from the front left.
+pub(crate) fn rectangle(centre: (f64, f64, f64), length: f64, width: f64) -> Polygon {
     let (x, y, yaw) = centre;
     let (c, s) = (yaw.cos(), yaw.sin());
     [(1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0)]

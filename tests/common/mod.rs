@@ -90,3 +90,15 @@ pub fn fresh_dir(name: &str) -> std::path::PathBuf {
     std::fs::create_dir_all(&d).unwrap();
     d
 }
+
+/// Messages per topic of the MCAP file `path`, from its statistics.
+pub fn message_counts(path: &std::path::Path) -> std::collections::BTreeMap<String, u64> {
+    let bytes = std::fs::read(path).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let stats = summary.stats.unwrap();
+    summary
+        .channels
+        .iter()
+        .map(|(id, c)| (c.topic.clone(), stats.channel_message_counts[id]))
+        .collect()
+}
