@@ -159,6 +159,59 @@ fn rerun_timelines_run_from_zero_as_durations() {
 }
 
 #[test]
+fn rerun_mcap_convert_writes_the_same_archetypes_on_duration_timelines() {
+    // The command line the README gives, headless, then the .rrd read back.
+    let path = record("worlds/corridor.toml", "convert");
+    let rrd = path.with_extension("rrd");
+    let rerun = venv_python().with_file_name("rerun");
+    let o = Command::new(rerun)
+        .args(["mcap", "convert", "--timeline-type", "duration"])
+        .args(["--application-id", "itersteer"])
+        .arg(&path)
+        .arg("-o")
+        .arg(&rrd)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = Command::new(venv_python())
+        .arg(root().join("tests/python/rerun_check.py"))
+        .arg("--rrd")
+        .arg(&rrd)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let converted: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let imported = rerun_view(&path);
+    for entity in [
+        "/world/path",
+        "/world/obstacles",
+        "/robot/footprint",
+        "/robot/track",
+        "/plan/path",
+        "/signals/v",
+        "/signals/tracking",
+        "/tf",
+        "/events",
+    ] {
+        assert_eq!(
+            archetypes(&converted, entity),
+            archetypes(&imported, entity),
+            "{entity}"
+        );
+        assert_eq!(
+            rows(&converted, entity),
+            rows(&imported, entity),
+            "{entity}"
+        );
+        assert_eq!(
+            converted[entity]["log_time"].as_str(),
+            Some("duration[ns]"),
+            "{entity}"
+        );
+    }
+}
+
+#[test]
 fn rerun_blueprint_lays_out_the_recorded_entities() {
     let dir = common::fresh_dir("rerun_blueprint");
     let rbl = dir.join("itersteer.rbl");

@@ -1,6 +1,7 @@
 """What Rerun's own MCAP importer makes of a recording, as JSON.
 
 Usage: rerun_check.py FILE.mcap
+       rerun_check.py --rrd FILE.rrd
        rerun_check.py --blueprint FILE.rbl
 
 Reads FILE.mcap with rerun.chunk.McapReader (the importer behind `rerun
@@ -10,6 +11,7 @@ archetypes its data columns belong to, its row count, the Arrow type of its
 `message_log_time` timeline, and the values of its first and last rows for
 `Scalars:scalars` and `Points3D:positions`.
 
+With --rrd, the same report of a recording `rerun mcap convert` wrote.
 With --blueprint, reads a blueprint file with rerun.chunk.RrdReader and
 prints its application ids, its views' origins and their content queries.
 """
@@ -39,9 +41,12 @@ def main() -> None:
     if sys.argv[1] == "--blueprint":
         blueprint(sys.argv[2])
         return
-    reader = rc.McapReader(sys.argv[1], timeline_type="duration_ns")
+    if sys.argv[1] == "--rrd":
+        chunks = rc.RrdReader(sys.argv[2]).stream()
+    else:
+        chunks = rc.McapReader(sys.argv[1], timeline_type="duration_ns").stream()
     entities: dict = {}
-    for chunk in reader.stream():
+    for chunk in chunks:
         batch = chunk.to_record_batch()
         entity = entities.setdefault(
             chunk.entity_path,
