@@ -30,8 +30,7 @@ fn serve_and_watch(out: &Path, rate: &str, expected: u64) -> (Value, Option<i32>
         .args([
             "run",
             &world(),
-            "--live",
-            "127.0.0.1:0",
+            "--live=127.0.0.1:0",
             "--wait",
             "--rate",
             rate,
@@ -137,14 +136,8 @@ fn live_refuses_a_port_in_use_before_the_run_and_writes_nothing() {
     let address = taken.local_addr().unwrap().to_string();
     let dir = common::fresh_dir("live_port_in_use");
     let out = dir.join("never.mcap");
-    let (code, stderr) = refusal(&[
-        "run",
-        &world(),
-        "--live",
-        &address,
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let flag = format!("--live={address}");
+    let (code, stderr) = refusal(&["run", &world(), &flag, "--out", out.to_str().unwrap()]);
     assert_eq!(code, Some(1));
     assert_eq!(
         stderr,
@@ -158,7 +151,7 @@ fn live_refuses_a_port_in_use_before_the_run_and_writes_nothing() {
 #[test]
 fn live_refuses_an_address_it_cannot_bind() {
     // 192.0.2.1 (TEST-NET-1) is no address of this machine.
-    let (code, stderr) = refusal(&["run", &world(), "--live", "192.0.2.1:8765"]);
+    let (code, stderr) = refusal(&["run", &world(), "--live=192.0.2.1:8765"]);
     assert_eq!(code, Some(1));
     assert_eq!(
         stderr,
@@ -168,7 +161,7 @@ fn live_refuses_an_address_it_cannot_bind() {
 
 #[test]
 fn live_refuses_an_address_that_is_not_one() {
-    let (code, stderr) = refusal(&["run", &world(), "--live", "nowhere"]);
+    let (code, stderr) = refusal(&["run", &world(), "--live=nowhere"]);
     assert_eq!(code, Some(1));
     assert_eq!(
         stderr,
@@ -177,10 +170,30 @@ fn live_refuses_an_address_that_is_not_one() {
 }
 
 #[test]
+fn live_without_an_address_serves_on_loopback_and_reads_the_world_after_it() {
+    // `--live WORLD` runs WORLD on the default address (the verdict line
+    // names the world's file), and finishes when no viewer is connected.
+    let o = common::itersteer(&["run", "--live", &world(), "--rate", "64", "--quiet"]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{stderr}");
+    assert_eq!(
+        String::from_utf8(o.stdout).unwrap(),
+        format!("{}: PASS\n", world())
+    );
+    assert!(
+        stderr.starts_with("serving live at ws://127.0.0.1:8765 "),
+        "{stderr}"
+    );
+    let help = common::itersteer(&["run", "--help"]);
+    let text = String::from_utf8(help.stdout).unwrap();
+    assert!(text.contains("--live[=<ADDR>]"), "{text}");
+}
+
+#[test]
 fn live_refuses_a_rate_that_is_not_a_positive_factor() {
     for rate in ["0", "-2", "NaN", "inf"] {
         let flag = format!("--rate={rate}");
-        let (code, stderr) = refusal(&["run", &world(), "--live", "127.0.0.1:0", &flag]);
+        let (code, stderr) = refusal(&["run", &world(), "--live=127.0.0.1:0", &flag]);
         assert_eq!(code, Some(1), "{rate}");
         let shown = rate.parse::<f64>().unwrap();
         assert_eq!(

@@ -51,8 +51,15 @@ pub struct RunArgs {
     /// Serve the run while it runs over the Foxglove WebSocket protocol at
     /// ADDR (default 127.0.0.1:8765, loopback only), for Foxglove and
     /// Lichtblick: the recording's channels, schemas and messages. After the
-    /// run it serves until the last viewer disconnects.
-    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = DEFAULT_ADDRESS)]
+    /// run it serves until the last viewer disconnects. An address is given
+    /// as `--live=ADDR`, so that `--live WORLD` still reads the world.
+    #[arg(
+        long,
+        value_name = "ADDR",
+        num_args = 0..=1,
+        require_equals = true,
+        default_missing_value = DEFAULT_ADDRESS
+    )]
     live: Option<String>,
     /// With --live: simulated seconds per wall-clock second (1 = real time).
     #[arg(long, requires = "live", default_value_t = 1.0)]
