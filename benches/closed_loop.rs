@@ -4,6 +4,7 @@
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use itersteer::record::live::{LiveServer, LiveSettings};
 use itersteer::record::RecordSettings;
 use itersteer::scenario::{run, McapRecorder, NullRecorder, RunOptions};
 use itersteer::world::World;
@@ -54,6 +55,23 @@ fn closed_loop(c: &mut Criterion) {
         b.iter(|| {
             let sink = std::io::Cursor::new(Vec::with_capacity(1 << 20));
             let mut mcap = McapRecorder::new(sink, &world, 1, RecordSettings::default()).unwrap();
+            let summary = run(&world, RunOptions::default(), &mut mcap);
+            mcap.finish(&summary).unwrap().into_inner().len()
+        })
+    });
+    // Served live as well (`run --live`), unpaced and with no viewer: the
+    // cost of handing every message to the WebSocket server.
+    let settings = LiveSettings::default()
+        .with_address("127.0.0.1:0")
+        .with_rate(1e9);
+    let topics = itersteer::record::topics(&world, &RecordSettings::default());
+    let server = LiveServer::start(&settings, &topics).unwrap();
+    group.bench_function("run_served/s_curve", |b| {
+        b.iter(|| {
+            let sink = std::io::Cursor::new(Vec::with_capacity(1 << 20));
+            let mut mcap = McapRecorder::new(sink, &world, 1, RecordSettings::default())
+                .unwrap()
+                .with_mirror(server.publisher());
             let summary = run(&world, RunOptions::default(), &mut mcap);
             mcap.finish(&summary).unwrap().into_inner().len()
         })
