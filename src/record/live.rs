@@ -42,6 +42,14 @@ pub enum LiveError {
         /// The operating system's reason.
         reason: String,
     },
+    /// A channel could not be advertised.
+    #[error("--live: cannot serve {topic}: {reason}")]
+    Channel {
+        /// The channel.
+        topic: &'static str,
+        /// The server's reason.
+        reason: String,
+    },
     /// The pacing factor is not a positive, finite number.
     #[error("--rate {0}: must be a positive, finite factor of real time")]
     Rate(f64),
@@ -107,6 +115,30 @@ pub struct LiveServer {
     rate: f64,
 }
 
+/// One raw channel per topic, with the recording's schema and encoding.
+fn channels(
+    context: &Arc<Context>,
+    topics: &[Topic],
+) -> Result<BTreeMap<Topic, Arc<RawChannel>>, LiveError> {
+    let mut channels = BTreeMap::new();
+    for &topic in topics {
+        let Some(schema) = topic.schema() else {
+            continue;
+        };
+        let channel = ChannelBuilder::new(topic.name())
+            .message_encoding(topic.message_encoding())
+            .schema(schema)
+            .context(context)
+            .build_raw()
+            .map_err(|e| LiveError::Channel {
+                topic: topic.name(),
+                reason: e.to_string(),
+            })?;
+        channels.insert(topic, channel);
+    }
+    Ok(channels)
+}
+
 fn resolve(address: &str) -> Result<SocketAddr, LiveError> {
     address
         .to_socket_addrs()
@@ -131,19 +163,7 @@ impl LiveServer {
         // does not say which port or why.
         std::net::TcpListener::bind(address).map_err(|e| bind_error(e.to_string()))?;
         let context = Context::new();
-        let mut channels = BTreeMap::new();
-        for &topic in topics {
-            let Some(schema) = topic.schema() else {
-                continue;
-            };
-            let channel = ChannelBuilder::new(topic.name())
-                .message_encoding(topic.message_encoding())
-                .schema(schema)
-                .context(&context)
-                .build_raw()
-                .map_err(|e| bind_error(e.to_string()))?;
-            channels.insert(topic, channel);
-        }
+        let channels = channels(&context, topics)?;
         let subscriptions = Arc::new(Subscriptions::default());
         let handle = WebSocketServer::new()
             .name("itersteer")
