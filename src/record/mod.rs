@@ -243,7 +243,11 @@ impl Topic {
 /// `/planner/timing` unless asked for, and but the scene's clouds that
 /// would stay empty (a world without obstacles has no `/world/obstacles`).
 pub fn topics(world: &World, settings: &RecordSettings) -> Vec<Topic> {
-    let clouds = native::scene_clouds(&scene(world));
+    channel_topics(&native::scene_clouds(&scene(world)), settings)
+}
+
+/// [`topics`], given the scene's clouds.
+fn channel_topics(clouds: &[(Cloud, Vec<[f64; 2]>)], settings: &RecordSettings) -> Vec<Topic> {
     Topic::all()
         .filter(|&topic| match topic {
             Topic::PlannerTiming => settings.solve_times,
@@ -353,18 +357,15 @@ pub struct McapWriter<W: Write + Seek> {
     path_poses: Vec<Pose>,
     path: crate::path::Path,
     last_time: f64,
-    /// The static clouds, from the scene.
-    clouds: Vec<(Cloud, Vec<[f64; 2]>)>,
-    /// The robot's outline, in `base_link`.
-    footprint: Vec<[f64; 2]>,
+    /// The clouds that never change (the scene's, the robot's outline),
+    /// until they are written.
+    statics: Option<Vec<(Cloud, Vec<[f64; 2]>)>>,
     /// The limits as `(min, max)` of `v`, `a`, `j`.
     bounds: [(f64, f64); 3],
     track: Track,
     /// When `/robot/track` is next written, s.
     next_track: f64,
     mirror: Option<Box<dyn Mirror>>,
-    /// Whether the static clouds went out.
-    static_written: bool,
 }
 
 /// Period of `/robot/track`, s.
@@ -426,8 +427,10 @@ impl<W: Write + Seek> McapWriter<W> {
         })?;
         // Channels after the attachment and metadata, so that their records
         // share the first chunk with the first messages.
+        let scene = scene(world);
+        let mut statics = native::scene_clouds(&scene);
         let mut channels = BTreeMap::new();
-        for topic in topics(world, &settings) {
+        for topic in channel_topics(&statics, &settings) {
             let schema = topic
                 .schema()
                 .ok_or_else(|| RecordError::Write(format!("no schema for {}", topic.name())))?;
@@ -446,24 +449,26 @@ impl<W: Write + Seek> McapWriter<W> {
             .into_iter()
             .map(|(s, p)| pose(p.x, p.y, world.path.heading(s)))
             .collect();
-        let scene = scene(world);
+        statics.retain(|(_, points)| !points.is_empty());
+        statics.push((
+            Cloud::Footprint,
+            native::footprint(&world.spec.robot.footprint),
+        ));
         let l = world.limits();
         Ok(Self {
             writer,
             channels,
             error: None,
             settings,
-            clouds: native::scene_clouds(&scene),
+            statics: Some(statics),
             scene,
             path_poses,
             path: world.path.clone(),
             last_time: 0.0,
-            footprint: native::footprint(&world.spec.robot.footprint),
             bounds: [(l.v_min, l.v_max), (l.a_min, l.a_max), (-l.j_max, l.j_max)],
             track: Track::default(),
             next_track: 0.0,
             mirror: None,
-            static_written: false,
         })
     }
 
@@ -560,16 +565,9 @@ impl<W: Write + Seek> McapWriter<W> {
     /// time (unlike `/scene`, republished for viewers that only draw what
     /// they have seen since a seek).
     fn write_static(&mut self, t: f64) {
-        if self.static_written {
-            return;
+        for (cloud, points) in self.statics.take().unwrap_or_default() {
+            self.write_cloud(cloud, t, &points);
         }
-        self.static_written = true;
-        let clouds = std::mem::take(&mut self.clouds);
-        for (cloud, points) in clouds.iter().filter(|(_, p)| !p.is_empty()) {
-            self.write_cloud(*cloud, t, points);
-        }
-        let footprint = std::mem::take(&mut self.footprint);
-        self.write_cloud(Cloud::Footprint, t, &footprint);
     }
 
     /// `/scene` and `/path` at `t`.

@@ -100,19 +100,6 @@ pub struct ReplanSample {
     pub recovery: bool,
 }
 
-/// One `/events` line.
-#[derive(Clone, Debug, PartialEq)]
-pub struct EventSample {
-    /// Time, s.
-    pub t: f64,
-    /// The foxglove `Log` level: 1 debug, 2 info, 3 warning, 4 error.
-    pub level: i32,
-    /// Who logged it (`supervisor`, `planner`, `criteria`, `sim`, `run`).
-    pub name: String,
-    /// The line.
-    pub text: String,
-}
-
 /// A recorded run, as series.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct RunLog {
@@ -120,14 +107,6 @@ pub struct RunLog {
     pub scene: Scene,
     /// The true pose: time (s), x, y (m).
     pub poses: Vec<(f64, f64, f64)>,
-    /// The heading of each of `poses`, rad.
-    pub headings: Vec<f64>,
-    /// `/plan/trajectory`: each plan's start time (s) and its path ahead, m.
-    pub plans: Vec<(f64, Polygon)>,
-    /// `/events`.
-    pub events: Vec<EventSample>,
-    /// The attached world file: its name and TOML text, when it has one.
-    pub world_file: Option<(String, String)>,
     /// `/state`.
     pub states: Vec<StateSample>,
     /// Limits of `v`, `a`, `j` (from `/limits`).
@@ -138,9 +117,8 @@ pub struct RunLog {
     pub estimates: Vec<EstimateSample>,
     /// `/planner/stats`.
     pub replans: Vec<ReplanSample>,
-    /// `/planner/timing`: time (s) and solve time (ms) of each replan
-    /// (empty when not recorded).
-    pub solve_times: Vec<(f64, f64)>,
+    /// `/planner/timing` solve times, ms (empty when not recorded).
+    pub solve_times_ms: Vec<f64>,
     /// Metadata records by name.
     pub metadata: BTreeMap<String, BTreeMap<String, String>>,
 }
@@ -279,7 +257,6 @@ fn read_unguarded(bytes: &[u8]) -> Result<RunLog, ReadError> {
     let info = inspect::inspect(bytes)?;
     let mut log = RunLog {
         metadata: info.metadata,
-        world_file: world_file(bytes)?,
         ..Default::default()
     };
     let mut descriptors: BTreeMap<u16, MessageDescriptor> = BTreeMap::new();
@@ -311,30 +288,10 @@ fn read_unguarded(bytes: &[u8]) -> Result<RunLog, ReadError> {
     Ok(log)
 }
 
-/// The first TOML attachment: the world that ran.
-fn world_file(bytes: &[u8]) -> Result<Option<(String, String)>, ReadError> {
-    let corrupt = |e: mcap::McapError| InspectError::Corrupt(e.to_string());
-    let Some(summary) = mcap::Summary::read(bytes).map_err(corrupt)? else {
-        return Ok(None);
-    };
-    let Some(index) = summary
-        .attachment_indexes
-        .iter()
-        .find(|a| a.media_type == "application/toml")
-    else {
-        return Ok(None);
-    };
-    let attachment = mcap::read::attachment(bytes, index).map_err(corrupt)?;
-    let text = String::from_utf8_lossy(&attachment.data).into_owned();
-    Ok(Some((attachment.name, text)))
-}
-
 /// The channels a [`RunLog`] is read from.
-const READ_TOPICS: [&str; 10] = [
+const READ_TOPICS: [&str; 8] = [
     "/scene",
     "/robot/pose",
-    "/plan/trajectory",
-    "/events",
     "/state",
     "/limits",
     "/tracking",
@@ -368,28 +325,9 @@ fn add(log: &mut RunLog, topic: &str, t: f64, m: &DynamicMessage) {
             log.scene = scene(m);
         }
         "/robot/pose" => {
-            let (x, y, yaw) = sub(m, "pose").map_or((0.0, 0.0, 0.0), |p| pose(&p));
+            let (x, y, _) = sub(m, "pose").map_or((0.0, 0.0, 0.0), |p| pose(&p));
             log.poses.push((t, x, y));
-            log.headings.push(yaw);
         }
-        "/plan/trajectory" => {
-            let ahead = list(m, "poses")
-                .iter()
-                .map(|p| {
-                    let (x, y, _) = pose(p);
-                    [x, y]
-                })
-                .collect();
-            log.plans.push((t, ahead));
-        }
-        "/events" => log.events.push(EventSample {
-            t,
-            level: field(m, "level")
-                .and_then(|v| v.as_enum_number())
-                .unwrap_or(0),
-            name: text(m, "name"),
-            text: text(m, "message"),
-        }),
         "/state" => log.states.push(StateSample {
             t,
             v: [f(m, "v_measured"), f(m, "v_true"), f(m, "v_reference")],
@@ -421,7 +359,7 @@ fn add(log: &mut RunLog, topic: &str, t: f64, m: &DynamicMessage) {
             tf: f(m, "tf"),
             recovery: !text(m, "recovery").is_empty(),
         }),
-        "/planner/timing" => log.solve_times.push((t, f(m, "solve_time_ms"))),
+        "/planner/timing" => log.solve_times_ms.push(f(m, "solve_time_ms")),
         _ => {}
     }
 }

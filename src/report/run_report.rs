@@ -592,7 +592,7 @@ pub const SOLVE_TIME_BINS: usize = 30;
 
 impl SolveTimes<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &Area<DB>) -> Result<(), FigureError> {
-        let times: Vec<f64> = self.0.solve_times.iter().map(|&(_, ms)| ms).collect();
+        let times = &self.0.solve_times_ms;
         if times.is_empty() {
             return notice(
                 root,
@@ -602,7 +602,7 @@ impl SolveTimes<'_> {
         let max = times.iter().copied().fold(0.0f64, f64::max).max(1e-3);
         let width = max / SOLVE_TIME_BINS as f64 * 1.0001;
         let mut counts = [0u32; SOLVE_TIME_BINS];
-        for &t in &times {
+        for &t in times {
             counts[((t / width) as usize).min(SOLVE_TIME_BINS - 1)] += 1;
         }
         let top = counts.iter().copied().max().unwrap_or(1) + 1;
