@@ -11,7 +11,7 @@ use clap::{Args, ValueEnum};
 use serde::Serialize;
 
 use itersteer::mtc::{
-    self, paper_example, CapProfile, Extremes, Formulation, Limits, Method, Minimality, Plan,
+    self, paper_example, CapProfile, Extremes, Formulation, LegCap, Limits, Method, Minimality, Plan,
     PlanRequest, PlannerSettings, Proof, RecoveryPolicy, State,
 };
 
@@ -109,7 +109,9 @@ pub struct PlanArgs {
     /// Plan under a speed cap along the path: a CSV of `s,v_cap` rows (m,
     /// m/s; a header line and `#` comments allowed), each cap holding from
     /// its `s` to the next row's. The plan is one MTC leg per piece of
-    /// constant cap (see `mtc::road`).
+    /// constant cap, with the legs between peaks of the boundary velocity
+    /// joined into legs of varying cap where that is faster (see
+    /// `mtc::road` and `mtc::windowed`).
     #[arg(long, value_name = "FILE.csv")]
     cap_file: Option<PathBuf>,
     /// Draw the plan like the paper's figures (jerk and acceleration;
@@ -487,6 +489,7 @@ fn run_road(
     let plot_format = args.plot.as_deref().map(report::Format::of).transpose()?;
     let started = Instant::now();
     let road = mtc::plan_road(request, caps, settings)?;
+    let road = mtc::tighten(road, request, caps, settings);
     let seconds = started.elapsed().as_secs_f64();
     let joined = joined(&road);
     if let (Some(path), Some(format)) = (&args.plot, plot_format) {
@@ -512,6 +515,7 @@ fn run_road(
             s_start: l.piece.s_start,
             s_end: l.piece.s_end,
             v_cap: printable(l.piece.v_cap),
+            cap: l.cap,
             steps: l.plan.steps(),
             tf: l.plan.tf(),
             lp_solves: l.plan.lp_solves(),
@@ -571,7 +575,9 @@ fn joined(road: &mtc::RoadPlan) -> Plan {
 struct LegJson {
     s_start: f64,
     s_end: f64,
+    /// The highest cap over the leg, m/s.
     v_cap: f64,
+    cap: LegCap,
     steps: usize,
     tf: f64,
     lp_solves: usize,
@@ -613,13 +619,17 @@ fn road_table(road: &mtc::RoadPlan, legs: &[LegJson], caps: &CapProfile, seconds
     );
     let _ = writeln!(
         out,
-        "{:>10} {:>10} {:>8} {:>7} {:>9} {:>4} {:>10}",
-        "s from", "s to", "v_cap", "steps", "tf", "LPs", "end v"
+        "{:>10} {:>10} {:>8} {:>9} {:>7} {:>9} {:>4} {:>10}",
+        "s from", "s to", "v_cap", "cap", "steps", "tf", "LPs", "end v"
     );
     for l in legs {
+        let cap = match l.cap {
+            LegCap::Constant => "constant",
+            LegCap::Varying => "varying",
+        };
         let _ = writeln!(
             out,
-            "{:>10.3} {:>10.3} {:>8.4} {:>7} {:>9.3} {:>4} {:>10.4}",
+            "{:>10.3} {:>10.3} {:>8.4} {cap:>9} {:>7} {:>9.3} {:>4} {:>10.4}",
             l.s_start, l.s_end, l.v_cap, l.steps, l.tf, l.lp_solves, l.end.v
         );
     }

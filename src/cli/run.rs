@@ -173,13 +173,14 @@ fn replan_lines(out: &mut String, s: &RunSummary) {
     );
     let _ = writeln!(
         out,
-        "  replans            {} ({} recoveries, {} degraded, {} failures, {} cap slowdowns, {} skipped near a leg's end)",
+        "  replans            {} ({} recoveries, {} degraded, {} failures, {} cap slowdowns, {} skipped near a leg's end, {} on plan)",
         s.replans,
         s.recoveries,
         s.degraded_plans,
         s.planner_failures,
         s.slowdowns,
-        s.final_approach_skips
+        s.final_approach_skips,
+        s.on_plan_skips
     );
     let _ = writeln!(
         out,

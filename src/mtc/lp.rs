@@ -337,7 +337,7 @@ fn terminal_violation(problem: &SampledProblem, x: State) -> f64 {
 /// accuracy, which for a long horizon is a relative 1e-8 of a large
 /// position. A minimum-norm correction of the jerks that are not at their
 /// bound removes that residual; it is kept only when it lowers the violation.
-fn polish_terminal(problem: &SampledProblem, mut jerk: Vec<f64>) -> Vec<f64> {
+pub(super) fn polish_terminal(problem: &SampledProblem, mut jerk: Vec<f64>) -> Vec<f64> {
     let kf = jerk.len();
     let mut best = violation(problem, &jerk);
     for _ in 0..2 {
@@ -436,10 +436,10 @@ fn solve3(mut m: [[f64; 3]; 3], mut b: [f64; 3]) -> Option<[f64; 3]> {
 
 /// An LP in Clarabel's form: minimize `t` subject to `A z + s = b`,
 /// `s ∈ {0}^n_eq × R+^n_ineq`.
-struct ElasticLp {
+pub(super) struct ElasticLp {
     a: CscMatrix<f64>,
     b: Vec<f64>,
-    q: Vec<f64>,
+    pub(super) q: Vec<f64>,
     n_eq: usize,
     n_ineq: usize,
     /// How to read the jerks out of a solution.
@@ -449,27 +449,30 @@ struct ElasticLp {
 
 /// Where the jerks are in the solution vector.
 #[derive(Clone, Copy)]
-enum JerkLayout {
+pub(super) enum JerkLayout {
     /// `z[k]` is the jerk of step `k`.
     Direct,
-    /// `z[2(k-1)+1]` is `a(k)`; the jerk is its difference quotient.
-    FromAcceleration { a0: f64, ts: f64 },
+    /// `z[stride (k-1) + 1]` is `a(k)`; the jerk is its difference
+    /// quotient.
+    FromAcceleration { a0: f64, ts: f64, stride: usize },
 }
 
-struct Solved {
-    x: Vec<f64>,
-    status: SolverStatus,
-    objective: f64,
-    iterations: u32,
+pub(super) struct Solved {
+    pub(super) x: Vec<f64>,
+    pub(super) status: SolverStatus,
+    pub(super) objective: f64,
+    pub(super) iterations: u32,
 }
 
 impl ElasticLp {
-    fn solve(&self, attempt: usize, max_iterations: u32) -> Solved {
+    pub(super) fn solve(&self, attempt: usize, max_iterations: u32) -> Solved {
         let n = self.q.len();
         let p = CscMatrix::<f64>::zeros((n, n));
         let mut builder = DefaultSettingsBuilder::<f64>::default();
         builder.verbose(false).max_iter(max_iterations);
-        if attempt > 0 {
+        if attempt == LEAN {
+            builder.iterative_refinement_max_iter(LEAN_REFINEMENT);
+        } else if attempt > 0 {
             // The retry trades speed for robustness.
             builder
                 .max_iter(max_iterations.saturating_mul(3))
@@ -509,16 +512,16 @@ impl ElasticLp {
         }
     }
 
-    fn jerk_of(&self, x: &[f64], j_max: f64) -> Vec<f64> {
+    pub(super) fn jerk_of(&self, x: &[f64], j_max: f64) -> Vec<f64> {
         match self.jerk {
             JerkLayout::Direct => (0..self.kf).map(|k| x[k].clamp(-j_max, j_max)).collect(),
-            JerkLayout::FromAcceleration { a0, ts } => {
+            JerkLayout::FromAcceleration { a0, ts, stride } => {
                 // Integrate the clipped jerks so the rounding of one step is
                 // not carried into the next.
                 let mut a = a0;
                 (1..=self.kf)
                     .map(|k| {
-                        let u = ((x[a_column(k)] - a) / ts).clamp(-j_max, j_max);
+                        let u = ((x[stride * (k - 1) + 1] - a) / ts).clamp(-j_max, j_max);
                         a += u * ts;
                         u
                     })
@@ -528,8 +531,15 @@ impl ElasticLp {
     }
 }
 
+/// The attempt of [`ElasticLp::solve`] with fewer refinement steps of
+/// each linear solve: the windowed LPs, whose answers are verified
+/// exactly and only steer the search.
+pub(super) const LEAN: usize = usize::MAX;
+/// Iterative-refinement steps of a [`LEAN`] solve (Clarabel's default: 10).
+const LEAN_REFINEMENT: u32 = 0;
+
 /// Accumulates triplets row by row.
-struct Rows {
+pub(super) struct Rows {
     i: Vec<usize>,
     j: Vec<usize>,
     v: Vec<f64>,
@@ -537,7 +547,7 @@ struct Rows {
 }
 
 impl Rows {
-    fn with_capacity(nnz: usize, rows: usize) -> Self {
+    pub(super) fn with_capacity(nnz: usize, rows: usize) -> Self {
         Self {
             i: Vec::with_capacity(nnz),
             j: Vec::with_capacity(nnz),
@@ -546,7 +556,7 @@ impl Rows {
         }
     }
     /// Adds the row `sum(coef * z[col]) (=|<=) rhs`.
-    fn push(&mut self, entries: &[(usize, f64)], rhs: f64) {
+    pub(super) fn push(&mut self, entries: &[(usize, f64)], rhs: f64) {
         let row = self.b.len();
         for &(col, coef) in entries {
             if coef != 0.0 {
@@ -564,7 +574,7 @@ impl Rows {
 
 /// Pushes the elastic pair `lo - t <= expr <= hi + t`, where `expr` is
 /// `sum(coef * z) + offset`.
-fn push_elastic_pair(
+pub(super) fn push_elastic_pair(
     rows: &mut Rows,
     expr: &[(usize, f64)],
     offset: f64,
@@ -677,6 +687,7 @@ fn build_sparse(p: &SampledProblem, kf: usize) -> ElasticLp {
     let layout = JerkLayout::FromAcceleration {
         a0: p.start.a,
         ts: p.ts,
+        stride: 2,
     };
     assemble(eq, ineq, n, t, layout, kf)
 }
@@ -711,6 +722,7 @@ fn build_smoothing(p: &SampledProblem, kf: usize, slack_cap: f64) -> ElasticLp {
     let layout = JerkLayout::FromAcceleration {
         a0: p.start.a,
         ts: p.ts,
+        stride: 2,
     };
     let mut lp = assemble(eq, ineq, columns, t, layout, kf);
     lp.q = (0..columns)
@@ -797,7 +809,7 @@ fn build_dense(p: &SampledProblem, kf: usize) -> ElasticLp {
     assemble(eq, ineq, n, t, JerkLayout::Direct, kf)
 }
 
-fn assemble(eq: Rows, ineq: Rows, n: usize, t: usize, jerk: JerkLayout, kf: usize) -> ElasticLp {
+pub(super) fn assemble(eq: Rows, ineq: Rows, n: usize, t: usize, jerk: JerkLayout, kf: usize) -> ElasticLp {
     let n_eq = eq.len();
     let n_ineq = ineq.len();
     let mut i = eq.i;

@@ -29,6 +29,7 @@
 //! - [`outside_limits`] — Proposition 1 and the recovery of states outside the limits;
 //! - [`planner`] — the search and the result ([`Plan`]);
 //! - [`road`] — plans under a speed cap that varies along the path ([`RoadPlan`]);
+//! - [`windowed`] — a leg under a cap that varies within it (a sequential LP);
 //! - [`trajectory`] — the output motion and its exact evaluation;
 //! - [`error`] — the error type, [`PlanError`].
 
@@ -43,6 +44,7 @@ pub mod planner;
 pub mod road;
 pub mod settings;
 pub mod trajectory;
+pub mod windowed;
 
 pub use error::PlanError;
 pub use input::{paper_example, Limits, PlanRequest, State};
@@ -52,6 +54,6 @@ pub use planner::{
     feasibility, plan, plan_least_violation, validate, Degradation, GivenUp, GuessSource,
     Minimality, Plan, SearchStats,
 };
-pub use road::{plan_road, CapProfile, Leg, Piece, RoadPlan};
+pub use road::{plan_road, tighten, CapProfile, Leg, LegCap, Piece, RoadPlan};
 pub use settings::{Formulation, Method, PlannerSettings, RecoveryPolicy};
 pub use trajectory::{Extremes, Trajectory};

@@ -98,6 +98,11 @@ pub enum Minimality {
     /// horizons between were not tested. The minimum lies in
     /// `[lower_bound, kf*]`.
     WithinGap,
+    /// A leg under a cap that varies within it
+    /// ([`windowed`](super::windowed)): the LPs at `kf* − 1` were
+    /// infeasible in every arc-length window tried around the `kf*` plan.
+    /// A local minimum.
+    Windowed,
 }
 
 /// What the search did.
@@ -148,7 +153,7 @@ impl SearchStats {
     /// was left within the step gap).
     pub fn infeasible_by(&self) -> Option<Proof> {
         match self.minimality {
-            Minimality::Tested => Some(Proof::Lp),
+            Minimality::Tested | Minimality::Windowed => Some(Proof::Lp),
             Minimality::BelowLowerBound => Some(Proof::LowerBound),
             Minimality::ZeroSteps | Minimality::WithinGap => None,
         }

@@ -53,8 +53,11 @@
 //!   that ends on a boundary state therefore always has a continuation
 //!   (see the supervisor).
 
+use rayon::prelude::*;
+
 use super::continuous::{min_time, run_phases, velocity_transition};
 use super::planner::plan;
+use super::windowed::plan_windowed;
 use super::{Limits, Plan, PlanError, PlanRequest, PlannerSettings, State, Trajectory};
 
 /// Sampling periods of distance, at the faster boundary velocity, that a
@@ -133,6 +136,16 @@ impl CapProfile {
         }
     }
 
+    /// The lowest cap over `[s0, s1]`, m/s.
+    pub fn lowest(&self, s0: f64, s1: f64) -> f64 {
+        self.steps_within(s0, s1).map(|c| c.1).fold(self.at(s0), f64::min)
+    }
+
+    /// The highest cap over `[s0, s1]`, m/s.
+    pub fn highest(&self, s0: f64, s1: f64) -> f64 {
+        self.steps_within(s0, s1).map(|c| c.1).fold(self.at(s0), f64::max)
+    }
+
     /// The pieces of `[s0, s1]` under `min(cap, v_max)`, neighbours with
     /// the same cap merged.
     pub fn pieces(&self, s0: f64, s1: f64, v_max: f64) -> Vec<Piece> {
@@ -179,10 +192,24 @@ pub struct RoadPlan {
 /// One leg of a [`RoadPlan`].
 #[derive(Clone, Debug)]
 pub struct Leg {
-    /// The piece it crosses.
+    /// The piece it crosses; for a leg of varying cap, its `v_cap` is the
+    /// highest cap over it.
     pub piece: Piece,
     /// Its plan, with `v_max` the piece's cap.
     pub plan: Plan,
+    /// How its samples keep the cap.
+    pub cap: LegCap,
+}
+
+/// How a leg's samples keep the cap.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LegCap {
+    /// Under the piece's one cap (an ordinary MTC plan).
+    Constant,
+    /// Under the cap at each sample's own arc length, `v_k ≤ cap(s_k)`
+    /// ([`windowed`](super::windowed)); replanning it takes that planner.
+    Varying,
 }
 
 impl RoadPlan {
@@ -389,6 +416,7 @@ fn one_leg_if_faster(
                     v_cap: lowest,
                 },
                 plan,
+                cap: LegCap::Constant,
             }],
         },
         _ => road,
@@ -512,7 +540,100 @@ fn plan_legs(
         legs.push(Leg {
             piece: *piece,
             plan,
+            cap: LegCap::Constant,
         });
     }
     Ok(legs)
+}
+
+/// `road` with its legs between peaks of the boundary velocity joined into
+/// legs of varying cap where that is faster: each group, at most
+/// [`MAX_LEG_TIME`] long, is planned by [`plan_windowed`] under `caps`
+/// (the cap its samples meet, finer than the pieces), seeded by its legs
+/// of constant cap. The boundary states kept are the road plan's, so every
+/// boundary still has a continuation to the goal; a group that finds
+/// nothing faster keeps its legs. `request` is the road plan's.
+pub fn tighten(
+    road: RoadPlan,
+    request: &PlanRequest,
+    caps: &CapProfile,
+    settings: &PlannerSettings,
+) -> RoadPlan {
+    let mut boundaries = road.boundaries();
+    // The last boundary is the goal itself, which the plan meets within
+    // the tolerance.
+    *boundaries.last_mut().expect("a road plan has a leg") = request.goal;
+    let groups = groups(&road, &boundaries);
+    let joined: Vec<Option<Leg>> = groups
+        .par_iter()
+        .map(|&(i, j)| join(&road.legs[i..j], (boundaries[i], boundaries[j]), request, caps, settings))
+        .collect();
+    let mut legs = Vec::with_capacity(road.legs.len());
+    for (&(i, j), leg) in groups.iter().zip(joined) {
+        match leg {
+            Some(leg) => legs.push(leg),
+            None => legs.extend_from_slice(&road.legs[i..j]),
+        }
+    }
+    RoadPlan { legs }
+}
+
+/// The groups `[i, j)` of legs that [`tighten`] joins: cut at every
+/// boundary whose velocity is at least its neighbours' (a crossing there
+/// costs no time), and before a group would last over [`MAX_LEG_TIME`].
+fn groups(road: &RoadPlan, boundaries: &[State]) -> Vec<(usize, usize)> {
+    let n = road.legs.len();
+    let mut groups = Vec::new();
+    let (mut first, mut length) = (0, 0.0);
+    for i in 1..n {
+        length += road.legs[i - 1].plan.tf();
+        let v = boundaries[i].v;
+        let peak = v >= boundaries[i - 1].v && v >= boundaries[i + 1].v;
+        if peak || length + road.legs[i].plan.tf() > MAX_LEG_TIME {
+            groups.push((first, i));
+            (first, length) = (i, 0.0);
+        }
+    }
+    groups.push((first, n));
+    groups
+}
+
+/// One leg of varying cap across `legs` from `from` to `to`, when
+/// [`plan_windowed`] finds one faster than they are.
+fn join(
+    legs: &[Leg],
+    (from, to): (State, State),
+    request: &PlanRequest,
+    caps: &CapProfile,
+    settings: &PlannerSettings,
+) -> Option<Leg> {
+    // A leg that starts outside the limits keeps its recovery.
+    if legs[0].plan.recovery.is_some() {
+        return None;
+    }
+    let mut seed = legs[0].plan.trajectory.clone();
+    legs[1..]
+        .iter()
+        .for_each(|l| seed.append(l.plan.trajectory.clone()));
+    let piece = Piece {
+        s_start: legs[0].piece.s_start,
+        s_end: legs[legs.len() - 1].piece.s_end,
+        v_cap: legs.iter().map(|l| l.piece.v_cap).fold(0.0, f64::max),
+    };
+    let leg = PlanRequest {
+        start: from,
+        goal: to,
+        limits: Limits {
+            v_max: piece.v_cap,
+            ..request.limits
+        },
+        kf_hint: None,
+        ..*request
+    };
+    let plan = plan_windowed(&leg, caps, &seed, settings)?;
+    Some(Leg {
+        piece,
+        plan,
+        cap: LegCap::Varying,
+    })
 }

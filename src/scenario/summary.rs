@@ -315,6 +315,8 @@ pub struct RunSummary {
     /// Replans skipped near the end of their leg (the goal or a change of
     /// the speed cap).
     pub final_approach_skips: u32,
+    /// Replans skipped in a leg of varying cap while on its plan.
+    pub on_plan_skips: u32,
     /// The largest true `|v| / cap(s) − 1` over the judged steps, with
     /// `cap` the world's speed cap at the true arc length
     /// ([`World::speed_cap`]): 0.02 is 2 % over the cap, negative is
@@ -447,6 +449,7 @@ impl RunSummary {
             degraded_plans: 0,
             slowdowns: 0,
             final_approach_skips: 0,
+            on_plan_skips: 0,
             speed_cap_excess: -1.0,
             lp_solves_mean: 0.0,
             lp_solves_max: 0,
@@ -481,6 +484,7 @@ impl RunSummary {
                 self.degraded_plans += 1;
             }
             ReplanOutcome::FinalApproach => self.final_approach_skips += 1,
+            ReplanOutcome::OnPlan => self.on_plan_skips += 1,
             ReplanOutcome::Failed { .. } => self.planner_failures += 1,
         }
     }

@@ -78,7 +78,8 @@
 
 use crate::mtc::outside_limits::{ConditionViolation, LimitExcess, Recovery};
 use crate::mtc::{
-    plan, plan_least_violation, plan_road, CapProfile, Leg, Limits, Plan, PlanError, PlanRequest,
+    plan, plan_least_violation, plan_road, tighten, windowed::replan_windowed, CapProfile, Leg,
+    LegCap, Limits, Plan, PlanError, PlanRequest,
     PlannerSettings, RoadPlan, State,
 };
 use crate::world::{road, HorizonSampling, World};
@@ -133,6 +134,9 @@ pub struct MtcSupervisor {
     min_replan_distance: f64,
     settings: PlannerSettings,
     caps: CapProfile,
+    /// The cap that legs of varying cap meet at every sample
+    /// ([`road::cap_cells`]), m/s.
+    cells: CapProfile,
     /// The road plan of the first replan; its legs after the head's are
     /// the active plan's continuation.
     road: Option<RoadPlan>,
@@ -180,6 +184,7 @@ impl MtcSupervisor {
                 .continuous_velocity_limit(true)
                 .step_gap(STEP_GAP),
             caps: road::cap_profile(world),
+            cells: road::cap_cells(world),
             road: None,
             tail: Vec::new(),
             active: None,
@@ -330,13 +335,13 @@ impl MtcSupervisor {
     /// The first replan: the road plan from `measured` to the goal.
     fn replan_road(&mut self, step: u64, measured: State) -> Replan {
         let v_max = self.caps.at(measured.s).min(self.limits.v_max);
-        let (start, clamped, road) = self.road_from(measured, self.limits);
+        let (start, clamped, road) = self.road_from(measured, self.limits, true);
         let mut relaxed = false;
         let road = road.or_else(|_| {
             // The margin is a preference, as for every replan.
             relaxed = true;
             let full = self.full_limits_capped(self.full_limits.v_max);
-            self.road_from(measured, full).2
+            self.road_from(measured, full, true).2
         });
         let outcome = match road {
             Ok(road) => self.adopt_road(step, measured, road, 0),
@@ -357,11 +362,13 @@ impl MtcSupervisor {
 
     /// The road plan from `measured` to the goal under `limits`: the state
     /// it starts from (clamped onto the cap there), whether that moved, and
-    /// the plan.
+    /// the plan; with `varying`, its legs joined into legs of varying cap
+    /// where that is faster ([`tighten`]).
     fn road_from(
         &self,
         measured: State,
         limits: Limits,
+        varying: bool,
     ) -> (State, bool, Result<RoadPlan, PlanError>) {
         let capped = Limits {
             v_max: self.caps.at(measured.s).min(limits.v_max),
@@ -372,7 +379,12 @@ impl MtcSupervisor {
         let settings = self
             .settings
             .max_steps((self.timeout / self.ts).ceil() as usize + 100);
-        (start, clamped, plan_road(&request, &self.caps, &settings))
+        let road = plan_road(&request, &self.caps, &settings);
+        let road = match road {
+            Ok(road) if varying => Ok(tighten(road, &request, &self.cells, &settings)),
+            other => other,
+        };
+        (start, clamped, road)
     }
 
     /// Makes `road` the road plan, its first leg the active head.
@@ -436,7 +448,7 @@ impl MtcSupervisor {
                 .as_ref()
                 .map_or_else(PlanError::lp_solves, Plan::lp_solves);
         let full = self.full_limits_capped(self.full_limits.v_max);
-        match (self.road_from(measured, full).2, result) {
+        match (self.road_from(measured, full, false).2, result) {
             (Ok(road), _) => self.adopt_road(step, measured, road, spent),
             (Err(_), fallback) => {
                 self.after_shock(step, measured, retry, settings, (fallback, spent), leg)
@@ -552,6 +564,37 @@ impl MtcSupervisor {
         outcome
     }
 
+    /// A replan in a leg of varying cap: none while the measured state is
+    /// on the active plan (within the deviation thresholds), as such a
+    /// leg's replan solves LPs; else [`replan_windowed`] from it, at the
+    /// sampled cap there. Where that finds nothing, a road plan of
+    /// constant legs from the measured state.
+    fn replan_varying(&mut self, step: u64, measured: State, leg: usize, limits: Limits) -> ReplanOutcome {
+        let active = self.active.as_ref().expect("a road plan is active");
+        if !deviates(measured, self.evaluate(active, step).0, self.limits.a_max) {
+            return ReplanOutcome::OnPlan;
+        }
+        let local = Limits {
+            v_max: self.cells.at(measured.s).min(limits.v_max),
+            ..limits
+        };
+        let (start, _) = self.clamp(measured, &local);
+        let request = PlanRequest::new(start, self.leg_goal(leg), limits, self.ts);
+        let left = self.left_in_leg(active, step, leg).max(self.ts);
+        let dt = self.dt;
+        let reference = |t: f64| self.evaluate(active, step + (t / dt).round() as u64).0.s;
+        match replan_windowed(&request, &self.cells, &reference, left, &self.settings) {
+            Some(p) => self.adopt(step, measured, p, 0, leg),
+            None => {
+                let full = self.full_limits_capped(self.full_limits.v_max);
+                match self.road_from(measured, full, false).2 {
+                    Ok(road) => self.adopt_road(step, measured, road, 0),
+                    Err(e) => self.failed(e),
+                }
+            }
+        }
+    }
+
     fn failed(&mut self, e: PlanError) -> ReplanOutcome {
         self.holding = true;
         ReplanOutcome::Failed { error: e }
@@ -625,6 +668,10 @@ impl Supervisor for MtcSupervisor {
             outcome: ReplanOutcome::FinalApproach,
         };
         if self.near_leg_end(step, measured) {
+            return replan;
+        }
+        if self.road.as_ref().expect("a road plan").legs[leg].cap == LegCap::Varying {
+            replan.outcome = self.replan_varying(step, measured, leg, limits);
             return replan;
         }
         let mut request = PlanRequest::new(start, self.leg_goal(leg), limits, ts);

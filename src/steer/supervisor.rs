@@ -127,6 +127,10 @@ pub enum ReplanOutcome {
     /// Too close to the end of its leg (the goal, or a change of the speed
     /// cap) to replan: the active plan runs on.
     FinalApproach,
+    /// In a leg of varying cap and on its plan (within the deviation
+    /// thresholds): the active plan runs on, as a replan of such a leg
+    /// solves LPs.
+    OnPlan,
     /// The planner failed; the previous plan stays active.
     Failed {
         /// The planner's error.

@@ -67,6 +67,27 @@ pub fn cap_profile_with(world: &World, ratio: f64, min_time: f64) -> CapProfile 
     CapProfile::from_steps(&steps).expect("rounded caps are positive and ordered")
 }
 
+/// The continuous cap of `world` sampled every [`CAP_SPACING`] m: each
+/// cell takes the lower of its ends, less [`CAP_SAFETY`]. The cap that
+/// legs of varying cap meet at every sample.
+pub fn cap_cells(world: &World) -> CapProfile {
+    let (s0, s1) = (world.start_s, world.goal_s);
+    let cells = (((s1 - s0) / CAP_SPACING).ceil() as usize).max(1);
+    let ds = (s1 - s0) / cells as f64;
+    let at = |i: usize| world.speed_cap(s0 + ds * i as f64);
+    let mut steps: Vec<(f64, f64)> = Vec::with_capacity(cells);
+    let mut left = at(0);
+    for i in 0..cells {
+        let right = at(i + 1);
+        let cap = left.min(right) * (1.0 - CAP_SAFETY);
+        if steps.last().is_none_or(|last| last.1 != cap) {
+            steps.push((s0 + ds * i as f64, cap));
+        }
+        left = right;
+    }
+    CapProfile::from_steps(&steps).expect("sampled caps are positive and ordered")
+}
+
 /// The ladder level at or below `cap`; `+inf` at or above `v_max`.
 fn level_of(cap: f64, v_max: f64, ratio: f64) -> f64 {
     if cap >= v_max {

@@ -153,7 +153,7 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
         let search = r.active.as_ref().and_then(|a| a.search);
         if let Some(text) = replan_log(rp) {
             let level = match rp.outcome {
-                ReplanOutcome::FinalApproach => LogLevel::Debug,
+                ReplanOutcome::FinalApproach | ReplanOutcome::OnPlan => LogLevel::Debug,
                 _ => LogLevel::Info,
             };
             self.writer.log(r.t, level, "supervisor", text);
@@ -312,6 +312,7 @@ fn planner_stats(t: f64, rp: &Replan, search: Option<&SearchStats>) -> PlannerSt
             stats.given_up_amount = degradation.amount;
         }
         ReplanOutcome::FinalApproach => stats.outcome = "final_approach".into(),
+        ReplanOutcome::OnPlan => stats.outcome = "on_plan".into(),
         ReplanOutcome::Failed { error } => {
             stats.outcome = "failed".into();
             stats.error = error.to_string();
@@ -339,6 +340,7 @@ fn replan_log(rp: &Replan) -> Option<String> {
             rp.hint.map_or(String::new(), |h| format!(", bracket hint {h}")),
         )),
         ReplanOutcome::FinalApproach => Some("replan skipped on the final approach".into()),
+        ReplanOutcome::OnPlan => Some("replan skipped: on the plan of a leg of varying cap".into()),
         _ => None,
     }
 }
