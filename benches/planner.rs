@@ -1,6 +1,7 @@
 //! Planner benchmarks: the paper's examples (cold, hinted, replanning;
 //! certified vs LP-only; sparse vs dense LP) and plan time against the
-//! horizon `kf`.
+//! horizon `kf`; road plans of the shipped routes, with and without their
+//! legs of varying cap.
 //!
 //! `cargo bench --bench planner`; `python3 benches/fit_growth.py` then fits
 //! the growth exponent from criterion's estimates.
@@ -128,5 +129,44 @@ fn growth(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, examples, growth);
+/// The first road plan of a world, as its supervisor makes it: the legs
+/// of constant cap (`plan_road`), then joined into legs of varying cap
+/// (`tighten`, the sequential LP).
+fn road(c: &mut Criterion) {
+    use itersteer::mtc::{plan_road, tighten};
+    use itersteer::world::{road, World};
+    let mut group = c.benchmark_group("road");
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(20));
+    for name in ["s_curve", "figure_eight", "zigzag_route"] {
+        let path = format!("{}/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+        let world = World::load(std::path::Path::new(&path)).unwrap();
+        let (pieces, cells) = (road::cap_profile(&world), road::cap_cells(&world));
+        let request = PlanRequest::new(
+            State::at_rest(world.start_s),
+            State::at_rest(world.goal_s),
+            world.limits(),
+            world.spec.supervisor.ts,
+        );
+        let settings = PlannerSettings::default().continuous_velocity_limit(true);
+        let constant = plan_road(&request, &pieces, &settings).unwrap();
+        let varying = tighten(constant.clone(), &request, &cells, &settings);
+        eprintln!(
+            "{name}: tf {:.2} s with legs of constant cap, {:.2} s joined ({} LP solves)",
+            constant.tf(),
+            varying.tf(),
+            varying.lp_solves()
+        );
+        group.bench_function(BenchmarkId::new("constant", name), |b| {
+            b.iter(|| plan_road(&request, &pieces, &settings).unwrap())
+        });
+        group.bench_function(BenchmarkId::new("varying", name), |b| {
+            b.iter(|| tighten(constant.clone(), &request, &cells, &settings))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, examples, growth, road);
 criterion_main!(benches);

@@ -237,9 +237,6 @@ fn long_routes_arrive_when_their_first_plan_says_and_near_the_no_jerk_bound() {
             "{file}: the bound is a lower bound"
         );
         assert!(summary.passed, "{file}: {:?}", summary.failed_checks);
-        if !file.contains("zigzag") {
-            // The zigzag's twenty bends cost 12.6 % (see the README).
-            assert!(time <= 1.10 * summary.no_jerk_bound, "{file}: {time}");
-        }
+        assert!(time <= 1.10 * summary.no_jerk_bound, "{file}: {time}");
     }
 }

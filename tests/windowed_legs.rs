@@ -180,7 +180,9 @@ fn a_replan_from_a_state_on_the_plan_keeps_its_arrival() {
         ..request(8.0)
     };
     let p = replan_windowed(&r, &cells, &reference, left, &settings()).expect("a replan");
-    assert!(p.tf() <= left + 1e-9, "{} > {left}", p.tf());
+    // The same arrival, not lowered: the first horizon tried is feasible.
+    assert!((p.tf() - left).abs() < 1e-9, "{} against {left}", p.tf());
+    assert_eq!(p.stats.minimality, Minimality::NotSearched);
     let end = p.trajectory.end();
     assert!((end.s - goal.s).abs() < 1e-6 && (end.v - goal.v).abs() < 1e-6);
     let excess = p

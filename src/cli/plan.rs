@@ -11,8 +11,8 @@ use clap::{Args, ValueEnum};
 use serde::Serialize;
 
 use itersteer::mtc::{
-    self, paper_example, CapProfile, Extremes, Formulation, LegCap, Limits, Method, Minimality, Plan,
-    PlanRequest, PlannerSettings, Proof, RecoveryPolicy, State,
+    self, paper_example, CapProfile, Extremes, Formulation, LegCap, Limits, Method, Minimality,
+    Plan, PlanRequest, PlannerSettings, Proof, RecoveryPolicy, State,
 };
 
 #[derive(Debug, Clone, Copy, ValueEnum)]

@@ -809,7 +809,14 @@ fn build_dense(p: &SampledProblem, kf: usize) -> ElasticLp {
     assemble(eq, ineq, n, t, JerkLayout::Direct, kf)
 }
 
-pub(super) fn assemble(eq: Rows, ineq: Rows, n: usize, t: usize, jerk: JerkLayout, kf: usize) -> ElasticLp {
+pub(super) fn assemble(
+    eq: Rows,
+    ineq: Rows,
+    n: usize,
+    t: usize,
+    jerk: JerkLayout,
+    kf: usize,
+) -> ElasticLp {
     let n_eq = eq.len();
     let n_ineq = ineq.len();
     let mut i = eq.i;

@@ -103,6 +103,10 @@ pub enum Minimality {
     /// infeasible in every arc-length window tried around the `kf*` plan.
     /// A local minimum.
     Windowed,
+    /// A replan of a leg of varying cap that keeps the arrival of the
+    /// plan it replaces ([`replan_windowed`](super::windowed::replan_windowed)):
+    /// `kf*` is the first horizon tried that is feasible, not lowered.
+    NotSearched,
 }
 
 /// What the search did.
@@ -155,7 +159,7 @@ impl SearchStats {
         match self.minimality {
             Minimality::Tested | Minimality::Windowed => Some(Proof::Lp),
             Minimality::BelowLowerBound => Some(Proof::LowerBound),
-            Minimality::ZeroSteps | Minimality::WithinGap => None,
+            Minimality::ZeroSteps | Minimality::WithinGap | Minimality::NotSearched => None,
         }
     }
     /// Interior-point iterations over all solves.

@@ -28,6 +28,17 @@
 //! A piece longer than [`MAX_LEG_TIME`] at its cap is split into equal
 //! legs, so that replanning one leg costs the same on any route.
 //!
+//! # Legs of varying cap
+//! A piece holds its lowest cap over all of it, and every cap change is
+//! crossed at rest in acceleration: through a bend, where the cap dips
+//! and climbs back over a metre, that costs time the true optimum does not
+//! spend. [`tighten`] therefore joins the legs between two peaks of the
+//! boundary velocity (where a crossing costs nothing) into one leg whose
+//! samples meet the cap at their own arc length, `v_k ≤ cap(s_k)`, planned
+//! by the sequential LP of [`windowed`](super::windowed) from the legs it
+//! replaces, under a finer cap (the caller's cells rather than the rounded
+//! pieces). A group that the LP does not make faster keeps its legs.
+//!
 //! # What it guarantees
 //! - **Caps**: every sample of leg `i` has `v_k ≤ cap_i`, verified like
 //!   every other limit (and, with the planner's continuous velocity limit,
@@ -51,7 +62,12 @@
 //! - **A safe end at every boundary**: from each boundary state the
 //!   remaining legs reach the goal within every cap. A receding horizon
 //!   that ends on a boundary state therefore always has a continuation
-//!   (see the supervisor).
+//!   (see the supervisor). [`tighten`] keeps a subset of the boundary
+//!   states, so this holds after it too.
+//! - **Legs of varying cap**: every sample meets `cap(s_k)` of the finer
+//!   cap, the group is never slower than its legs of constant cap, and its
+//!   `kf*` is the local minimum of [`windowed`](super::windowed)
+//!   ([`Minimality::Windowed`](super::Minimality)).
 
 use rayon::prelude::*;
 
@@ -138,12 +154,16 @@ impl CapProfile {
 
     /// The lowest cap over `[s0, s1]`, m/s.
     pub fn lowest(&self, s0: f64, s1: f64) -> f64 {
-        self.steps_within(s0, s1).map(|c| c.1).fold(self.at(s0), f64::min)
+        self.steps_within(s0, s1)
+            .map(|c| c.1)
+            .fold(self.at(s0), f64::min)
     }
 
     /// The highest cap over `[s0, s1]`, m/s.
     pub fn highest(&self, s0: f64, s1: f64) -> f64 {
-        self.steps_within(s0, s1).map(|c| c.1).fold(self.at(s0), f64::max)
+        self.steps_within(s0, s1)
+            .map(|c| c.1)
+            .fold(self.at(s0), f64::max)
     }
 
     /// The pieces of `[s0, s1]` under `min(cap, v_max)`, neighbours with
@@ -564,9 +584,16 @@ pub fn tighten(
     // the tolerance.
     *boundaries.last_mut().expect("a road plan has a leg") = request.goal;
     let groups = groups(&road, &boundaries);
+    let n = road.legs.len();
+    // The last group stays as it is: its final braking onto the goal runs
+    // at the limits, where a leg of constant cap keeps being replanned
+    // from the measured state and a leg of varying cap would not be.
     let joined: Vec<Option<Leg>> = groups
         .par_iter()
-        .map(|&(i, j)| join(&road.legs[i..j], (boundaries[i], boundaries[j]), request, caps, settings))
+        .map(|&(i, j)| {
+            let ends = (boundaries[i], boundaries[j]);
+            (j < n).then(|| join(&road.legs[i..j], ends, request, caps, settings))?
+        })
         .collect();
     let mut legs = Vec::with_capacity(road.legs.len());
     for (&(i, j), leg) in groups.iter().zip(joined) {

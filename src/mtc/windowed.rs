@@ -41,11 +41,11 @@ use clarabel::solver::SolverStatus;
 
 use super::continuous::min_time;
 use super::lp::{
-    assemble, polish_terminal, LEAN, push_elastic_pair, violation, JerkLayout, LpProbe, LpStatus,
-    Proof, Rows, SampledProblem,
+    assemble, polish_terminal, push_elastic_pair, violation, JerkLayout, LpProbe, LpStatus, Proof,
+    Rows, SampledProblem, LEAN,
 };
-use super::planner::{GuessSource, Minimality, Plan, SearchStats};
 use super::outside_limits::proposition1;
+use super::planner::{GuessSource, Minimality, Plan, SearchStats};
 use super::{CapProfile, Limits, PlanRequest, PlannerSettings, Trajectory};
 
 /// Half-widths of the arc-length windows of one horizon's LPs, m: each LP
@@ -94,7 +94,13 @@ fn cap_violation(base: &SampledProblem, caps: &CapProfile, jerk: &[f64], shrink:
 impl Windows {
     /// Windows of half-width `delta` around the reference `s_ref` (its
     /// samples `0 ..= kf`).
-    fn around(base: SampledProblem, caps: &CapProfile, s_ref: &[f64], delta: f64, shrink: f64) -> Self {
+    fn around(
+        base: SampledProblem,
+        caps: &CapProfile,
+        s_ref: &[f64],
+        delta: f64,
+        shrink: f64,
+    ) -> Self {
         let kf = s_ref.len() - 1;
         let bounds = (1..kf)
             .map(|k| {
@@ -111,7 +117,11 @@ impl Windows {
         let p = &self.base;
         let kf = self.bounds.len() + 1;
         let (ts, t2) = (p.ts, p.ts * p.ts);
-        let (v, a, s) = (|k: usize| 3 * (k - 1), |k: usize| 3 * (k - 1) + 1, |k: usize| 3 * (k - 1) + 2);
+        let (v, a, s) = (
+            |k: usize| 3 * (k - 1),
+            |k: usize| 3 * (k - 1) + 1,
+            |k: usize| 3 * (k - 1) + 2,
+        );
         let t = 3 * kf;
         let x0 = p.start;
         let mut eq = Rows::with_capacity(10 * kf, 2 * kf);
@@ -124,7 +134,12 @@ impl Windows {
                 let rhs = x0.s + ts * x0.v + t2 / 3.0 * x0.a;
                 eq.push(&[(s(1), 1.0), (a(1), -t2 / 6.0)], rhs);
             } else {
-                let dv = [(v(k + 1), 1.0), (v(k), -1.0), (a(k), -ts / 2.0), (a(k + 1), -ts / 2.0)];
+                let dv = [
+                    (v(k + 1), 1.0),
+                    (v(k), -1.0),
+                    (a(k), -ts / 2.0),
+                    (a(k + 1), -ts / 2.0),
+                ];
                 eq.push(&dv, 0.0);
                 let ds = [
                     (s(k + 1), 1.0),
@@ -181,7 +196,11 @@ struct Search<'a> {
 impl Search<'_> {
     /// The search of `request` under `caps` (its `v_max` bounding them),
     /// with the continuous-time lower bound under the highest cap.
-    fn of<'a>(request: &PlanRequest, caps: &'a CapProfile, settings: &PlannerSettings) -> Search<'a> {
+    fn of<'a>(
+        request: &PlanRequest,
+        caps: &'a CapProfile,
+        settings: &PlannerSettings,
+    ) -> Search<'a> {
         let limits = request.limits;
         let shrink = limits.j_max * request.ts * request.ts / 8.0;
         let highest = caps
@@ -286,6 +305,23 @@ impl Search<'_> {
                 }
             }
         }
+        let best = self.bisect(best, below, &mut probes);
+        let minimality = if below > self.lower {
+            Minimality::Windowed
+        } else {
+            Minimality::BelowLowerBound
+        };
+        self.plan(best, minimality, probes)
+    }
+
+    /// The shortest feasible horizon above `below` (infeasible) found by
+    /// bisection from `best` (feasible), its LP solves added to `probes`.
+    fn bisect(
+        &self,
+        mut best: Trajectory,
+        mut below: usize,
+        probes: &mut Vec<LpProbe>,
+    ) -> Trajectory {
         while best.steps() > below + 1 {
             let kf = (best.steps() + below) / 2;
             let found = self.probe(kf, compressed(&best, kf));
@@ -295,17 +331,11 @@ impl Search<'_> {
                 None => below = kf,
             }
         }
-        self.plan(best, below, probes)
+        best
     }
 
-    /// The plan of `best`, with `below` the largest horizon found
-    /// infeasible.
-    fn plan(&self, best: Trajectory, below: usize, probes: Vec<LpProbe>) -> Plan {
-        let minimality = if below > self.lower {
-            Minimality::Windowed
-        } else {
-            Minimality::BelowLowerBound
-        };
+    /// The plan of `best`.
+    fn plan(&self, best: Trajectory, minimality: Minimality, probes: Vec<LpProbe>) -> Plan {
         let kf_star = best.steps();
         let first_guess = probes.first().map_or(kf_star, |p| p.kf);
         Plan {
@@ -331,7 +361,9 @@ impl Search<'_> {
 /// `kf` samples, m: samples `0 ..= kf`.
 fn compressed(reference: &Trajectory, kf: usize) -> Vec<f64> {
     let dt = reference.duration() / kf as f64;
-    (0..=kf).map(|k| reference.evaluate(k as f64 * dt).0.s).collect()
+    (0..=kf)
+        .map(|k| reference.evaluate(k as f64 * dt).0.s)
+        .collect()
 }
 
 /// The fastest plan of `request` under `caps` that the sequential LP finds
@@ -351,14 +383,15 @@ pub fn plan_windowed(
 /// Horizons a replan tries before it lowers the first feasible one, as
 /// shares of the time the replaced plan had left: the same arrival, then
 /// later ones.
-pub const REPLAN_STRETCH: [f64; 3] = [1.0, 1.125, 1.25];
+pub const REPLAN_STRETCH: [f64; 5] = [1.0, 1.03, 1.06, 1.125, 1.25];
 
 /// Replans a leg of varying cap from `request.start`: `reference(t)` (m) is
 /// where the plan it replaces is `t` seconds after the start, `left` (s)
 /// the time it has left to the goal. The horizons of [`REPLAN_STRETCH`]
 /// are tried in windows around it stretched to each, and the first
-/// feasible one is lowered as [`plan_windowed`] lowers its seed. `None`
-/// when none is feasible.
+/// feasible one is the plan ([`Minimality::NotSearched`]): not lowered to
+/// the limits, so that the tracking has room. `None` when none is
+/// feasible.
 pub fn replan_windowed(
     request: &PlanRequest,
     caps: &CapProfile,
@@ -369,14 +402,16 @@ pub fn replan_windowed(
     let search = Search::of(request, caps, settings);
     let mut probes = Vec::new();
     for stretch in REPLAN_STRETCH {
-        let kf = ((left * stretch / request.ts).round() as usize).max(search.lower + 1).max(1);
+        let kf = ((left * stretch / request.ts).round() as usize)
+            .max(search.lower + 1)
+            .max(1);
         let dt = left / kf as f64;
         let mut s_ref: Vec<f64> = (0..=kf).map(|k| reference(k as f64 * dt)).collect();
         s_ref[0] = request.start.s;
         let found = search.probe(kf, s_ref);
         probes.extend(found.probes);
-        if let Some(seed) = found.feasible {
-            return Some(search.descend(seed, probes));
+        if let Some(plan) = found.feasible {
+            return Some(search.plan(plan, Minimality::NotSearched, probes));
         }
     }
     None

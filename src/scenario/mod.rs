@@ -191,7 +191,10 @@ fn supervise(
         let replan = supervisor.replan(step, start, State::new(0.0, sigma_v, sigma_a));
         let solve_time = t0.elapsed();
         // A skipped replan solved nothing: it stays out of the solve times.
-        if !matches!(replan.outcome, ReplanOutcome::FinalApproach | ReplanOutcome::OnPlan) {
+        if !matches!(
+            replan.outcome,
+            ReplanOutcome::FinalApproach | ReplanOutcome::OnPlan
+        ) {
             timing.add_solve(solve_time);
         }
         summary.count_replan(&replan);

@@ -79,8 +79,7 @@
 use crate::mtc::outside_limits::{ConditionViolation, LimitExcess, Recovery};
 use crate::mtc::{
     plan, plan_least_violation, plan_road, tighten, windowed::replan_windowed, CapProfile, Leg,
-    LegCap, Limits, Plan, PlanError, PlanRequest,
-    PlannerSettings, RoadPlan, State,
+    LegCap, Limits, Plan, PlanError, PlanRequest, PlannerSettings, RoadPlan, State,
 };
 use crate::world::{road, HorizonSampling, World};
 
@@ -569,7 +568,13 @@ impl MtcSupervisor {
     /// leg's replan solves LPs; else [`replan_windowed`] from it, at the
     /// sampled cap there. Where that finds nothing, a road plan of
     /// constant legs from the measured state.
-    fn replan_varying(&mut self, step: u64, measured: State, leg: usize, limits: Limits) -> ReplanOutcome {
+    fn replan_varying(
+        &mut self,
+        step: u64,
+        measured: State,
+        leg: usize,
+        limits: Limits,
+    ) -> ReplanOutcome {
         let active = self.active.as_ref().expect("a road plan is active");
         if !deviates(measured, self.evaluate(active, step).0, self.limits.a_max) {
             return ReplanOutcome::OnPlan;
