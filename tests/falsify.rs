@@ -96,7 +96,7 @@ fn falsify_writes_a_minimal_world_that_fails_its_recording_and_a_report() {
     ]);
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
     let text = String::from_utf8_lossy(&o.stdout);
-    assert!(text.contains("failure found at run 17"), "{text}");
+    assert!(text.contains("failure found at run 22"), "{text}");
     let minimal = out.join("randomized_s_curve.minimal.toml");
     let rerun = itersteer(&["run", minimal.to_str().unwrap(), "--quiet"]);
     assert_eq!(rerun.status.code(), Some(3));
@@ -106,13 +106,13 @@ fn falsify_writes_a_minimal_world_that_fails_its_recording_and_a_report() {
     )
     .unwrap();
     assert_eq!(report["method"], "cma_es");
-    assert_eq!(report["found"], 17);
+    assert_eq!(report["found"], 22);
     let generations = report["best_per_generation"].as_array().unwrap();
-    assert_eq!(generations.len(), 3);
-    assert!(generations[2].as_f64().unwrap() < 0.0);
+    assert_eq!(generations.len(), 4);
+    assert!(generations[3].as_f64().unwrap() < 0.0);
     assert_eq!(report["shrunk"]["before"].as_array().unwrap().len(), 8);
     assert_eq!(report["shrunk"]["after"].as_array().unwrap().len(), 8);
-    assert!(report["evaluations"][17]["margin"].as_f64().unwrap() < 0.0);
+    assert!(report["evaluations"][22]["margin"].as_f64().unwrap() < 0.0);
 }
 
 #[test]

@@ -60,11 +60,11 @@ pub use summary::{
 use crate::estimate::{Actuation, Estimate};
 use crate::mtc::State;
 use crate::sim::{Reading, Sensors, Sim};
-use crate::steer::controller::SHAPER_GAIN;
+use crate::steer::controller::ceiling_lead;
 use crate::steer::{
     track, CommandShaper, ReplanOutcome, Supervisor, TrackingCommand, TrackingErrors,
 };
-use crate::world::road::{BrakingCeiling, CEILING_BRAKING};
+use crate::world::road::BrakingCeiling;
 use crate::world::World;
 
 /// Window of the finite differences that give acceleration and jerk, steps.
@@ -126,7 +126,7 @@ impl<'a> Control<'a> {
                 limits.v_max + V_COMMAND_SLACK,
             ),
             ceiling: BrakingCeiling::of(world),
-            ceiling_lead: CEILING_BRAKING * limits.a_min.abs() / limits.j_max + 1.0 / SHAPER_GAIN,
+            ceiling_lead: ceiling_lead(&limits),
         }
     }
 

@@ -83,6 +83,7 @@ use crate::mtc::{
 };
 use crate::world::{road, HorizonSampling, World};
 
+use super::controller::ceiling_lead;
 use super::supervisor::{
     approach_time, deviates, ActiveView, Replan, ReplanOutcome, Supervisor, DEVIATION_HOLDOFF,
 };
@@ -134,7 +135,7 @@ pub struct MtcSupervisor {
     settings: PlannerSettings,
     caps: CapProfile,
     /// The cap that legs of varying cap meet at every sample
-    /// ([`road::cap_cells`]), m/s.
+    /// ([`road::tracking_cap`]), m/s.
     cells: CapProfile,
     /// The road plan of the first replan; its legs after the head's are
     /// the active plan's continuation.
@@ -183,7 +184,7 @@ impl MtcSupervisor {
                 .continuous_velocity_limit(true)
                 .step_gap(STEP_GAP),
             caps: road::cap_profile(world),
-            cells: road::cap_cells(world),
+            cells: road::tracking_cap(world, ceiling_lead(&full)),
             road: None,
             tail: Vec::new(),
             active: None,

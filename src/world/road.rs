@@ -88,6 +88,28 @@ pub fn cap_cells(world: &World) -> CapProfile {
     CapProfile::from_steps(&steps).expect("sampled caps are positive and ordered")
 }
 
+/// [`cap_cells`] lowered to what the command shaper lets the robot track:
+/// at each cell, no more than the [`BrakingCeiling`] anywhere within
+/// `lead` seconds of travel at the cell's cap, since the shaper holds the
+/// forward speed under the ceiling that far ahead. A plan above it would
+/// be braked by the shaper, not followed. `lead` in s.
+pub fn tracking_cap(world: &World, lead: f64) -> CapProfile {
+    let cells = cap_cells(world);
+    let ceiling = BrakingCeiling::of(world);
+    let steps: Vec<(f64, f64)> = cells
+        .steps()
+        .map(|(s, cap)| {
+            let reach = cap.min(world.spec.limits.v_max) * lead;
+            let n = (reach / CAP_SPACING).ceil() as usize;
+            let lowest = (0..=n)
+                .map(|i| ceiling.at(s + reach * i as f64 / n.max(1) as f64))
+                .fold(cap, f64::min);
+            (s, lowest)
+        })
+        .collect();
+    CapProfile::from_steps(&steps).expect("sampled caps are positive and ordered")
+}
+
 /// The ladder level at or below `cap`; `+inf` at or above `v_max`.
 fn level_of(cap: f64, v_max: f64, ratio: f64) -> f64 {
     if cap >= v_max {
