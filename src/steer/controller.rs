@@ -182,6 +182,13 @@ impl CommandShaper {
     }
 }
 
+/// How far ahead the command shaper holds the forward speed under the
+/// braking ceiling, s of travel: its jerk ramp into the ceiling's
+/// deceleration and its own lag.
+pub fn ceiling_lead(limits: &Limits) -> f64 {
+    crate::world::road::CEILING_BRAKING * limits.a_min.abs() / limits.j_max + 1.0 / SHAPER_GAIN
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -221,11 +228,4 @@ mod tests {
         );
         assert!(cmd.omega < 0.0);
     }
-}
-
-/// How far ahead the command shaper holds the forward speed under the
-/// braking ceiling, s of travel: its jerk ramp into the ceiling's
-/// deceleration and its own lag.
-pub fn ceiling_lead(limits: &Limits) -> f64 {
-    crate::world::road::CEILING_BRAKING * limits.a_min.abs() / limits.j_max + 1.0 / SHAPER_GAIN
 }
