@@ -29,10 +29,13 @@
 //! // Every criterion of the world holds, within 2 % of every limit.
 //! assert!(summary.passed, "{:?}", summary.failed_checks);
 //! assert!(summary.jerk.true_max <= summary.jerk.limit * 1.02);
-//! // It replanned every 0.2 s away from the ends of its legs (the goal and
-//! // each change of the speed cap), never from a least-violation plan.
-//! assert!(summary.replans > 20);
-//! assert!(summary.replans + summary.final_approach_skips > 80);
+//! // A replan was due every 0.2 s; it planned away from the ends of its
+//! // legs (the goal and each change of the speed cap) and, in legs of
+//! // varying cap, only off their plan; never from a least-violation plan.
+//! assert!(summary.replans > 10);
+//! assert!(summary.on_plan_skips > 10);
+//! let due = summary.replans + summary.final_approach_skips + summary.on_plan_skips;
+//! assert!(due > 80);
 //! assert_eq!(summary.degraded_plans, 0);
 //! let planned = recorder
 //!     .replans
