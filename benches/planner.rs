@@ -129,11 +129,13 @@ fn growth(c: &mut Criterion) {
     group.finish();
 }
 
-/// The first road plan of a world, as its supervisor makes it: the legs
-/// of constant cap (`plan_road`), then joined into legs of varying cap
-/// (`tighten`, the sequential LP).
+/// The road plan of a world under its full limits: the legs of constant
+/// cap (`plan_road`), then joined into legs of varying cap under the
+/// tracking cap (`tighten`, the sequential LP), as the supervisor does
+/// with its planning margin.
 fn road(c: &mut Criterion) {
     use itersteer::mtc::{plan_road, tighten};
+    use itersteer::steer::controller::ceiling_lead;
     use itersteer::world::{road, World};
     let mut group = c.benchmark_group("road");
     group
@@ -142,7 +144,8 @@ fn road(c: &mut Criterion) {
     for name in ["s_curve", "figure_eight", "zigzag_route"] {
         let path = format!("{}/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR"));
         let world = World::load(std::path::Path::new(&path)).unwrap();
-        let (pieces, cells) = (road::cap_profile(&world), road::cap_cells(&world));
+        let lead = ceiling_lead(&world.limits());
+        let (pieces, cells) = (road::cap_profile(&world), road::tracking_cap(&world, lead));
         let request = PlanRequest::new(
             State::at_rest(world.start_s),
             State::at_rest(world.goal_s),

@@ -68,8 +68,8 @@ pub fn cap_profile_with(world: &World, ratio: f64, min_time: f64) -> CapProfile 
 }
 
 /// The continuous cap of `world` sampled every [`CAP_SPACING`] m: each
-/// cell takes the lower of its ends, less [`CAP_SAFETY`]. The cap that
-/// legs of varying cap meet at every sample.
+/// cell takes the lower of its ends, less [`CAP_SAFETY`]: the finer cap
+/// that [`tracking_cap`] lowers for legs of varying cap.
 pub fn cap_cells(world: &World) -> CapProfile {
     let (s0, s1) = (world.start_s, world.goal_s);
     let cells = (((s1 - s0) / CAP_SPACING).ceil() as usize).max(1);
