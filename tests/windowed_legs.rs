@@ -5,7 +5,7 @@
 
 use itersteer::mtc::windowed::{plan_windowed, replan_windowed};
 use itersteer::mtc::{
-    plan_road, tighten, CapProfile, LegCap, Limits, Minimality, PlanRequest, PlannerSettings,
+    plan_road, tighten, CapProfile, Leg, LegCap, Limits, Minimality, PlanRequest, PlannerSettings,
     RoadPlan, State,
 };
 use proptest::prelude::*;
@@ -82,6 +82,34 @@ fn no_jerk_bound(length: f64, cells: &CapProfile) -> f64 {
     v.windows(2).map(|w| 2.0 * ds / (w[0] + w[1])).sum()
 }
 
+/// The first leg of varying cap of `road` (`length` m), with its start and
+/// goal states.
+fn first_varying_leg(road: &RoadPlan, length: f64) -> (&Leg, State, State) {
+    let b = road.boundaries();
+    let (i, leg) = road
+        .legs
+        .iter()
+        .enumerate()
+        .find(|(_, l)| l.cap == LegCap::Varying)
+        .expect("a varying leg");
+    let goal = if i + 1 == road.legs.len() {
+        State::at_rest(length)
+    } else {
+        b[i + 1]
+    };
+    (leg, b[i], goal)
+}
+
+/// The request of a leg from `start` to `goal` under `v_max` (m/s).
+fn leg_request(start: State, goal: State, v_max: f64) -> PlanRequest {
+    PlanRequest {
+        start,
+        goal,
+        limits: Limits { v_max, ..limits() },
+        ..request(1.0)
+    }
+}
+
 #[test]
 fn varying_legs_are_faster_than_constant_legs_and_above_the_no_jerk_bound() {
     let cells = bends(12.0, &[3.0, 7.0], 0.55);
@@ -124,28 +152,9 @@ fn varying_legs_chain_on_the_road_plans_boundary_states() {
 fn a_varying_leg_is_a_local_minimum_its_own_search_cannot_lower() {
     let cells = bends(8.0, &[4.0], 0.5);
     let (_, tight) = plans(8.0, &cells);
-    let b = tight.boundaries();
-    let (i, leg) = tight
-        .legs
-        .iter()
-        .enumerate()
-        .find(|(_, l)| l.cap == LegCap::Varying)
-        .expect("a varying leg");
+    let (leg, start, goal) = first_varying_leg(&tight, 8.0);
     assert_eq!(leg.plan.stats.minimality, Minimality::Windowed);
-    let goal = if i + 1 == tight.legs.len() {
-        State::at_rest(8.0)
-    } else {
-        b[i + 1]
-    };
-    let r = PlanRequest {
-        start: b[i],
-        goal,
-        limits: Limits {
-            v_max: leg.piece.v_cap,
-            ..limits()
-        },
-        ..request(8.0)
-    };
+    let r = leg_request(start, goal, leg.piece.v_cap);
     assert!(plan_windowed(&r, &cells, &leg.plan.trajectory, &settings()).is_none());
 }
 
@@ -153,32 +162,12 @@ fn a_varying_leg_is_a_local_minimum_its_own_search_cannot_lower() {
 fn a_replan_from_a_state_on_the_plan_keeps_its_arrival() {
     let cells = bends(8.0, &[4.0], 0.5);
     let (_, tight) = plans(8.0, &cells);
-    let (i, leg) = tight
-        .legs
-        .iter()
-        .enumerate()
-        .find(|(_, l)| l.cap == LegCap::Varying)
-        .expect("a varying leg");
-    let b = tight.boundaries();
-    let goal = if i + 1 == tight.legs.len() {
-        State::at_rest(8.0)
-    } else {
-        b[i + 1]
-    };
+    let (leg, _, goal) = first_varying_leg(&tight, 8.0);
     let t = leg.plan.trajectory.clone();
     let m = t.steps() / 3;
     let left = (t.steps() - m) as f64 * t.ts();
-    let start = t.states()[m];
     let reference = |dt: f64| t.evaluate(m as f64 * t.ts() + dt).0.s;
-    let r = PlanRequest {
-        start,
-        goal,
-        limits: Limits {
-            v_max: leg.piece.v_cap,
-            ..limits()
-        },
-        ..request(8.0)
-    };
+    let r = leg_request(t.states()[m], goal, leg.piece.v_cap);
     let p = replan_windowed(&r, &cells, &reference, left, &settings()).expect("a replan");
     // The same arrival, not lowered: the first horizon tried is feasible.
     assert!((p.tf() - left).abs() < 1e-9, "{} against {left}", p.tf());

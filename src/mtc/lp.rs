@@ -464,6 +464,22 @@ pub(super) struct Solved {
     pub(super) iterations: u32,
 }
 
+impl Solved {
+    /// The probe of this solve at horizon `kf`, before its answer is
+    /// verified: not feasible, an infinite violation.
+    pub(super) fn probe(&self, kf: usize) -> LpProbe {
+        LpProbe {
+            kf,
+            by: Proof::Lp,
+            feasible: false,
+            violation: f64::INFINITY,
+            iterations: self.iterations,
+            status: self.status.into(),
+            retried: false,
+        }
+    }
+}
+
 impl ElasticLp {
     pub(super) fn solve(&self, attempt: usize, max_iterations: u32) -> Solved {
         let n = self.q.len();
@@ -744,15 +760,7 @@ pub fn smoothest(
 ) -> (Option<Vec<f64>>, LpProbe) {
     let lp = build_smoothing(problem, kf, 0.25 * tolerance);
     let solved = lp.solve(0, max_iterations);
-    let mut probe = LpProbe {
-        kf,
-        by: Proof::Lp,
-        feasible: false,
-        violation: f64::INFINITY,
-        iterations: solved.iterations,
-        status: solved.status.into(),
-        retried: false,
-    };
+    let mut probe = solved.probe(kf);
     let usable = matches!(
         solved.status,
         SolverStatus::Solved | SolverStatus::AlmostSolved

@@ -526,6 +526,21 @@ fn ceilings_of(pieces: &[Piece]) -> Vec<f64> {
         .collect()
 }
 
+/// The request of one leg of `request` from `from` to `to` under the cap
+/// `v_max` (m/s).
+fn leg_request(request: &PlanRequest, (from, to): (State, State), v_max: f64) -> PlanRequest {
+    PlanRequest {
+        start: from,
+        goal: to,
+        limits: Limits {
+            v_max,
+            ..request.limits
+        },
+        ts: request.ts,
+        kf_hint: None,
+    }
+}
+
 /// One MTC plan per piece between the boundary velocities `w`; a refused
 /// leg gives its index with the error.
 fn plan_legs(
@@ -543,16 +558,7 @@ fn plan_legs(
         } else {
             State::new(piece.s_end, w[i + 1], 0.0)
         };
-        let leg = PlanRequest {
-            start: from,
-            goal: to,
-            limits: Limits {
-                v_max: piece.v_cap,
-                ..request.limits
-            },
-            ts: request.ts,
-            kf_hint: None,
-        };
+        let leg = leg_request(request, (from, to), piece.v_cap);
         let plan = plan(&leg, &leg_settings(&leg, settings)).map_err(|e| (i, e))?;
         // The next leg starts on the boundary state itself, which the
         // plan meets within the tolerance.
@@ -647,16 +653,7 @@ fn join(
         s_end: legs[legs.len() - 1].piece.s_end,
         v_cap: legs.iter().map(|l| l.piece.v_cap).fold(0.0, f64::max),
     };
-    let leg = PlanRequest {
-        start: from,
-        goal: to,
-        limits: Limits {
-            v_max: piece.v_cap,
-            ..request.limits
-        },
-        kf_hint: None,
-        ..*request
-    };
+    let leg = leg_request(request, (from, to), piece.v_cap);
     let plan = plan_windowed(&leg, caps, &seed, settings)?;
     Some(Leg {
         piece,

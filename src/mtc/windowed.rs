@@ -41,8 +41,8 @@ use clarabel::solver::SolverStatus;
 
 use super::continuous::min_time;
 use super::lp::{
-    assemble, polish_terminal, push_elastic_pair, violation, JerkLayout, LpProbe, LpStatus, Proof,
-    Rows, SampledProblem, LEAN,
+    assemble, polish_terminal, push_elastic_pair, violation, JerkLayout, LpProbe, Rows,
+    SampledProblem, LEAN,
 };
 use super::outside_limits::proposition1;
 use super::planner::{GuessSource, Minimality, Plan, SearchStats};
@@ -244,15 +244,7 @@ impl Search<'_> {
             let solved = lp.solve(LEAN, self.max_iterations);
             let usable = !matches!(solved.status, SolverStatus::NumericalError)
                 && solved.x.iter().all(|x| x.is_finite());
-            let mut probe = LpProbe {
-                kf,
-                by: Proof::Lp,
-                feasible: false,
-                violation: f64::INFINITY,
-                iterations: solved.iterations,
-                status: LpStatus::from(solved.status),
-                retried: false,
-            };
+            let mut probe = solved.probe(kf);
             if !usable {
                 probes.push(probe);
                 break;
