@@ -368,6 +368,62 @@ fn cap_file_plans_under_the_cap_and_reports_its_legs() {
 }
 
 #[test]
+fn finely_sampled_cap_file_plans_few_legs_that_dip_with_the_cap() {
+    // A bend every 4 m, its cap sampled every centimetre: rounded into
+    // pieces, joined into legs of varying cap, each sample under the file's
+    // own cap.
+    let dir = scratch_dir("fine_cap_file");
+    std::fs::create_dir_all(&dir).unwrap();
+    let caps = dir.join("bends.csv");
+    let cap = |s: f64| {
+        let dip = |x: f64| 0.8 - 0.3 * (-(s - x).powi(2) / 0.18).exp();
+        dip(3.0).min(dip(7.0))
+    };
+    let mut text = String::from("s,v_cap\n");
+    for i in 0..1200 {
+        let s = f64::from(i) * 0.01;
+        text.push_str(&format!("{s},{}\n", cap(s).min(cap(s + 0.01))));
+    }
+    std::fs::write(&caps, text).unwrap();
+    let o = itersteer(&[
+        "plan",
+        "--start",
+        "0,0,0",
+        "--goal",
+        "12,0,0",
+        "--v-max",
+        "0.8",
+        "--a-max",
+        "0.5",
+        "--j-max",
+        "1",
+        "--ts",
+        "0.02",
+        "--format",
+        "json",
+        "--cap-file",
+        caps.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let doc: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let legs = doc["legs"].as_array().unwrap();
+    assert!(legs.len() < 10, "{} legs", legs.len());
+    assert!(legs.iter().any(|l| l["cap"] == "varying"), "{legs:?}");
+    assert!(doc["cap_excess"].as_f64().unwrap() <= 1e-9);
+    // Faster than one leg under the lowest cap, 0.5 m/s over 12 m.
+    assert!(doc["tf"].as_f64().unwrap() < 12.0 / 0.5);
+    let (s, v) = (
+        doc["profile"]["s"].as_array().unwrap(),
+        doc["profile"]["v"].as_array().unwrap(),
+    );
+    for (s, v) in s.iter().zip(v) {
+        let (s, v) = (s.as_f64().unwrap(), v.as_f64().unwrap());
+        let row = (s / 0.01).floor() * 0.01;
+        assert!(v <= cap(row).min(cap(row + 0.01)) + 1e-9, "v {v} at s {s}");
+    }
+}
+
+#[test]
 fn malformed_cap_files_are_refused_with_their_line() {
     let dir = scratch_dir("bad_cap_file");
     std::fs::create_dir_all(&dir).unwrap();

@@ -14,6 +14,7 @@ use itersteer::mtc::{
     self, paper_example, CapProfile, Extremes, Formulation, LegCap, Limits, Method, Minimality,
     Plan, PlanRequest, PlannerSettings, Proof, RecoveryPolicy, State,
 };
+use itersteer::world::road;
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
 enum FormulationArg {
@@ -108,10 +109,11 @@ pub struct PlanArgs {
     out: Option<PathBuf>,
     /// Plan under a speed cap along the path: a CSV of `s,v_cap` rows (m,
     /// m/s; a header line and `#` comments allowed), each cap holding from
-    /// its `s` to the next row's. The plan is one MTC leg per piece of
-    /// constant cap, with the legs between peaks of the boundary velocity
-    /// joined into legs of varying cap where that is faster (see
-    /// `mtc::road` and `mtc::windowed`).
+    /// its `s` to the next row's. One MTC leg per piece (a file with steps
+    /// shorter than 0.75 s at their cap is rounded into pieces like a
+    /// world's cap), and the legs between peaks of the boundary velocity are
+    /// joined into legs of varying cap under the file's own cap where that
+    /// is faster (see `mtc::road` and `mtc::windowed`).
     #[arg(long, value_name = "FILE.csv")]
     cap_file: Option<PathBuf>,
     /// Draw the plan like the paper's figures (jerk and acceleration;
@@ -478,6 +480,21 @@ fn read_caps(file: &std::path::Path) -> Result<CapProfile> {
     })
 }
 
+/// The pieces a cap file's road plan has legs for: the file's own steps
+/// when each lasts [`road::MIN_PIECE_TIME`] at its cap, else the file
+/// rounded like a world's cap, so that a finely sampled file does not make
+/// a leg per row. Every sample meets the file's own cap either way.
+fn pieces_of(caps: &CapProfile, request: &PlanRequest) -> CapProfile {
+    let (span, v_max) = ((request.start.s, request.goal.s), request.limits.v_max);
+    let pieces = caps.pieces(span.0, span.1, v_max);
+    let long = |p: &mtc::Piece| p.length() >= road::MIN_PIECE_TIME * p.v_cap;
+    if pieces.iter().all(long) {
+        caps.clone()
+    } else {
+        road::round(caps, span, v_max)
+    }
+}
+
 /// `plan --cap-file`: the road plan, as a table of its legs, a CSV with the
 /// cap, or JSON.
 fn run_road(
@@ -488,7 +505,8 @@ fn run_road(
 ) -> Result<String> {
     let plot_format = args.plot.as_deref().map(report::Format::of).transpose()?;
     let started = Instant::now();
-    let road = mtc::plan_road(request, caps, settings)?;
+    let pieces = pieces_of(caps, request);
+    let road = mtc::plan_road(request, &pieces, settings)?;
     let road = mtc::tighten(road, request, caps, settings);
     let seconds = started.elapsed().as_secs_f64();
     let joined = joined(&road);

@@ -36,11 +36,30 @@ pub fn cap_profile(world: &World) -> CapProfile {
 /// [`cap_profile`] with the ladder's ratio `ratio` and the shortest
 /// piece `min_time` (s at its cap).
 pub fn cap_profile_with(world: &World, ratio: f64, min_time: f64) -> CapProfile {
+    let span = (world.start_s, world.goal_s);
     let v_max = world.spec.limits.v_max;
-    let (s0, s1) = (world.start_s, world.goal_s);
+    rounded(|s| world.speed_cap(s), span, v_max, (ratio, min_time))
+}
+
+/// A cap profile of its own (a `plan --cap-file`, say) rounded into pieces
+/// as [`cap_profile`] rounds a world's, over `[s0, s1]` (m) under `v_max`
+/// (m/s).
+pub fn round(caps: &CapProfile, (s0, s1): (f64, f64), v_max: f64) -> CapProfile {
+    let ladder = (LEVEL_RATIO, MIN_PIECE_TIME);
+    rounded(|s| caps.at(s).min(v_max), (s0, s1), v_max, ladder)
+}
+
+/// The cap `at(s)` (m/s) over `[s0, s1]` sampled and rounded into pieces
+/// (see the module docs) on the ladder `(ratio, min_time)`.
+fn rounded(
+    at: impl Fn(f64) -> f64,
+    (s0, s1): (f64, f64),
+    v_max: f64,
+    (ratio, min_time): (f64, f64),
+) -> CapProfile {
     let cells = (((s1 - s0) / CAP_SPACING).ceil() as usize).max(1);
     let ds = (s1 - s0) / cells as f64;
-    let at = |i: usize| world.speed_cap(s0 + ds * i as f64);
+    let at = |i: usize| at(s0 + ds * i as f64);
     // (start, end, level, lowest cap)
     let mut runs: Vec<(f64, f64, f64, f64)> = Vec::new();
     let mut left = at(0);
