@@ -313,6 +313,19 @@ fn step_gap_says_kf_star_minus_one_is_not_proved() {
     assert!(table.contains("  LP solves          0 "), "{table}");
 }
 
+/// Every sample of a road plan's JSON profile is under `cap` at its arc
+/// length.
+fn assert_profile_under(doc: &serde_json::Value, cap: impl Fn(f64) -> f64) {
+    let (s, v) = (
+        doc["profile"]["s"].as_array().unwrap(),
+        doc["profile"]["v"].as_array().unwrap(),
+    );
+    for (s, v) in s.iter().zip(v) {
+        let (s, v) = (s.as_f64().unwrap(), v.as_f64().unwrap());
+        assert!(v <= cap(s) + 1e-9, "v {v} at s {s}");
+    }
+}
+
 const ROAD: [&str; 14] = [
     "plan",
     "--start",
@@ -354,15 +367,7 @@ fn cap_file_plans_under_the_cap_and_reports_its_legs() {
     assert_eq!(legs[1]["v_cap"], 0.3);
     assert!(doc["cap_excess"].as_f64().unwrap() <= 1e-9);
     // Every sample of the profile keeps the cap of its arc length.
-    let (s, v) = (
-        doc["profile"]["s"].as_array().unwrap(),
-        doc["profile"]["v"].as_array().unwrap(),
-    );
-    for (s, v) in s.iter().zip(v) {
-        let (s, v) = (s.as_f64().unwrap(), v.as_f64().unwrap());
-        let cap = if (3.0..4.2).contains(&s) { 0.3 } else { 0.8 };
-        assert!(v <= cap + 1e-9, "v {v} at s {s}");
-    }
+    assert_profile_under(&doc, |s| if (3.0..4.2).contains(&s) { 0.3 } else { 0.8 });
     let steps: u64 = legs.iter().map(|l| l["steps"].as_u64().unwrap()).sum();
     assert_eq!(doc["steps"].as_u64().unwrap(), steps);
 }
@@ -412,15 +417,10 @@ fn finely_sampled_cap_file_plans_few_legs_that_dip_with_the_cap() {
     assert!(doc["cap_excess"].as_f64().unwrap() <= 1e-9);
     // Faster than one leg under the lowest cap, 0.5 m/s over 12 m.
     assert!(doc["tf"].as_f64().unwrap() < 12.0 / 0.5);
-    let (s, v) = (
-        doc["profile"]["s"].as_array().unwrap(),
-        doc["profile"]["v"].as_array().unwrap(),
-    );
-    for (s, v) in s.iter().zip(v) {
-        let (s, v) = (s.as_f64().unwrap(), v.as_f64().unwrap());
+    assert_profile_under(&doc, |s| {
         let row = (s / 0.01).floor() * 0.01;
-        assert!(v <= cap(row).min(cap(row + 0.01)) + 1e-9, "v {v} at s {s}");
-    }
+        cap(row).min(cap(row + 0.01))
+    });
 }
 
 #[test]

@@ -230,7 +230,7 @@ pub fn test_horizon(
     let mut iterations = 0;
     let mut retried = false;
     let mut last_status = SolverStatus::Unsolved;
-    for attempt in 0..2 {
+    for attempt in [Attempt::First, Attempt::Retry] {
         let solved = lp.solve(attempt, max_iterations);
         iterations += solved.iterations;
         last_status = solved.status;
@@ -439,7 +439,7 @@ fn solve3(mut m: [[f64; 3]; 3], mut b: [f64; 3]) -> Option<[f64; 3]> {
 pub(super) struct ElasticLp {
     a: CscMatrix<f64>,
     b: Vec<f64>,
-    pub(super) q: Vec<f64>,
+    q: Vec<f64>,
     n_eq: usize,
     n_ineq: usize,
     /// How to read the jerks out of a solution.
@@ -481,20 +481,24 @@ impl Solved {
 }
 
 impl ElasticLp {
-    pub(super) fn solve(&self, attempt: usize, max_iterations: u32) -> Solved {
+    pub(super) fn solve(&self, attempt: Attempt, max_iterations: u32) -> Solved {
         let n = self.q.len();
         let p = CscMatrix::<f64>::zeros((n, n));
         let mut builder = DefaultSettingsBuilder::<f64>::default();
         builder.verbose(false).max_iter(max_iterations);
-        if attempt == LEAN {
-            builder.iterative_refinement_max_iter(LEAN_REFINEMENT);
-        } else if attempt > 0 {
+        match attempt {
+            Attempt::First => {}
             // The retry trades speed for robustness.
-            builder
-                .max_iter(max_iterations.saturating_mul(3))
-                .equilibrate_max_iter(50)
-                .static_regularization_constant(1e-7)
-                .iterative_refinement_max_iter(50);
+            Attempt::Retry => {
+                builder
+                    .max_iter(max_iterations.saturating_mul(3))
+                    .equilibrate_max_iter(50)
+                    .static_regularization_constant(1e-7)
+                    .iterative_refinement_max_iter(50);
+            }
+            Attempt::Lean => {
+                builder.iterative_refinement_max_iter(LEAN_REFINEMENT);
+            }
         }
         let settings = builder.build().expect("static solver settings are valid");
         let cones = [
@@ -547,11 +551,21 @@ impl ElasticLp {
     }
 }
 
-/// The attempt of [`ElasticLp::solve`] with fewer refinement steps of
-/// each linear solve: the windowed LPs, whose answers are verified
-/// exactly and only steer the search.
-pub(super) const LEAN: usize = usize::MAX;
-/// Iterative-refinement steps of a [`LEAN`] solve (Clarabel's default: 10).
+/// How [`ElasticLp::solve`] sets Clarabel up.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(super) enum Attempt {
+    /// Clarabel's defaults.
+    First,
+    /// More iterations, equilibration, regularization and refinement:
+    /// slower, for a first attempt that gave nothing usable.
+    Retry,
+    /// Fewer refinement steps of each linear solve: the windowed LPs,
+    /// whose answers are verified exactly and only steer the search.
+    Lean,
+}
+
+/// Iterative-refinement steps of an [`Attempt::Lean`] solve (Clarabel's
+/// default: 10).
 const LEAN_REFINEMENT: u32 = 0;
 
 /// Accumulates triplets row by row.
@@ -759,7 +773,7 @@ pub fn smoothest(
     max_iterations: u32,
 ) -> (Option<Vec<f64>>, LpProbe) {
     let lp = build_smoothing(problem, kf, 0.25 * tolerance);
-    let solved = lp.solve(0, max_iterations);
+    let solved = lp.solve(Attempt::First, max_iterations);
     let mut probe = solved.probe(kf);
     let usable = matches!(
         solved.status,

@@ -13,10 +13,11 @@
 //! by one slack that is minimized), so it always has an answer.
 //!
 //! A horizon of `kf` steps takes as reference a plan that meets the caps,
-//! compressed in time to `kf` steps. The LP's answer, feasible or not,
-//! becomes the next reference with a narrower window ([`WINDOWS`]), so
-//! that the windows follow the solution and the cap they impose approaches
-//! the cap at the solution's own samples. A horizon is feasible when a
+//! compressed in time to `kf` steps. An answer that is not feasible but
+//! within [`RECENTRE_BELOW`] of it becomes the next reference with a
+//! narrower window ([`WINDOWS`]), so that the windows follow the solution
+//! and the cap they impose approaches the cap at the solution's own
+//! samples. A horizon is feasible when a
 //! jerk sequence, simulated exactly, meets every limit, the goal and
 //! `cap(s_k)` itself at every sample (not the windows) within the
 //! tolerance. The search starts from a plan that already meets the caps
@@ -41,8 +42,8 @@ use clarabel::solver::SolverStatus;
 
 use super::continuous::min_time;
 use super::lp::{
-    assemble, polish_terminal, push_elastic_pair, violation, JerkLayout, LpProbe, Rows,
-    SampledProblem, LEAN,
+    assemble, polish_terminal, push_elastic_pair, violation, Attempt, JerkLayout, LpProbe, Rows,
+    SampledProblem,
 };
 use super::outside_limits::proposition1;
 use super::planner::{GuessSource, Minimality, Plan, SearchStats};
@@ -79,16 +80,22 @@ fn sample_cap(caps: &CapProfile, s: f64, v_max: f64, shrink: f64) -> f64 {
     caps.at(s).min(v_max) - shrink
 }
 
-/// The worst violation of `jerk` from `base.start`: every limit and the
-/// goal of `base`, and `cap(s_k)` at every interior sample.
-fn cap_violation(base: &SampledProblem, caps: &CapProfile, jerk: &[f64], shrink: f64) -> f64 {
-    let mut worst = violation(base, jerk);
-    let mut x = base.start;
-    for &j in jerk.iter().take(jerk.len().saturating_sub(1)) {
-        x = super::dynamics::integrate(x, j, base.ts);
-        worst = worst.max(x.v - sample_cap(caps, x.s, base.v_hi + shrink, shrink));
-    }
-    worst
+/// The worst violation of `trajectory` (simulated from `base.start`):
+/// every limit and the goal of `base`, and `cap(s_k)` at every interior
+/// sample.
+fn cap_violation(
+    base: &SampledProblem,
+    caps: &CapProfile,
+    trajectory: &Trajectory,
+    shrink: f64,
+) -> f64 {
+    let states = trajectory.states();
+    let interior = &states[1..states.len().saturating_sub(1).max(1)];
+    let v_max = base.v_hi + shrink;
+    interior
+        .iter()
+        .map(|x| x.v - sample_cap(caps, x.s, v_max, shrink))
+        .fold(violation(base, trajectory.jerk()), f64::max)
 }
 
 impl Windows {
@@ -241,7 +248,7 @@ impl Search<'_> {
         let mut probes = Vec::with_capacity(WINDOWS.len());
         for delta in WINDOWS {
             let lp = Windows::around(self.base, self.caps, &s_ref, delta, self.shrink).lp();
-            let solved = lp.solve(LEAN, self.max_iterations);
+            let solved = lp.solve(Attempt::Lean, self.max_iterations);
             let usable = !matches!(solved.status, SolverStatus::NumericalError)
                 && solved.x.iter().all(|x| x.is_finite());
             let mut probe = solved.probe(kf);
@@ -250,11 +257,11 @@ impl Search<'_> {
                 break;
             }
             let jerk = polish_terminal(&self.base, lp.jerk_of(&solved.x, self.base.j_max));
-            probe.violation = cap_violation(&self.base, self.caps, &jerk, self.shrink);
+            let trajectory = Trajectory::from_jerk(self.base.start, jerk, ts);
+            probe.violation = cap_violation(&self.base, self.caps, &trajectory, self.shrink);
             probe.feasible = probe.violation <= self.tolerance;
             let (feasible, violation) = (probe.feasible, probe.violation);
             probes.push(probe);
-            let trajectory = Trajectory::from_jerk(self.base.start, jerk, ts);
             if feasible {
                 return Probe {
                     feasible: Some(trajectory),
@@ -273,9 +280,8 @@ impl Search<'_> {
     }
 
     /// Lowers the horizon from `best`: doubling jumps while feasible, then
-    /// bisection. Returns the best plan, the largest horizon found
-    /// infeasible (or the lower bound when none above it was), and the LP
-    /// solves, after `probes`.
+    /// bisection. The plan of the shortest horizon found, its LP solves
+    /// after `probes`.
     fn descend(&self, mut best: Trajectory, mut probes: Vec<LpProbe>) -> Plan {
         let mut jump = (best.steps() / 64).max(1);
         let mut below = self.lower;
@@ -372,9 +378,8 @@ pub fn plan_windowed(
     (plan.steps() < seed.steps()).then_some(plan)
 }
 
-/// Horizons a replan tries before it lowers the first feasible one, as
-/// shares of the time the replaced plan had left: the same arrival, then
-/// later ones.
+/// Horizons a replan tries, as shares of the time the replaced plan had
+/// left: the same arrival, then later ones.
 pub const REPLAN_STRETCH: [f64; 5] = [1.0, 1.03, 1.06, 1.125, 1.25];
 
 /// Replans a leg of varying cap from `request.start`: `reference(t)` (m) is
