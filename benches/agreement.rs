@@ -1,12 +1,12 @@
 //! The certified search against the LP-only search on 10 000 seeded random
-//! cases (`tests/common/random_plans.rs`; CI runs the first 2 000): every
+//! cases (`tests/it/common/random_plans.rs`; CI runs the first 2 000): every
 //! `kf*` must agree; reported are the share decided without an LP, how often
 //! each proof decided `kf*` and `kf* − 1`, and what the plans cost.
 //!
 //! `cargo bench --bench agreement` (about 7 minutes on 2 cores; the LP-only
 //! reference takes most of it).
 
-#[path = "../tests/common/random_plans.rs"]
+#[path = "../tests/it/common/random_plans.rs"]
 mod random_plans;
 
 use std::time::{Duration, Instant};

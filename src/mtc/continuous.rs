@@ -41,7 +41,7 @@
 //!
 //! The fastest valid profile of both is the minimum. That these two
 //! families hold the optimum is checked, not proved: against Ruckig (the
-//! official C++ library, `tests/continuous_oracle.rs`) on 20 000 random
+//! official C++ library, `tests/it/continuous_oracle.rs`) on 20 000 random
 //! cases and 20 000 at the limits in CI, and on 300 000 more by hand, with
 //! no disagreement above `1e-6 (1 + T)`. A general search over `(vm, am)`
 //! found nothing faster on any of them and cost 0.1–2 ms, so it was

@@ -57,7 +57,7 @@
 //!   a sample must meet): a road that one leg at its lowest cap crosses
 //!   within [`MAX_LEG_TIME`] is also planned as that leg, and the faster
 //!   kept, since a small cap change crossed at rest in acceleration can
-//!   cost a step. `tests/road_plans.rs` checks both on random staircases
+//!   cost a step. `tests/it/road_plans.rs` checks both on random staircases
 //!   of caps.
 //! - **A safe end at every boundary**: from each boundary state the
 //!   remaining legs reach the goal within every cap. A receding horizon

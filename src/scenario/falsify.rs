@@ -62,6 +62,10 @@ pub struct Settings {
     pub shrink_steps: u32,
     /// CMA-ES's initial step, in quantiles. Default 0.25.
     pub initial_step: f64,
+    /// Whether the deepest failure is shrunk toward nominal. Default
+    /// `true`. Off, a search only says whether and when it failed, which
+    /// is all a failure rate over many searches needs.
+    pub shrink: bool,
 }
 
 impl Default for Settings {
@@ -73,6 +77,7 @@ impl Default for Settings {
             method: Method::CmaEs,
             shrink_steps: 10,
             initial_step: 0.25,
+            shrink: true,
         }
     }
 }
@@ -96,6 +101,11 @@ impl Settings {
     /// Sets [`Settings::method`].
     pub fn with_method(mut self, method: Method) -> Self {
         self.method = method;
+        self
+    }
+    /// Sets [`Settings::shrink`].
+    pub fn with_shrink(mut self, shrink: bool) -> Self {
+        self.shrink = shrink;
         self
     }
 }
@@ -142,7 +152,7 @@ pub struct Falsification {
     /// The first failing run, if any.
     pub found: Option<usize>,
     /// The deepest failure (smallest margin) after shrinking, if one was
-    /// found.
+    /// found and [`Settings::shrink`] is on.
     pub shrunk: Option<Shrunk>,
 }
 
@@ -317,7 +327,7 @@ pub fn falsify(
         .filter(|e| e.failed())
         .min_by(|a, b| a.margin.partial_cmp(&b.margin).expect("finite margins"))
         .map(|e| e.index);
-    let shrunk = deepest.map(|i| {
+    let shrunk = deepest.filter(|_| settings.shrink).map(|i| {
         let e = &log.evaluations[i];
         let u: Vec<f64> = e.parameters.iter().map(|p| p.quantile).collect();
         let margin = e.margin.expect("a failed run has a margin");

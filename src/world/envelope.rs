@@ -1,6 +1,6 @@
 //! The supported envelope: the sensing and replanning conditions under
 //! which the closed loop is shown to keep its limits (the property test
-//! `tests/loop_stability.rs` draws worlds from it and asserts true `|v|`,
+//! `tests/it/loop_stability.rs` draws worlds from it and asserts true `|v|`,
 //! `|a|`, `|j|` within 5 % of their limits; the shipped worlds and the
 //! regression suite sit inside it). A world outside it still runs; `check`
 //! and the run summary warn.

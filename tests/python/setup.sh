@@ -2,10 +2,16 @@
 # Creates the virtual environment of the independent MCAP reader
 # (requirements.txt, pinned) at $1, default target/python-venv. Does nothing
 # when it exists with the same requirements. Needs python3 and PyPI.
+# Safe to run from several processes at once.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 venv="${1:-$here/../../target/python-venv}"
 stamp="$venv/.requirements.txt"
+# Tests run in parallel processes (cargo-nextest): the first to come makes
+# the environment while the others wait for it, then find it made.
+mkdir -p "$(dirname "$venv")"
+exec 9>"$venv.lock"
+flock 9
 if [ -x "$venv/bin/python" ] && cmp -s "$here/requirements.txt" "$stamp"; then
     exit 0
 fi

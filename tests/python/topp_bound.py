@@ -1,4 +1,4 @@
-"""The no-jerk time-optimal bound of tests/topp_bound.rs, computed by toppra.
+"""The no-jerk time-optimal bound of tests/it/topp_bound.rs, computed by toppra.
 
 Reads the speed envelope CSV of `itersteer check --envelope` (columns
 `s,cap,speed`: m, m/s, m/s) and the acceleration limits, and prints the

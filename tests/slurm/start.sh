@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Starts a single-node Slurm cluster on this machine: munge, slurmctld and
-# slurmd on localhost, with the node sized to the machine's cores. Needs
-# root and Debian's slurm-wlm and munge (installed by .ci/run). Idempotent:
+# slurmd on localhost, with one node of 32 CPUs (oversubscribed, see
+# below). Needs root and Debian's slurm-wlm and munge (installed by .ci/run). Idempotent:
 # a cluster that already answers is left as it is. Prints why it cannot
 # start, and exits non-zero, when it cannot.
 set -euo pipefail
@@ -15,13 +15,19 @@ done
 [ "$(id -u)" = 0 ] || { echo "slurm: starting the daemons needs root"; exit 1; }
 
 node="$(hostname -s)"
-cpus="$(nproc)"
+# The node claims 16 shards' worth of CPUs (the README's array: 16 tasks of
+# --cpus-per-task=2) whatever the machine has, so the whole array starts at
+# once instead of one task at a time; config_overrides lets slurmd accept
+# more CPUs than it finds. The shards are small; the time saved is Slurm's
+# per-task scheduling, not computation.
+cpus=32
 memory_mb="$(( $(awk '/MemTotal/ {print $2}' /proc/meminfo) / 1024 - 512 ))"
 mkdir -p /etc/slurm /var/lib/slurm/slurmd /var/lib/slurm/slurmctld /var/log/slurm /run/munge /var/lib/munge /var/log/munge
 cat > /etc/slurm/slurm.conf <<CONF
 ClusterName=itersteer
 SlurmctldHost=${node}(127.0.0.1)
 SlurmUser=root
+SlurmdParameters=config_overrides
 SlurmdUser=root
 AuthType=auth/munge
 MpiDefault=none

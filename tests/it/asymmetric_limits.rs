@@ -1,7 +1,7 @@
 //! Lower bounds set apart from the upper ones: forward-only motion and
 //! braking harder than accelerating.
 
-mod common;
+use crate::common;
 
 use common::{assert_minimal, assert_reaches_goal, assert_sampled_limits};
 use itersteer::mtc::{plan, Limits, PlanRequest, PlannerSettings, State};

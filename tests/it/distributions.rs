@@ -1,7 +1,7 @@
 //! Parameter distributions in world files: seeded draws, validation with
 //! exact messages, and the drawn values in every output.
 
-mod common;
+use crate::common;
 use common::{fresh_dir, itersteer};
 
 use std::path::Path;
@@ -9,7 +9,7 @@ use std::path::Path;
 use itersteer::world::distribution::{draw, find, Distribution};
 use itersteer::world::{SampledValue, World};
 
-const S_CURVE: &str = include_str!("../worlds/s_curve.toml");
+const S_CURVE: &str = include_str!("../../worlds/s_curve.toml");
 
 /// The S-curve with one line replaced, parsed as `f.toml`.
 fn s_curve_with(line: &str, by: &str) -> Result<World, String> {

@@ -277,7 +277,7 @@ fn negative_values_are_accepted() {
 
 #[test]
 fn step_gap_says_kf_star_minus_one_is_not_proved() {
-    // The long-cruise replan of tests/step_gap.rs.
+    // The long-cruise replan of tests/it/step_gap.rs.
     let args = [
         "plan",
         "--start",

@@ -3,7 +3,7 @@
 
 use itersteer::world::{World, DEFAULT_WORLD};
 
-const BASE: &str = include_str!("fixtures/base_world.toml");
+const BASE: &str = include_str!("../fixtures/base_world.toml");
 
 /// The base world with the first `from` replaced by `to`, parsed as `bad.toml`.
 fn refused_edit(from: &str, to: &str) -> String {

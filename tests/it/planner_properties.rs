@@ -1,7 +1,7 @@
 //! Property tests over random boundary conditions inside the limits that
 //! satisfy Proposition 1 (so a solution is known to exist).
 
-mod common;
+use crate::common;
 
 use common::{assert_minimal, assert_reaches_goal, assert_sampled_limits};
 use itersteer::mtc::outside_limits::proposition1;

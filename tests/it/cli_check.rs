@@ -80,7 +80,7 @@ fn json_summary_has_the_figures() {
 
 #[test]
 fn invalid_world_exits_1_with_the_message() {
-    let text = include_str!("fixtures/base_world.toml").replacen(
+    let text = include_str!("../fixtures/base_world.toml").replacen(
         "mass = 20.0              # kg",
         "mass = -5.0",
         1,

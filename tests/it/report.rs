@@ -1,7 +1,7 @@
 //! `itersteer report`: the pictures of recorded runs of shipped worlds,
 //! checked by reading the SVG and HTML back against the MCAP file.
 
-mod common;
+use crate::common;
 
 use common::svg_texts;
 use std::path::{Path, PathBuf};

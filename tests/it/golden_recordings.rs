@@ -2,7 +2,7 @@
 //! is byte-identical to the one its hash in `fixtures/golden_recordings.txt`
 //! was taken from. A refactor must keep them; a change of behaviour that
 //! is meant updates the hashes, with
-//! `ITERSTEER_BLESS=1 cargo test --release --test golden_recordings`, in
+//! `ITERSTEER_BLESS=1 cargo test --release --test it golden_recordings`, in
 //! the same commit, so the change is visible in review.
 
 use std::collections::BTreeMap;

@@ -1,7 +1,7 @@
 //! The sampled LP lets the velocity overshoot between samples by up to
 //! `j_max Ts²/8`; the continuous-time setting removes that for about one step.
 
-mod common;
+use crate::common;
 
 use common::assert_reaches_goal;
 use itersteer::mtc::{paper_example, plan, Method, PlannerSettings};

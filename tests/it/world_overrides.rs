@@ -3,7 +3,7 @@
 
 use itersteer::world::{Override, World};
 
-const BASE: &str = include_str!("fixtures/base_world.toml");
+const BASE: &str = include_str!("../fixtures/base_world.toml");
 
 fn with(sets: &[&str]) -> Result<World, String> {
     let overrides: Vec<Override> = sets.iter().map(|s| s.parse().unwrap()).collect();

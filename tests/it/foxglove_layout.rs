@@ -13,7 +13,7 @@ use itersteer::record::RecordSettings;
 use itersteer::scenario::{run_to_file, NullRecorder, RunOptions};
 use itersteer::world::World;
 
-const LAYOUT: &str = include_str!("../docs/foxglove-layout.json");
+const LAYOUT: &str = include_str!("../../docs/foxglove-layout.json");
 
 /// A recorded S-curve run, solve times included: its channels' descriptors
 /// by topic, and its first `/tf` message.

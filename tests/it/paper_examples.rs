@@ -1,6 +1,6 @@
 //! The paper's three examples (Section V).
 
-mod common;
+use crate::common;
 
 use common::{assert_minimal, assert_reaches_goal, assert_sampled_limits};
 use itersteer::mtc::{paper_example, plan, Formulation, Method, PlannerSettings, Proof};

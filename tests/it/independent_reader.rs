@@ -4,7 +4,7 @@
 //! by `tests/python/setup.sh` (which `.ci/run` calls; the tests call it too,
 //! and it does nothing when the environment is already there).
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeMap;
 use std::io::{BufRead, BufReader};

@@ -1,7 +1,7 @@
 //! Start states from which a limit violation is already unavoidable: the
 //! planner recovers, reports it, and still ends at the goal.
 
-mod common;
+use crate::common;
 
 use common::assert_reaches_goal;
 use itersteer::mtc::outside_limits::proposition1;

@@ -2,7 +2,7 @@
 //! by reading the SVG back: panels, axes, series, dashed limits, the time
 //! span of the paper's figure, and the between-sample velocity peak.
 
-mod common;
+use crate::common;
 
 use common::svg_texts;
 use std::collections::BTreeMap;

@@ -2,7 +2,7 @@
 //! in `tests/python/requirements.txt`) on the shipped worlds, and against
 //! the runs it bounds.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

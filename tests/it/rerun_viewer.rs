@@ -6,7 +6,7 @@
 //! `Transform3D` and `/events` into `TextLog`, on timelines from zero; and
 //! the default blueprint names the views the recording fills.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -11,7 +11,7 @@ use itersteer::sim::Sim;
 use itersteer::world::geometry::{solids, Solid};
 use itersteer::world::World;
 
-const BASE: &str = include_str!("fixtures/base_world.toml");
+const BASE: &str = include_str!("../fixtures/base_world.toml");
 
 /// Off the base world's path: a turned box, a circle and a bent wall.
 const ONE_OF_EACH: &str = r#"

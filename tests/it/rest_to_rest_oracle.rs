@@ -2,7 +2,7 @@
 //! is never faster by more than the solver's tolerance, and never slower
 //! by more than one period.
 
-mod common;
+use crate::common;
 
 use common::{assert_minimal, assert_reaches_goal, assert_sampled_limits};
 use itersteer::mtc::continuous::{rest_to_rest_min_time, RestToRestRegime};

@@ -3,7 +3,7 @@
 //! (`tests/python/live_client.py`: Python `websockets` and Foxglove's MCAP
 //! decoders, pinned in `tests/python/requirements.txt`), and its refusals.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeMap;
 use std::io::{BufRead, BufReader};

@@ -2,7 +2,7 @@
 //! corner, shrinks it to a minimal failing world, writes what reproduces
 //! it, and refuses worlds it cannot search with exact messages.
 
-mod common;
+use crate::common;
 use common::{fresh_dir, itersteer};
 
 use std::path::Path;
@@ -33,9 +33,14 @@ fn falsify_finds_a_failure_within_200_runs_in_9_of_10_searches() {
     let found: Vec<Option<usize>> = (1..=10u64)
         .into_par_iter()
         .map(|seed| {
-            let settings = Settings::default().with_budget(200).with_seed(seed);
+            // Only the search is counted here: shrinking is the next test's.
+            let settings = Settings::default()
+                .with_budget(200)
+                .with_seed(seed)
+                .with_shrink(false);
             let f = falsify(&world, &settings, &|_, _| {}).unwrap();
             assert!(f.evaluations.len() <= 200);
+            assert!(f.shrunk.is_none());
             f.found
         })
         .collect();
@@ -124,13 +129,18 @@ fn falsify_gives_the_same_search_on_one_job_and_on_two() {
             WORLD,
             "--budget",
             "40",
+            // A search that fails nowhere in its budget: all 40 runs are
+            // the search's, spread over the jobs, none of them shrinking's
+            // (which is sequential, whatever the jobs).
+            "--seed",
+            "9",
             "--jobs",
             jobs,
             "--out",
             out.to_str().unwrap(),
             "--quiet",
         ]);
-        assert!(o.status.code() == Some(0) || o.status.code() == Some(3));
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
         std::fs::read(out.join("randomized_s_curve.falsify.json")).unwrap()
     };
     assert_eq!(report("1"), report("2"));

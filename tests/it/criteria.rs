@@ -5,7 +5,7 @@
 use itersteer::scenario::{run, NullRecorder, RunOptions, RunSummary};
 use itersteer::world::{Check, World, CHECK_NAMES};
 
-const BASE: &str = include_str!("fixtures/base_world.toml");
+const BASE: &str = include_str!("../fixtures/base_world.toml");
 
 /// The base world (the S-curve) with lines added to its `[criteria]`.
 fn with_criteria(lines: &str) -> World {
