@@ -6,7 +6,6 @@ use crate::common;
 
 use common::random_plans::case;
 use itersteer::mtc::{plan, Method, PlanError, PlannerSettings, Proof};
-use rayon::prelude::*;
 
 /// Cases in CI; `benches/planner.rs` runs 10 000.
 const CASES: u64 = 2000;
@@ -26,18 +25,10 @@ fn certified_search_finds_the_lp_kf_star() {
     let lp = certified.method(Method::Lp).smooth_lp_jerk(false); // kf* only
     let mut disagreements = Vec::new();
     let (mut planned, mut without_lp) = (0, 0);
-    // The cases are independent: planned on every core, then judged in
-    // order, so the report is the same on any machine.
-    let results: Vec<_> = (0..CASES)
-        .into_par_iter()
-        .map(|index| {
-            let request = case(1, index);
-            let ours = plan(&request, &certified);
-            let reference = plan(&request, &lp);
-            (index, request, ours, reference)
-        })
-        .collect();
-    for (index, request, ours, reference) in results {
+    for index in 0..CASES {
+        let request = case(1, index);
+        let ours = plan(&request, &certified);
+        let reference = plan(&request, &lp);
         match (&ours, &reference) {
             (Ok(a), Ok(b)) => {
                 planned += 1;
