@@ -1,5 +1,5 @@
-//! Subcommands. Each returns its exit code (0 success; `run`: 3 a criterion
-//! failed, 130 interrupted) or an error whose text goes to stderr with exit
+//! Subcommands. Each returns its exit code (0 success; `run`: 3 not what
+//! the world expects, 130 interrupted) or an error whose text goes to stderr with exit
 //! code 1; clap's own usage errors exit with 2.
 
 mod check;

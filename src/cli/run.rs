@@ -10,13 +10,15 @@ use clap::Args;
 use itersteer::record::live::{LiveServer, LiveSettings, DEFAULT_ADDRESS};
 use itersteer::record::RecordSettings;
 use itersteer::scenario::{
-    self, Event, Outcome, Recorder, ReplanRecord, RunOptions, RunSummary, StepRecord,
+    self, Event, Outcome, Recorder, ReplanRecord, RunOptions, RunSummary, StepRecord, Verdict,
 };
 use itersteer::world::{Override, World, DEFAULT_WORLD, DEFAULT_WORLD_NAME};
 
 /// Run a world in closed loop (without a world: the embedded default).
 ///
-/// Exit code 0 when every criterion holds, 3 when one fails, 130 when
+/// Exit code 0 when the run does what its world expects (`PASS`, or
+/// `EXPECTED_FAIL`: exactly the world's `criteria.expected_failures`
+/// failed), 3 when it does not (`FAIL`, `UNEXPECTED_PASS`), 130 when
 /// interrupted by Ctrl-C (the recording is finished first), 1 on an error.
 #[derive(Debug, Args)]
 pub struct RunArgs {
@@ -303,11 +305,16 @@ pub fn run(args: RunArgs) -> Result<u8> {
         }
         server.finish(&stop);
     }
-    Ok(match summary.outcome {
-        Outcome::Interrupted { .. } => super::EXIT_INTERRUPTED,
-        _ if summary.passed => 0,
+    Ok(exit_code(summary.verdict()))
+}
+
+/// The exit code of a verdict (see [`RunArgs`]).
+fn exit_code(verdict: Verdict) -> u8 {
+    match verdict {
+        Verdict::Interrupted => super::EXIT_INTERRUPTED,
+        v if v.as_expected() => 0,
         _ => 3,
-    })
+    }
 }
 
 /// The live server `--live` asks for, listening before the run starts.

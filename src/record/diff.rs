@@ -7,6 +7,7 @@
 
 use serde::Serialize;
 
+use super::messages::ReplanKind;
 use super::read::RunLog;
 
 /// What [`compare`] lets differ. Builder style; every default is a
@@ -237,8 +238,8 @@ impl Figures {
         Figures {
             replans: log.planned().count() as f64,
             recoveries: count(&|r| r.recovery),
-            degraded: count(&|r| r.outcome == "degraded"),
-            failures: count(&|r| r.outcome == "failed"),
+            degraded: count(&|r| r.outcome == Some(ReplanKind::Degraded)),
+            failures: count(&|r| r.outcome == Some(ReplanKind::Failed)),
             cross_track: largest(0),
             heading: largest(1),
             ratios,

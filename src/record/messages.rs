@@ -158,13 +158,73 @@ pub struct EstimatorState {
     pub imu: bool,
 }
 
+/// What one replan did, as `/planner/stats.outcome` names it: the
+/// recording's side of the supervisor's replan outcome.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ReplanKind {
+    /// A new plan replaced the old one.
+    Planned,
+    /// The least-violation plan replaced the old one.
+    Degraded,
+    /// Too close to the end of its leg to replan.
+    FinalApproach,
+    /// On the plan of a leg of varying cap: the plan runs on.
+    OnPlan,
+    /// The planner failed; the previous plan stays active.
+    Failed,
+}
+
+impl ReplanKind {
+    /// Every kind, in the order of the declaration.
+    pub const ALL: [ReplanKind; 5] = [
+        ReplanKind::Planned,
+        ReplanKind::Degraded,
+        ReplanKind::FinalApproach,
+        ReplanKind::OnPlan,
+        ReplanKind::Failed,
+    ];
+
+    /// The recorded name, e.g. `final_approach`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            ReplanKind::Planned => "planned",
+            ReplanKind::Degraded => "degraded",
+            ReplanKind::FinalApproach => "final_approach",
+            ReplanKind::OnPlan => "on_plan",
+            ReplanKind::Failed => "failed",
+        }
+    }
+
+    /// Whether a new plan took over (a degraded one included).
+    pub const fn took_over(self) -> bool {
+        matches!(self, ReplanKind::Planned | ReplanKind::Degraded)
+    }
+}
+
+impl std::str::FromStr for ReplanKind {
+    type Err = String;
+
+    /// The kind of that recorded name.
+    fn from_str(name: &str) -> Result<ReplanKind, String> {
+        ReplanKind::ALL
+            .into_iter()
+            .find(|k| k.name() == name)
+            .ok_or_else(|| format!("{name:?} is not a replan outcome"))
+    }
+}
+
+impl std::fmt::Display for ReplanKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.pad(self.name())
+    }
+}
+
 /// `/planner/stats`: one replan, without wall-clock time.
 #[derive(Default, Encode)]
 pub struct PlannerStats {
     /// Simulated time of the replan, s.
     pub t: f64,
-    /// `planned`, `degraded` (least-violation plan), `final_approach`
-    /// (skipped near the goal) or `failed`.
+    /// What the replan did: a [`ReplanKind`]'s name.
     pub outcome: String,
     /// The planner's error, when it failed.
     pub error: String,

@@ -62,7 +62,13 @@ pub const PATH_POSE_SPACING: f64 = 0.05;
 pub enum RecordError {
     /// The MCAP writer failed (I/O or encoding).
     #[error("MCAP recording failed: {0}")]
-    Write(String),
+    Write(#[from] mcap::McapError),
+    /// A channel's topic has no schema to write it with.
+    #[error("MCAP recording failed: no schema for {topic}")]
+    NoSchema {
+        /// The channel.
+        topic: &'static str,
+    },
     /// A message could not be encoded.
     #[error("MCAP recording failed: cannot encode a {topic} message: {reason}")]
     Encode {
@@ -71,12 +77,6 @@ pub enum RecordError {
         /// The encoder's message.
         reason: String,
     },
-}
-
-impl From<mcap::McapError> for RecordError {
-    fn from(e: mcap::McapError) -> Self {
-        RecordError::Write(e.to_string())
-    }
 }
 
 /// What goes into a recording and how often.
@@ -431,9 +431,9 @@ impl<W: Write + Seek> McapWriter<W> {
         let mut statics = native::scene_clouds(&scene);
         let mut channels = BTreeMap::new();
         for topic in channel_topics(&statics, &settings) {
-            let schema = topic
-                .schema()
-                .ok_or_else(|| RecordError::Write(format!("no schema for {}", topic.name())))?;
+            let schema = topic.schema().ok_or(RecordError::NoSchema {
+                topic: topic.name(),
+            })?;
             let schema_id = writer.add_schema(&schema.name, &schema.encoding, &schema.data)?;
             let id = writer.add_channel(
                 schema_id,

@@ -8,6 +8,7 @@ use prost_reflect::{DescriptorPool, DynamicMessage, MessageDescriptor, Value};
 use thiserror::Error;
 
 use super::inspect::{self, InspectError};
+use super::messages::ReplanKind;
 
 /// Why a recording could not be read.
 #[derive(Debug, Error)]
@@ -90,8 +91,9 @@ pub struct EstimateSample {
 pub struct ReplanSample {
     /// Time, s.
     pub t: f64,
-    /// `planned`, `degraded`, `final_approach` or `failed`.
-    pub outcome: String,
+    /// What it did; `None` for a name this version does not know (a
+    /// recording of a newer one).
+    pub outcome: Option<ReplanKind>,
     /// The plan's `kf*`, steps (0 without a plan).
     pub kf_star: u32,
     /// The plan's time to goal, s (0 without a plan).
@@ -137,7 +139,7 @@ impl RunLog {
     pub fn planned(&self) -> impl Iterator<Item = &ReplanSample> {
         self.replans
             .iter()
-            .filter(|r| r.outcome == "planned" || r.outcome == "degraded")
+            .filter(|r| r.outcome.is_some_and(ReplanKind::took_over))
     }
 }
 
@@ -354,7 +356,7 @@ fn add(log: &mut RunLog, topic: &str, t: f64, m: &DynamicMessage) {
         }),
         "/planner/stats" => log.replans.push(ReplanSample {
             t,
-            outcome: text(m, "outcome"),
+            outcome: text(m, "outcome").parse().ok(),
             kf_star: field(m, "kf_star").and_then(|v| v.as_u32()).unwrap_or(0),
             tf: f(m, "tf"),
             recovery: !text(m, "recovery").is_empty(),

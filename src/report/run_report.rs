@@ -13,7 +13,9 @@ use plotters::prelude::*;
 
 use super::plan_figure::{fraction, quiet_corner, tick_label};
 use super::{Figure, FigureError, FONT};
+use crate::record::messages::ReplanKind;
 use crate::record::read::{EstimateSample, ReplanSample, RunLog, SpeedZoneShape};
+use crate::world::Verdict;
 
 /// Width of every figure, pixels.
 pub const WIDTH: u32 = 900;
@@ -251,7 +253,7 @@ fn replan_marks(log: &RunLog) -> (Vec<f64>, String) {
     }
     let degraded: Vec<f64> = planned
         .iter()
-        .filter(|r| r.outcome == "degraded")
+        .filter(|r| r.outcome == Some(ReplanKind::Degraded))
         .map(|r| r.t)
         .collect();
     let label = format!(
@@ -772,6 +774,12 @@ pub fn html(log: &RunLog, source: &str) -> Result<String, FigureError> {
         escape(m.get(k).map_or("?", String::as_str))
     };
     let verdict = get(&summary, "verdict");
+    // A recording of an older version, or a damaged one, says something
+    // that is not a verdict: shown as it is, and not as a pass.
+    let class = match verdict.parse::<Verdict>() {
+        Ok(v) if v.as_expected() => "pass",
+        _ => "fail",
+    };
     let mut out = String::new();
     let _ = write!(
         out,
@@ -788,7 +796,7 @@ pub fn html(log: &RunLog, source: &str) -> Result<String, FigureError> {
         get(&summary, "stopped"),
         get(&summary, "end_time_s"),
         log.planned().count(),
-        if verdict == "PASS" { "pass" } else { "fail" },
+        class,
         verdict
     );
     let checks: Vec<serde_json::Value> = summary

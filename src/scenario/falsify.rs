@@ -325,8 +325,9 @@ pub fn falsify(
         .evaluations
         .iter()
         .filter(|e| e.failed())
-        .min_by(|a, b| a.margin.partial_cmp(&b.margin).expect("finite margins"))
-        .map(|e| e.index);
+        .filter_map(|e| Some((e.margin?, e.index)))
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, index)| index);
     let shrunk = deepest.filter(|_| settings.shrink).map(|i| {
         let e = &log.evaluations[i];
         let u: Vec<f64> = e.parameters.iter().map(|p| p.quantile).collect();

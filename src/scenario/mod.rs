@@ -47,14 +47,16 @@ pub mod sweep;
 
 use std::time::{Duration, Instant};
 
+/// The verdict lives with the criteria it judges by; re-exported here,
+/// where runs are judged.
+pub use crate::world::Verdict;
 pub use judge::{Differ, Judge, Sample};
 pub use recording::{
     run_mirrored, run_to_file, Event, McapRecorder, MemoryRecorder, NullRecorder, Recorder,
     RecordingError, ReplanRecord, StepRecord, Tee,
 };
 pub use summary::{
-    nees2, CheckResult, EstimationStats, LimitStat, Outcome, RunSummary, Timing, Verdict,
-    PUSH_EXCLUSION,
+    nees2, CheckResult, EstimationStats, LimitStat, Outcome, RunSummary, Timing, PUSH_EXCLUSION,
 };
 
 use crate::estimate::{Actuation, Estimate};

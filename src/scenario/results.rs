@@ -189,7 +189,7 @@ impl SweepResults {
                 case.push_attribute(("classname", format!("itersteer.{world}").as_str()));
                 case.push_attribute(("name", c.case.id.as_str()));
                 let _ = w.write_event(Event::Start(case));
-                write_parameters(&mut w, c);
+                write_properties(&mut w, c);
                 if let Some(error) = &c.error {
                     let mut e = BytesStart::new("error");
                     e.push_attribute(("message", error.as_str()));
@@ -330,11 +330,13 @@ fn checks_text(c: &CaseResult, failed_only: bool) -> String {
 
 /// The values a case's seed drew, as JUnit `<properties>`, one
 /// `<property name="drawn:FIELD" value="…"/>` each.
-fn write_parameters(w: &mut Writer<Vec<u8>>, c: &CaseResult) {
-    if c.parameters.is_empty() {
-        return;
-    }
+/// The case's properties: its verdict, then the values its seed drew.
+fn write_properties(w: &mut Writer<Vec<u8>>, c: &CaseResult) {
     let _ = w.write_event(Event::Start(BytesStart::new("properties")));
+    let mut e = BytesStart::new("property");
+    e.push_attribute(("name", "verdict"));
+    e.push_attribute(("value", c.verdict.name()));
+    let _ = w.write_event(Event::Empty(e));
     for p in &c.parameters {
         let mut e = BytesStart::new("property");
         e.push_attribute(("name", format!("drawn:{}", p.field).as_str()));

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{seconds, StepRecord};
 use crate::steer::{Replan, ReplanOutcome};
-use crate::world::{Check, CriteriaSpec, World};
+use crate::world::{Check, CriteriaSpec, Verdict, World};
 
 /// Time after an impulse disturbance left out of the limit statistics, s.
 pub const PUSH_EXCLUSION: f64 = 0.5;
@@ -351,47 +351,6 @@ pub struct RunSummary {
     lp_solves_total: usize,
 }
 
-/// What a run, or a sweep's case, came to. Its name ([`Verdict::name`],
-/// `Display`, serde) is the stable one of the text, JSON, JUnit and MCAP
-/// outputs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "SCREAMING_SNAKE_CASE")]
-pub enum Verdict {
-    /// Every check that decides the verdict holds.
-    Pass,
-    /// A check failed.
-    Fail,
-    /// Exactly the world's `expected_failures` failed (sweeps).
-    ExpectedFail,
-    /// The world expects failures and none came (sweeps).
-    UnexpectedPass,
-    /// Stopped from outside before it could be judged.
-    Interrupted,
-    /// The run could not finish: an error, not a verdict on the supervisor.
-    Error,
-}
-
-impl Verdict {
-    /// The stable name, e.g. `EXPECTED_FAIL`.
-    pub const fn name(self) -> &'static str {
-        match self {
-            Verdict::Pass => "PASS",
-            Verdict::Fail => "FAIL",
-            Verdict::ExpectedFail => "EXPECTED_FAIL",
-            Verdict::UnexpectedPass => "UNEXPECTED_PASS",
-            Verdict::Interrupted => "INTERRUPTED",
-            Verdict::Error => "ERROR",
-        }
-    }
-}
-
-impl std::fmt::Display for Verdict {
-    /// The name, padded to the formatter's width.
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.pad(self.name())
-    }
-}
-
 impl RunSummary {
     /// The smallest margin of the checks that decide the verdict: how far
     /// the run is from failing (negative: how far it failed); `+inf`
@@ -404,13 +363,18 @@ impl RunSummary {
             .fold(f64::INFINITY, f64::min)
     }
 
-    /// [`Verdict::Pass`], [`Verdict::Fail`], or [`Verdict::Interrupted`]
-    /// for a run stopped from outside before it could be judged.
+    /// The verdict: the one every output (text, JSON, JUnit, MCAP
+    /// metadata, the HTML report, the exit code) reads.
+    /// [`Verdict::Interrupted`] for a run stopped from outside before it
+    /// could be judged; else from whether every deciding check passed and
+    /// whether exactly the world's `expected_failures` failed.
     pub fn verdict(&self) -> Verdict {
-        match self.outcome {
-            Outcome::Interrupted { .. } => Verdict::Interrupted,
-            _ if self.passed => Verdict::Pass,
-            _ => Verdict::Fail,
+        match (&self.outcome, self.passed, self.as_expected) {
+            (Outcome::Interrupted { .. }, _, _) => Verdict::Interrupted,
+            (_, true, true) => Verdict::Pass,
+            (_, true, false) => Verdict::UnexpectedPass,
+            (_, false, true) => Verdict::ExpectedFail,
+            (_, false, false) => Verdict::Fail,
         }
     }
 

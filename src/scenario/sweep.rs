@@ -396,15 +396,6 @@ impl CaseResult {
     }
 }
 
-fn verdict_of(s: &RunSummary) -> Verdict {
-    match (s.passed, s.as_expected) {
-        (true, true) => Verdict::Pass,
-        (true, false) => Verdict::UnexpectedPass,
-        (false, true) => Verdict::ExpectedFail,
-        (false, false) => Verdict::Fail,
-    }
-}
-
 /// Runs one case; with a recording policy other than `None`, into
 /// `out_dir/<id>.mcap`, kept as the policy says.
 pub fn run_case(
@@ -454,18 +445,14 @@ pub fn run_case(
     let mut r = CaseResult::blank(case, world);
     match result {
         Ok(s) => {
-            r.verdict = verdict_of(&s);
-            r.ok = s.as_expected;
+            r.verdict = s.verdict();
+            r.ok = r.verdict.as_expected();
             r.outcome = s.outcome.describe();
             r.ended = Some(s.outcome);
             r.duration = s.duration;
             r.metrics = CaseMetrics::of(&s);
             r.failed_checks = s.failed_checks.clone();
             r.checks = s.checks;
-            if let super::Outcome::Interrupted { .. } = s.outcome {
-                r.verdict = Verdict::Interrupted;
-                r.ok = false;
-            }
         }
         Err(e) => r.error = Some(e),
     }

@@ -10,6 +10,7 @@ pub mod space;
 pub mod spec;
 pub mod topp;
 mod validate;
+mod verdict;
 pub mod zones;
 
 use std::path::Path as FsPath;
@@ -23,6 +24,7 @@ pub use distribution::{Sampled, SampledValue};
 pub use overrides::{label as override_label, Override};
 pub use space::Space;
 pub use spec::*;
+pub use verdict::Verdict;
 
 /// The world that `itersteer run` uses when none is given: the S-curve.
 pub const DEFAULT_WORLD: &str = include_str!("../../worlds/s_curve.toml");

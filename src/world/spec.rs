@@ -637,9 +637,9 @@ pub struct CriteriaSpec {
     #[serde(default)]
     pub optional: Vec<String>,
     /// Names of the checks this world is meant to fail (a negative
-    /// scenario, like a wall across the path). The verdict is still FAIL;
-    /// the regression suite and `itersteer sweep` count the run as expected
-    /// when exactly these checks fail. Default: none.
+    /// scenario, like a wall across the path). When exactly these checks
+    /// fail, the verdict is `EXPECTED_FAIL`, a run that does what its world
+    /// expects; when none does, `UNEXPECTED_PASS`. Default: none.
     #[serde(default)]
     pub expected_failures: Vec<String>,
 }

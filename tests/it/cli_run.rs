@@ -11,7 +11,7 @@ fn itersteer(args: &[&str]) -> std::process::Output {
 
 #[test]
 fn passing_world_exits_0_with_its_summary() {
-    let o = itersteer(&["run", "worlds/paper_example_1.toml"]);
+    let o = itersteer(&["run", "worlds/low_friction_curve.toml"]);
     assert_eq!(
         o.status.code(),
         Some(0),
@@ -36,11 +36,17 @@ fn passing_world_exits_0_with_its_summary() {
 
 #[test]
 fn failing_criterion_exits_3() {
-    let o = itersteer(&["run", "worlds/wall_across_path.toml", "--quiet"]);
+    let o = itersteer(&[
+        "run",
+        "worlds/low_friction_curve.toml",
+        "--set",
+        "criteria.max_cross_track_error=0.000001",
+        "--quiet",
+    ]);
     assert_eq!(o.status.code(), Some(3));
     assert_eq!(
         String::from_utf8(o.stdout).unwrap(),
-        "worlds/wall_across_path.toml: FAIL\n"
+        "worlds/low_friction_curve.toml (with --set criteria.max_cross_track_error=0.000001): FAIL\n"
     );
 }
 

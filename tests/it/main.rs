@@ -45,6 +45,7 @@ mod step_gap;
 mod supervisors;
 mod sweep;
 mod topp_bound;
+mod verdicts;
 mod windowed_legs;
 mod world_files;
 mod world_fuzz;

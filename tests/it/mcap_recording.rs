@@ -325,7 +325,7 @@ fn metadata_holds_seed_version_criteria_and_verdict() {
     assert_eq!(criteria, world.spec.criteria);
     let summary = metadata(&bytes, "summary");
     assert_eq!(summary["stopped"], "collision");
-    assert_eq!(summary["verdict"], "FAIL");
+    assert_eq!(summary["verdict"], "EXPECTED_FAIL");
     let json: serde_json::Value = serde_json::from_str(&summary["summary"]).unwrap();
     let no_collision = json["checks"]
         .as_array()

@@ -199,7 +199,7 @@ fn html_report_is_one_self_contained_page_with_summary_checks_and_figures() {
         assert!(!page.contains(forbidden), "{forbidden} in the page");
     }
     assert_eq!(page.matches("<svg").count(), 5);
-    assert!(page.contains("<td id=\"verdict\" class=\"fail\">FAIL</td>"));
+    assert!(page.contains("<td id=\"verdict\" class=\"pass\">EXPECTED_FAIL</td>"));
     assert!(page.contains("<th>stopped</th><td>collision at "));
     // One row per check of the summary metadata.
     let bytes = std::fs::read(&mcap).unwrap();

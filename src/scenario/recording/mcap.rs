@@ -7,7 +7,7 @@ use std::io::{Seek, Write};
 use super::{Event, Recorder, ReplanRecord, StepRecord};
 use crate::mtc::SearchStats;
 use crate::record::messages::{
-    EstimatorState, LimitCheck, LimitChecks, PlannerStats, PlannerTiming, RobotState,
+    EstimatorState, LimitCheck, LimitChecks, PlannerStats, PlannerTiming, ReplanKind, RobotState,
     TrackingErrors,
 };
 use crate::record::{LogLevel, McapWriter, Mirror, RecordError, RecordSettings, Topic};
@@ -284,7 +284,7 @@ fn planner_stats(t: f64, rp: &Replan, search: Option<&SearchStats>) -> PlannerSt
             slowdown,
             proposition1_holds,
         } => {
-            stats.outcome = "planned".into();
+            stats.outcome = ReplanKind::Planned.name().into();
             stats.slowdown = *slowdown;
             stats.kf_star = *kf_star as u32;
             stats.tf = *tf;
@@ -304,17 +304,17 @@ fn planner_stats(t: f64, rp: &Replan, search: Option<&SearchStats>) -> PlannerSt
             lp_solves,
             degradation,
         } => {
-            stats.outcome = "degraded".into();
+            stats.outcome = ReplanKind::Degraded.name().into();
             stats.kf_star = *kf_star as u32;
             stats.tf = *tf;
             stats.lp_solves = *lp_solves as u32;
             stats.given_up = degradation.constraint.name().into();
             stats.given_up_amount = degradation.amount;
         }
-        ReplanOutcome::FinalApproach => stats.outcome = "final_approach".into(),
-        ReplanOutcome::OnPlan => stats.outcome = "on_plan".into(),
+        ReplanOutcome::FinalApproach => stats.outcome = ReplanKind::FinalApproach.name().into(),
+        ReplanOutcome::OnPlan => stats.outcome = ReplanKind::OnPlan.name().into(),
         ReplanOutcome::Failed { error } => {
-            stats.outcome = "failed".into();
+            stats.outcome = ReplanKind::Failed.name().into();
             stats.error = error.to_string();
         }
     }
