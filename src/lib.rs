@@ -75,11 +75,14 @@
 //! ```
 
 pub mod estimate;
-pub mod mtc;
+/// The MTC planner, from the workspace's planner-only crate
+/// (`crates/mtc`, `itersteer-mtc`): no physics, no I/O, no clock.
+pub use itersteer_mtc as mtc;
 pub mod path;
 pub mod record;
 pub mod report;
 pub mod scenario;
 pub mod sim;
+pub mod stats;
 pub mod steer;
 pub mod world;

@@ -3,6 +3,7 @@
 //! code 1; clap's own usage errors exit with 2.
 
 mod check;
+mod compare;
 mod diff;
 mod falsify;
 mod inspect;
@@ -48,6 +49,10 @@ enum Command {
     /// Compare two recordings of the same world as a replanning-behaviour
     /// regression (exit 0 the same within tolerances, 3 not).
     Diff(diff::DiffArgs),
+    /// Compare two sweeps (or two variants of one) with statistics: did a
+    /// change make the robot worse? (exit 0 nothing regressed, 3 something
+    /// did).
+    Compare(compare::CompareArgs),
     /// Search a world's distributions for the parameters that break it,
     /// and shrink the failure to a minimal world (exit 3 when found).
     Falsify(falsify::FalsifyArgs),
@@ -64,6 +69,7 @@ pub fn main() -> ExitCode {
         Command::Merge(args) => sweep::merge(args),
         Command::Report(args) => report::run(args).map(|()| 0),
         Command::Diff(args) => diff::run(args),
+        Command::Compare(args) => compare::run(args),
         Command::Falsify(args) => falsify::run(args),
     };
     match result {

@@ -37,7 +37,7 @@ use foxglove::messages::{
 use foxglove::Encode;
 use thiserror::Error;
 
-pub use scene::{scene, OBSTACLE_HEIGHT, PATH_LINE_SPACING};
+pub use scene::{scene, SceneId, OBSTACLE_HEIGHT, PATH_LINE_SPACING};
 
 use crate::mtc::Trajectory;
 use crate::world::World;
@@ -204,6 +204,11 @@ impl Topic {
             Topic::Cloud(c) => c.name(),
             Topic::Signal(s) => s.name(),
         }
+    }
+
+    /// The topic of that channel name, if it is one of ours.
+    pub fn of_name(name: &str) -> Option<Topic> {
+        Topic::all().find(|t| t.name() == name)
     }
 
     /// The channel's message encoding.

@@ -9,6 +9,8 @@ use thiserror::Error;
 
 use super::inspect::{self, InspectError};
 use super::messages::ReplanKind;
+use super::scene::SceneId;
+use super::Topic;
 
 /// Why a recording could not be read.
 #[derive(Debug, Error)]
@@ -204,50 +206,60 @@ fn points(m: &DynamicMessage) -> Polygon {
 fn scene(update: &DynamicMessage) -> Scene {
     let mut scene = Scene::default();
     for e in list(update, "entities") {
-        let id = text(&e, "id");
-        if id.starts_with("obstacle/") {
-            for cube in list(&e, "cubes") {
-                let size = sub(&cube, "size");
-                let (l, w) = size.map_or((0.0, 0.0), |s| (f(&s, "x"), f(&s, "y")));
-                let centre = sub(&cube, "pose").map_or((0.0, 0.0, 0.0), |p| pose(&p));
-                scene.obstacles.push(rectangle(centre, l, w));
+        // Entities of another tool's, or of a newer version's, are skipped.
+        let Ok(id) = text(&e, "id").parse::<SceneId>() else {
+            continue;
+        };
+        match id {
+            SceneId::Obstacle(_) => {
+                for cube in list(&e, "cubes") {
+                    let size = sub(&cube, "size");
+                    let (l, w) = size.map_or((0.0, 0.0), |s| (f(&s, "x"), f(&s, "y")));
+                    let centre = sub(&cube, "pose").map_or((0.0, 0.0, 0.0), |p| pose(&p));
+                    scene.obstacles.push(rectangle(centre, l, w));
+                }
+                for cylinder in list(&e, "cylinders") {
+                    let r = sub(&cylinder, "size").map_or(0.0, |s| f(&s, "x") / 2.0);
+                    let (x, y, _) = sub(&cylinder, "pose").map_or((0.0, 0.0, 0.0), |p| pose(&p));
+                    scene.discs.push(([x, y], r));
+                }
             }
-            for cylinder in list(&e, "cylinders") {
-                let r = sub(&cylinder, "size").map_or(0.0, |s| f(&s, "x") / 2.0);
-                let (x, y, _) = sub(&cylinder, "pose").map_or((0.0, 0.0, 0.0), |p| pose(&p));
-                scene.discs.push(([x, y], r));
+            SceneId::FrictionZone(_) => {
+                let outline = list(&e, "lines").first().map(points).unwrap_or_default();
+                scene.zones.push((outline, first_text(&e)));
             }
-        } else if id.starts_with("friction_zone/") {
-            let outline = list(&e, "lines").first().map(points).unwrap_or_default();
-            let label = list(&e, "texts")
-                .first()
-                .map(|t| text(t, "text"))
-                .unwrap_or_default();
-            scene.zones.push((outline, label));
-        } else if id.starts_with("speed_zone/") {
-            let lines: Vec<Vec<[f64; 2]>> = list(&e, "lines").iter().map(points).collect();
-            let filled = !list(&e, "triangles").is_empty();
-            scene.speed_zones.push(SpeedZoneShape {
-                label: list(&e, "texts")
-                    .first()
-                    .map(|t| text(t, "text"))
-                    .unwrap_or_default(),
-                area: filled.then(|| lines.first().cloned().unwrap_or_default()),
-                bands: if filled { Vec::new() } else { lines },
-            });
-        } else if id == "path" {
-            scene.path = list(&e, "lines").first().map(points).unwrap_or_default();
-        } else if id == "goal" {
-            scene.goal = list(&e, "spheres")
-                .first()
-                .and_then(|s| sub(s, "pose"))
-                .map(|p| {
-                    let (x, y, _) = pose(&p);
-                    [x, y]
+            SceneId::SpeedZone(_) => {
+                let lines: Vec<Vec<[f64; 2]>> = list(&e, "lines").iter().map(points).collect();
+                let filled = !list(&e, "triangles").is_empty();
+                scene.speed_zones.push(SpeedZoneShape {
+                    label: first_text(&e),
+                    area: filled.then(|| lines.first().cloned().unwrap_or_default()),
+                    bands: if filled { Vec::new() } else { lines },
                 });
+            }
+            SceneId::Path => {
+                scene.path = list(&e, "lines").first().map(points).unwrap_or_default();
+            }
+            SceneId::Goal => {
+                scene.goal = list(&e, "spheres")
+                    .first()
+                    .and_then(|s| sub(s, "pose"))
+                    .map(|p| {
+                        let (x, y, _) = pose(&p);
+                        [x, y]
+                    });
+            }
         }
     }
     scene
+}
+
+/// The text of an entity's first text primitive, or "".
+fn first_text(e: &DynamicMessage) -> String {
+    list(e, "texts")
+        .first()
+        .map(|t| text(t, "text"))
+        .unwrap_or_default()
 }
 
 /// Reads a finished recording.
@@ -267,39 +279,41 @@ fn read_unguarded(bytes: &[u8]) -> Result<RunLog, ReadError> {
         mcap::MessageStream::new(bytes).map_err(|e| InspectError::Corrupt(e.to_string()))?;
     for message in stream {
         let message = message.map_err(|e| InspectError::Corrupt(e.to_string()))?;
-        let topic = message.channel.topic.as_str();
-        if !READ_TOPICS.contains(&topic) || (topic == "/scene" && seen_scene) {
+        let Some(topic) = Topic::of_name(&message.channel.topic) else {
+            continue;
+        };
+        if !READ_TOPICS.contains(&topic) || (topic == Topic::Scene && seen_scene) {
             continue;
         }
         let decode_error = |reason: String| ReadError::Decode {
-            topic: topic.to_string(),
+            topic: topic.name().to_string(),
             reason,
         };
         let descriptor = descriptor(&mut descriptors, &message.channel).map_err(decode_error)?;
         let m = DynamicMessage::decode(descriptor, message.data.as_ref())
             .map_err(|e| decode_error(e.to_string()))?;
-        seen_scene |= topic == "/scene";
+        seen_scene |= topic == Topic::Scene;
         add(&mut log, topic, message.log_time as f64 * 1e-9, &m);
     }
     if log.poses.is_empty() {
-        return Err(ReadError::Missing("/robot/pose"));
+        return Err(ReadError::Missing(Topic::RobotPose.name()));
     }
     if log.states.is_empty() {
-        return Err(ReadError::Missing("/state"));
+        return Err(ReadError::Missing(Topic::State.name()));
     }
     Ok(log)
 }
 
 /// The channels a [`RunLog`] is read from.
-const READ_TOPICS: [&str; 8] = [
-    "/scene",
-    "/robot/pose",
-    "/state",
-    "/limits",
-    "/tracking",
-    "/estimate",
-    "/planner/stats",
-    "/planner/timing",
+const READ_TOPICS: [Topic; 8] = [
+    Topic::Scene,
+    Topic::RobotPose,
+    Topic::State,
+    Topic::Limits,
+    Topic::Tracking,
+    Topic::Estimate,
+    Topic::PlannerStats,
+    Topic::PlannerTiming,
 ];
 
 /// The message descriptor of `channel`'s schema, decoded once per channel.
@@ -321,31 +335,31 @@ fn descriptor(
 }
 
 /// Adds the message `m` of `topic`, logged at `t` (s), to `log`.
-fn add(log: &mut RunLog, topic: &str, t: f64, m: &DynamicMessage) {
+fn add(log: &mut RunLog, topic: Topic, t: f64, m: &DynamicMessage) {
     match topic {
-        "/scene" => {
+        Topic::Scene => {
             log.scene = scene(m);
         }
-        "/robot/pose" => {
+        Topic::RobotPose => {
             let (x, y, _) = sub(m, "pose").map_or((0.0, 0.0, 0.0), |p| pose(&p));
             log.poses.push((t, x, y));
         }
-        "/state" => log.states.push(StateSample {
+        Topic::State => log.states.push(StateSample {
             t,
             v: [f(m, "v_measured"), f(m, "v_true"), f(m, "v_reference")],
             a: [f(m, "a_measured"), f(m, "a_true"), f(m, "a_reference")],
             j: [f(m, "j_measured"), f(m, "j_true"), f(m, "j_reference")],
         }),
-        "/limits" if log.limits == [0.0; 3] => {
+        Topic::Limits if log.limits == [0.0; 3] => {
             for (i, name) in ["velocity", "acceleration", "jerk"].iter().enumerate() {
                 log.limits[i] = sub(m, name).map_or(0.0, |l| f(&l, "limit"));
             }
         }
-        "/tracking" => {
+        Topic::Tracking => {
             log.tracking
                 .push((t, f(m, "cross_track"), f(m, "heading"), f(m, "along_track")))
         }
-        "/estimate" => log.estimates.push(EstimateSample {
+        Topic::Estimate => log.estimates.push(EstimateSample {
             t,
             error: [f(m, "error_s"), f(m, "error_v"), f(m, "error_a")],
             std: [f(m, "std_s"), f(m, "std_v"), f(m, "std_a")],
@@ -354,14 +368,14 @@ fn add(log: &mut RunLog, topic: &str, t: f64, m: &DynamicMessage) {
                 .filter(|&fix| fix)
                 .map(|_| f(m, "innovation_s")),
         }),
-        "/planner/stats" => log.replans.push(ReplanSample {
+        Topic::PlannerStats => log.replans.push(ReplanSample {
             t,
             outcome: text(m, "outcome").parse().ok(),
             kf_star: field(m, "kf_star").and_then(|v| v.as_u32()).unwrap_or(0),
             tf: f(m, "tf"),
             recovery: !text(m, "recovery").is_empty(),
         }),
-        "/planner/timing" => log.solve_times_ms.push(f(m, "solve_time_ms")),
+        Topic::PlannerTiming => log.solve_times_ms.push(f(m, "solve_time_ms")),
         _ => {}
     }
 }

@@ -55,11 +55,66 @@ const GOAL_COLOR: Color = Color {
     a: 0.8,
 };
 
-fn entity(id: String, metadata: &[(&str, String)]) -> SceneEntity {
+/// The id of a `/scene` entity: written here, read back by
+/// [`read`](super::read).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SceneId {
+    /// The `i`-th obstacle of the world file.
+    Obstacle(usize),
+    /// The `i`-th friction zone.
+    FrictionZone(usize),
+    /// The `i`-th speed zone.
+    SpeedZone(usize),
+    /// The path.
+    Path,
+    /// The goal.
+    Goal,
+}
+
+impl std::fmt::Display for SceneId {
+    /// `obstacle/3`, `friction_zone/0`, `speed_zone/1`, `path`, `goal`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SceneId::Obstacle(i) => write!(f, "obstacle/{i}"),
+            SceneId::FrictionZone(i) => write!(f, "friction_zone/{i}"),
+            SceneId::SpeedZone(i) => write!(f, "speed_zone/{i}"),
+            SceneId::Path => f.write_str("path"),
+            SceneId::Goal => f.write_str("goal"),
+        }
+    }
+}
+
+impl std::str::FromStr for SceneId {
+    type Err = String;
+
+    fn from_str(id: &str) -> Result<SceneId, String> {
+        let indexed = |prefix: &str| {
+            id.strip_prefix(prefix)
+                .and_then(|rest| rest.strip_prefix('/'))
+                .and_then(|i| i.parse().ok())
+        };
+        match id {
+            "path" => return Ok(SceneId::Path),
+            "goal" => return Ok(SceneId::Goal),
+            _ => {}
+        }
+        if let Some(i) = indexed("obstacle") {
+            Ok(SceneId::Obstacle(i))
+        } else if let Some(i) = indexed("friction_zone") {
+            Ok(SceneId::FrictionZone(i))
+        } else if let Some(i) = indexed("speed_zone") {
+            Ok(SceneId::SpeedZone(i))
+        } else {
+            Err(format!("{id:?} is not a scene entity of ours"))
+        }
+    }
+}
+
+fn entity(id: SceneId, metadata: &[(&str, String)]) -> SceneEntity {
     SceneEntity {
         timestamp: None,
         frame_id: "world".into(),
-        id,
+        id: id.to_string(),
         lifetime: None,
         frame_locked: false,
         metadata: metadata
@@ -137,7 +192,7 @@ pub fn scene(world: &World) -> SceneUpdate {
             ZONE_COLOR,
             format!("μ = {friction}"),
             entity(
-                format!("friction_zone/{i}"),
+                SceneId::FrictionZone(i),
                 &[("friction", friction.to_string())],
             ),
         ));
@@ -159,7 +214,7 @@ pub fn scene(world: &World) -> SceneUpdate {
             ..Default::default()
         }],
         ..entity(
-            "path".into(),
+            SceneId::Path,
             &[("length_m", format!("{:.3}", world.path.length()))],
         )
     });
@@ -174,7 +229,7 @@ pub fn scene(world: &World) -> SceneUpdate {
             }),
             color: Some(GOAL_COLOR),
         }],
-        ..entity("goal".into(), &[("s_m", format!("{:.3}", world.goal_s))])
+        ..entity(SceneId::Goal, &[("s_m", format!("{:.3}", world.goal_s))])
     });
     SceneUpdate {
         deletions: Vec::new(),
@@ -186,10 +241,7 @@ pub fn scene(world: &World) -> SceneUpdate {
 /// colliders' own geometry) as boxes and cylinders [`OBSTACLE_HEIGHT`] tall.
 fn obstacle_entity(i: usize, obstacle: &ObstacleSpec) -> SceneEntity {
     let z = OBSTACLE_HEIGHT / 2.0;
-    let mut e = entity(
-        format!("obstacle/{i}"),
-        &[("shape", obstacle.kind().into())],
-    );
+    let mut e = entity(SceneId::Obstacle(i), &[("shape", obstacle.kind().into())]);
     for solid in geometry::solids(obstacle) {
         match solid {
             Solid::Rectangle {
@@ -283,7 +335,7 @@ fn label_at(at: [f64; 2], text: String, color: Color) -> TextPrimitive {
 /// wide band along its stretch of the path; both labelled `≤ v_max m/s`.
 fn speed_zones(world: &World) -> impl Iterator<Item = SceneEntity> + '_ {
     world.spec.speed_zones.iter().enumerate().map(|(k, z)| {
-        let base = entity(format!("speed_zone/{k}"), &[("v_max", z.v_max.to_string())]);
+        let base = entity(SceneId::SpeedZone(k), &[("v_max", z.v_max.to_string())]);
         let label = format!("≤ {} m/s", z.v_max);
         if let Some(polygon) = &z.polygon {
             return filled_zone(polygon, SPEED_ZONE_COLOR, label, base);

@@ -292,7 +292,7 @@ pub fn space_of(world: &World) -> Result<Arc<Space>, FalsifyError> {
     if !expected.is_empty() {
         return Err(FalsifyError::ExpectsFailure {
             file: world.file.clone(),
-            expected: expected.join(", "),
+            expected: Check::list(expected),
         });
     }
     Ok(space)

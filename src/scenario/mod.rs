@@ -38,6 +38,7 @@
 //! ([`World::at_seed`]). [`falsify`] searches such a file's distributions
 //! for a failing world and shrinks it to a minimal one.
 
+pub mod compare;
 pub mod falsify;
 mod judge;
 pub mod recording;

@@ -17,8 +17,15 @@ use super::sweep::{CaseMetrics, CaseResult, Shard};
 use super::Verdict;
 use crate::world::Check;
 
-/// The JSON format's name and version.
-pub const FORMAT: &str = "itersteer.sweep/1";
+/// The JSON format's name and version. `/2` added the figures `compare`
+/// pairs (time over the no-jerk bound, time above each limit, degraded
+/// plans, replans, LP solves per replan), each run's world hash and
+/// whether its seed matters.
+pub const FORMAT: &str = "itersteer.sweep/2";
+
+/// The earlier formats this version still reads; their missing figures
+/// read as absent.
+pub const READS: [&str; 2] = ["itersteer.sweep/1", FORMAT];
 
 /// A sweep's (or a shard's) results.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -92,10 +99,14 @@ impl SweepResults {
                 file: file.to_string(),
                 reason: e.to_string(),
             })?;
-        if report.format != FORMAT {
+        if !READS.contains(&report.format.as_str()) {
             return Err(MergeError::NotAReport {
                 file: file.to_string(),
-                reason: format!("format is \"{}\", not \"{FORMAT}\"", report.format),
+                reason: format!(
+                    "format is \"{}\", not one of \"{}\"",
+                    report.format,
+                    READS.join("\", \"")
+                ),
             });
         }
         Ok(report)

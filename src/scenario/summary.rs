@@ -148,14 +148,14 @@ pub fn nees2(covariance: [[f64; 3]; 3], ds: f64, dv: f64) -> f64 {
 /// The checks of a run as they are made, each marked optional when the
 /// criteria say so.
 struct Checks<'a> {
-    optional: &'a [String],
+    optional: &'a [Check],
     list: Vec<CheckResult>,
 }
 
 impl Checks<'_> {
     /// A check that holds when its `margin` is `≥ 0`.
     fn add(&mut self, name: Check, expected: String, actual: String, margin: f64) {
-        let optional = self.optional.iter().any(|o| o == name.name());
+        let optional = self.optional.contains(&name);
         self.list.push(CheckResult {
             name,
             expected,
@@ -694,11 +694,7 @@ impl RunSummary {
             .filter(|c| !c.passed && !c.optional)
             .map(|c| c.name)
             .collect();
-        let mut expected: Vec<Check> = c
-            .expected_failures
-            .iter()
-            .filter_map(|name| name.parse().ok())
-            .collect();
+        let mut expected = c.expected_failures.clone();
         expected.sort();
         let mut failed = self.failed_checks.clone();
         failed.sort();

@@ -306,6 +306,29 @@ pub struct CaseMetrics {
     /// ([`RunSummary::margin`]).
     #[serde(default)]
     pub margin: f64,
+    /// Time to the end over the no-jerk bound (1 = as fast as any profile
+    /// within the speed caps and the acceleration limits could be).
+    /// `None` in an `itersteer.sweep/1` report, as are the figures below.
+    #[serde(default)]
+    pub time_over_no_jerk_bound: Option<f64>,
+    /// Share of the run with the true `|v|` above its bare limit.
+    #[serde(default)]
+    pub v_time_above: Option<f64>,
+    /// Share of the run with the true `|a|` above its bare limit.
+    #[serde(default)]
+    pub a_time_above: Option<f64>,
+    /// Share of the run with the true `|j|` above its bare limit.
+    #[serde(default)]
+    pub j_time_above: Option<f64>,
+    /// Least-violation plans.
+    #[serde(default)]
+    pub degraded_plans: Option<u32>,
+    /// Replans.
+    #[serde(default)]
+    pub replans: Option<u32>,
+    /// Mean LP solves per replan.
+    #[serde(default)]
+    pub lp_solves_per_replan: Option<f64>,
 }
 
 impl CaseMetrics {
@@ -321,6 +344,13 @@ impl CaseMetrics {
             planner_failures: s.planner_failures,
             time_over_first_plan: s.first_plan_tf.map_or(0.0, |tf| s.duration / tf),
             margin: s.margin(),
+            time_over_no_jerk_bound: (s.no_jerk_bound > 0.0).then(|| s.duration / s.no_jerk_bound),
+            v_time_above: Some(s.velocity.share_above),
+            a_time_above: Some(s.acceleration.share_above),
+            j_time_above: Some(s.jerk.share_above),
+            degraded_plans: Some(s.degraded_plans),
+            replans: Some(s.replans),
+            lp_solves_per_replan: Some(s.lp_solves_mean),
         }
     }
 
@@ -337,7 +367,30 @@ impl CaseMetrics {
             planner_failures: self.planner_failures.max(other.planner_failures),
             time_over_first_plan: self.time_over_first_plan.max(other.time_over_first_plan),
             margin: self.margin.min(other.margin),
+            time_over_no_jerk_bound: worse(
+                self.time_over_no_jerk_bound,
+                other.time_over_no_jerk_bound,
+                f64::max,
+            ),
+            v_time_above: worse(self.v_time_above, other.v_time_above, f64::max),
+            a_time_above: worse(self.a_time_above, other.a_time_above, f64::max),
+            j_time_above: worse(self.j_time_above, other.j_time_above, f64::max),
+            degraded_plans: worse(self.degraded_plans, other.degraded_plans, u32::max),
+            replans: worse(self.replans, other.replans, u32::max),
+            lp_solves_per_replan: worse(
+                self.lp_solves_per_replan,
+                other.lp_solves_per_replan,
+                f64::max,
+            ),
         }
+    }
+}
+
+/// The worse of two optional figures by `pick`; either one alone.
+fn worse<T: Copy>(a: Option<T>, b: Option<T>, pick: fn(T, T) -> T) -> Option<T> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some(pick(a, b)),
+        (a, b) => a.or(b),
     }
 }
 
@@ -373,6 +426,15 @@ pub struct CaseResult {
     /// The values its seed drew for the world's distributions.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub parameters: Vec<crate::world::Sampled>,
+    /// SHA-256 of the world's text, `--set` overrides applied, in hex: two
+    /// sweeps of a changed world file pair their runs and say so. `None`
+    /// in an `itersteer.sweep/1` report.
+    #[serde(default)]
+    pub world_sha256: Option<String>,
+    /// Whether the seed changes the run ([`World::is_seeded`]); `None` in
+    /// an `itersteer.sweep/1` report.
+    #[serde(default)]
+    pub seeded: Option<bool>,
 }
 
 impl CaseResult {
@@ -392,8 +454,19 @@ impl CaseResult {
             error: None,
             mcap: None,
             parameters: world.sampled.clone(),
+            world_sha256: Some(sha256_hex(&world.source)),
+            seeded: Some(world.is_seeded()),
         }
     }
+}
+
+/// SHA-256 of `text`, in lower-case hex.
+pub fn sha256_hex(text: &str) -> String {
+    use sha2::{Digest, Sha256};
+    Sha256::digest(text.as_bytes())
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
 }
 
 /// Runs one case; with a recording policy other than `None`, into
@@ -405,6 +478,8 @@ pub fn run_case(
     out_dir: &Path,
     stop: &dyn Fn() -> bool,
 ) -> CaseResult {
+    // The variant's file, not the world its seed drew.
+    let (world_sha256, seeded) = (sha256_hex(&world.source), world.is_seeded());
     let drawn = match world.at_seed(case.seed) {
         Ok(w) => w,
         Err(e) => {
@@ -443,6 +518,8 @@ pub fn run_case(
         .map_err(|e| e.to_string()),
     };
     let mut r = CaseResult::blank(case, world);
+    r.world_sha256 = Some(world_sha256);
+    r.seeded = Some(seeded);
     match result {
         Ok(s) => {
             r.verdict = s.verdict();

@@ -226,8 +226,18 @@ impl World {
 
     /// Parses and validates a world without distributions.
     pub(crate) fn parse_concrete(text: &str, file: &str) -> Result<World, WorldError> {
-        let spec: WorldSpec = toml::from_str(text).map_err(|e| syntax_error(text, file, &e))?;
+        let spec: WorldSpec = toml::from_str(text).map_err(|e| {
+            validate::check_names(text, file)
+                .err()
+                .unwrap_or_else(|| syntax_error(text, file, &e))
+        })?;
         validate::validate(spec, text, file)
+    }
+
+    /// Whether the seed changes the run: the file has distributions, or its
+    /// sensors draw noise. Without, every seed gives the same run.
+    pub fn is_seeded(&self) -> bool {
+        self.space.is_some() || self.spec.sensors().is_some_and(SensorSpec::is_noisy)
     }
 
     /// This world as `seed` draws it: itself for a file without

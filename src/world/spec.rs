@@ -58,6 +58,22 @@ impl WorldSpec {
     }
 }
 
+impl SensorSpec {
+    /// Whether a reading draws noise: the seed then changes the run.
+    pub fn is_noisy(&self) -> bool {
+        [
+            self.position_std,
+            self.heading_std,
+            self.velocity_std,
+            self.acceleration_std,
+            self.gyro_std,
+            self.acceleration_bias_walk,
+        ]
+        .iter()
+        .any(|&std| std > 0.0)
+    }
+}
+
 /// A part of the route with its own speed limit, `v ≤ v_max` there. It is
 /// given either as a stretch of arc length, `s_start ≤ s ≤ s_end` (m from
 /// the path's first waypoint, laps counted on a closed path), or as a
@@ -635,13 +651,13 @@ pub struct CriteriaSpec {
     /// Names of checks that are reported but do not decide the verdict.
     /// Default: none.
     #[serde(default)]
-    pub optional: Vec<String>,
+    pub optional: Vec<Check>,
     /// Names of the checks this world is meant to fail (a negative
     /// scenario, like a wall across the path). When exactly these checks
     /// fail, the verdict is `EXPECTED_FAIL`, a run that does what its world
     /// expects; when none does, `UNEXPECTED_PASS`. Default: none.
     #[serde(default)]
-    pub expected_failures: Vec<String>,
+    pub expected_failures: Vec<Check>,
 }
 
 /// A check of a run against the world's `[criteria]`. Its name

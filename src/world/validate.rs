@@ -533,20 +533,32 @@ fn criteria(c: &Checker, spec: &WorldSpec) -> Result<(), WorldError> {
             ));
         }
     }
-    let named = cr
-        .optional
-        .iter()
-        .enumerate()
-        .map(|(i, n)| (format!("criteria.optional[{i}]"), n))
-        .chain(
-            cr.expected_failures
-                .iter()
-                .enumerate()
-                .map(|(i, n)| (format!("criteria.expected_failures[{i}]"), n)),
-        );
-    for (field, name) in named {
-        if let Err(reason) = name.parse::<Check>() {
-            return Err(c.error(&field, format!("\"{name}\""), reason));
+    Ok(())
+}
+
+/// Why a world file's check names do not deserialize, in the manner of
+/// the other invalid fields (`criteria.optional[1] = "x": is not a
+/// check; …`), or `Ok` when they are all checks. For the error of a file
+/// that did not deserialize: serde's own message names neither the field
+/// nor the list of checks.
+pub(super) fn check_names(text: &str, file: &str) -> Result<(), WorldError> {
+    let c = Checker::new(text, file);
+    let Ok(root) = text.parse::<toml::Table>() else {
+        return Ok(());
+    };
+    let Some(criteria) = root.get("criteria").and_then(|v| v.as_table()) else {
+        return Ok(());
+    };
+    for key in ["optional", "expected_failures"] {
+        let Some(names) = criteria.get(key).and_then(|v| v.as_array()) else {
+            continue;
+        };
+        for (i, name) in names.iter().enumerate() {
+            let Some(name) = name.as_str() else { continue };
+            if let Err(reason) = name.parse::<Check>() {
+                let field = format!("criteria.{key}[{i}]");
+                return Err(c.error(&field, format!("\"{name}\""), reason));
+            }
         }
     }
     Ok(())

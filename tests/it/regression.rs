@@ -58,7 +58,7 @@ fn every_shipped_world_does_what_it_documents() {
             assert_eq!(r.verdict, Verdict::ExpectedFail, "{}", r.case.id);
             assert_eq!(
                 Check::list(&r.failed_checks),
-                expected.join(", "),
+                Check::list(expected),
                 "{}",
                 r.case.id
             );

@@ -1,7 +1,7 @@
 //! `--set FIELD=VALUE` on a world: any field by its dotted path, applied to
 //! the document and then validated like the file.
 
-use itersteer::world::{Override, World};
+use itersteer::world::{Check, Override, World};
 
 const BASE: &str = include_str!("../fixtures/base_world.toml");
 
@@ -28,7 +28,7 @@ fn override_sets_fields_tables_inline_tables_and_array_elements() {
     }
     assert_eq!(w.spec.path.waypoints[1], [2.0, 0.5]);
     assert_eq!(w.spec.criteria.max_recoveries, Some(4));
-    assert_eq!(w.spec.criteria.optional, ["jerk_limit"]);
+    assert_eq!(w.spec.criteria.optional, [Check::JerkLimit]);
     assert_eq!(w.spec.name, "renamed");
     assert_eq!(
         w.file,

@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! The MTC minimum-time velocity planner (Lini, Consolini, Piazzi 2009).
 //!
 //! Along a fixed path, find the jerk sequence, held constant over periods of
@@ -8,10 +9,11 @@
 //! constructed, verified jerk sequence ([`certificate`]) where one is found,
 //! else decided by a linear-programming feasibility test ([`lp`]).
 //!
-//! The module is pure: no physics, no I/O, no clock. Callers time it.
+//! The crate is pure: no physics, no I/O, no clock. Callers time it.
+//! itersteer re-exports it as `itersteer::mtc`.
 //!
 //! ```
-//! use itersteer::mtc::{plan, paper_example, PlannerSettings};
+//! use itersteer_mtc::{plan, paper_example, PlannerSettings};
 //! let request = paper_example(1, 0.01).unwrap();
 //! let plan = plan(&request, &PlannerSettings::default()).unwrap();
 //! assert_eq!(plan.kf_star, 538);

@@ -22,7 +22,7 @@ pub enum Formulation {
 #[serde(rename_all = "lowercase")]
 pub enum Method {
     /// A feasibility certificate first
-    /// ([`certificate`](crate::mtc::certificate)), the LP only where the
+    /// ([`certificate`](crate::certificate)), the LP only where the
     /// certificate finds nothing. Same `kf*` as [`Method::Lp`]; a plan that
     /// a certificate decides has a clean bang–zero–bang jerk.
     #[default]
@@ -41,7 +41,7 @@ pub enum RecoveryPolicy {
     /// excess over each limit.
     #[default]
     BrakeToLimits,
-    /// Refuse with [`PlanError::StartOutsideLimits`](crate::mtc::PlanError).
+    /// Refuse with [`PlanError::StartOutsideLimits`](crate::PlanError).
     Reject,
 }
 
@@ -90,7 +90,7 @@ pub struct PlannerSettings {
     /// proven minimum: with `n > 0` the certified search first tries
     /// certificates at `lb, …, lb + n` (`lb` the lower bound) and returns
     /// the first one found without proving the horizons below it
-    /// infeasible ([`Minimality::WithinGap`](crate::mtc::Minimality)).
+    /// infeasible ([`Minimality::WithinGap`](crate::Minimality)).
     /// The plan then lasts at most `n Ts` longer than the minimum; in
     /// exchange the LP that would prove `kf* − 1` infeasible (on a long
     /// cruise the bound is a step short) is not solved. Default 0: `kf*`

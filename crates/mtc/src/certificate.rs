@@ -389,7 +389,7 @@ impl<'a> Walker<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mtc::paper_example;
+    use crate::paper_example;
 
     fn problem_of(example: u8, ts: f64) -> SampledProblem {
         let r = paper_example(example, ts).unwrap();

@@ -1,0 +1,60 @@
+"""scipy's answers for tests/it/stats_scipy.rs: reads a JSON list of
+problems on stdin, writes a JSON list of answers on stdout.
+
+Each problem is {"kind": ..., ...}:
+- "wilcoxon": d -> {"statistic", "p"} of scipy.stats.wilcoxon(d)
+- "mannwhitneyu": x, y -> {"statistic", "p"} of scipy.stats.mannwhitneyu(x, y)
+- "binomtest": k, n -> {"p"} of scipy.stats.binomtest(k, n) (p = 1/2)
+- "fisher": table -> {"p"} of scipy.stats.fisher_exact(table)
+- "wilson": k, n, alpha -> {"lo", "hi"} of binomtest(k, n).proportion_ci
+- "wilcoxon_at": d, thetas -> {"p": [...]}, wilcoxon(d - theta) per theta
+- "mannwhitneyu_at": x, y, thetas -> {"p": [...]}, mannwhitneyu(y - theta, x)
+- "holm": p -> {"p": [...]}, Holm's adjustment computed here
+"""
+import json
+import sys
+
+import numpy as np
+from scipy import stats
+
+
+def holm(p):
+    p = np.asarray(p, dtype=float)
+    m = len(p)
+    order = np.argsort(p, kind="stable")
+    out = np.empty(m)
+    running = 0.0
+    for rank, i in enumerate(order):
+        running = max(running, min(1.0, (m - rank) * p[i]))
+        out[i] = running
+    return out.tolist()
+
+
+def answer(q):
+    kind = q["kind"]
+    if kind == "wilcoxon":
+        r = stats.wilcoxon(np.asarray(q["d"]))
+        return {"statistic": float(r.statistic), "p": float(r.pvalue)}
+    if kind == "mannwhitneyu":
+        r = stats.mannwhitneyu(np.asarray(q["x"]), np.asarray(q["y"]))
+        return {"statistic": float(r.statistic), "p": float(r.pvalue)}
+    if kind == "binomtest":
+        return {"p": float(stats.binomtest(q["k"], q["n"]).pvalue)}
+    if kind == "fisher":
+        return {"p": float(stats.fisher_exact(q["table"]).pvalue)}
+    if kind == "wilson":
+        ci = stats.binomtest(q["k"], q["n"]).proportion_ci(
+            confidence_level=1 - q["alpha"], method="wilson")
+        return {"lo": float(ci.low), "hi": float(ci.high)}
+    if kind == "wilcoxon_at":
+        d = np.asarray(q["d"])
+        return {"p": [float(stats.wilcoxon(d - t).pvalue) for t in q["thetas"]]}
+    if kind == "mannwhitneyu_at":
+        x, y = np.asarray(q["x"]), np.asarray(q["y"])
+        return {"p": [float(stats.mannwhitneyu(y - t, x).pvalue) for t in q["thetas"]]}
+    if kind == "holm":
+        return {"p": holm(q["p"])}
+    raise ValueError(kind)
+
+
+json.dump([answer(q) for q in json.load(sys.stdin)], sys.stdout)
