@@ -55,28 +55,7 @@ fn text(world: &World, s: &WorldSummary) -> String {
         l.v_min, l.v_max, l.a_min, l.a_max, l.j_max
     );
     let _ = writeln!(out, "  wheel speed cap    {:.3} m/s", s.wheel_speed_cap);
-    if s.speed_caps.is_empty() {
-        let _ = writeln!(
-            out,
-            "  lateral cap        none below v_max (a_lat_max {:.3} m/s²)",
-            s.a_lat_max
-        );
-    } else {
-        for c in &s.speed_caps {
-            let _ = writeln!(
-                out,
-                "  lateral cap        {:.3} m/s on s = {:.2} .. {:.2} m (a_lat_max {:.3} m/s²)",
-                c.v_cap, c.s_start, c.s_end, s.a_lat_max
-            );
-        }
-    }
-    for z in &s.speed_zones {
-        let _ = writeln!(
-            out,
-            "  speed zone         {:.3} m/s on s = {:.2} .. {:.2} m (speed_zones[{}])",
-            z.v_max, z.s_start, z.s_end, z.zone
-        );
-    }
+    cap_lines(&mut out, s);
     match s.min_clearance {
         Some((d, at, k)) => {
             let _ = writeln!(
@@ -112,6 +91,32 @@ fn text(world: &World, s: &WorldSummary) -> String {
         let _ = writeln!(out, "  warning            {w}");
     }
     out
+}
+
+/// The lateral speed caps and the speed zones, a line each.
+fn cap_lines(out: &mut String, s: &WorldSummary) {
+    if s.speed_caps.is_empty() {
+        let _ = writeln!(
+            out,
+            "  lateral cap        none below v_max (a_lat_max {:.3} m/s²)",
+            s.a_lat_max
+        );
+    } else {
+        for c in &s.speed_caps {
+            let _ = writeln!(
+                out,
+                "  lateral cap        {:.3} m/s on s = {:.2} .. {:.2} m (a_lat_max {:.3} m/s²)",
+                c.v_cap, c.s_start, c.s_end, s.a_lat_max
+            );
+        }
+    }
+    for z in &s.speed_zones {
+        let _ = writeln!(
+            out,
+            "  speed zone         {:.3} m/s on s = {:.2} .. {:.2} m (speed_zones[{}])",
+            z.v_max, z.s_start, z.s_end, z.zone
+        );
+    }
 }
 
 pub fn run(args: CheckArgs) -> Result<()> {

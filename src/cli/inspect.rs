@@ -70,40 +70,7 @@ pub fn text(file: &str, i: &Inspection) -> String {
         yes(i.message_indexes),
         yes(i.summary_section)
     );
-    let width = i
-        .channels
-        .iter()
-        .map(|c| c.topic.len())
-        .max()
-        .unwrap_or(5)
-        .max(5);
-    let schema_width = i
-        .channels
-        .iter()
-        .map(|c| c.schema.len())
-        .max()
-        .unwrap_or(6)
-        .max(6);
-    let _ = writeln!(
-        out,
-        "  {:<width$}  {:<schema_width$}  {:>9}  {:>9}",
-        "topic", "schema", "messages", "rate Hz"
-    );
-    for c in &i.channels {
-        let rate = c.rate_hz.map_or("-".into(), |r| format!("{r:.2}"));
-        let _ = writeln!(
-            out,
-            "  {:<width$}  {:<schema_width$}  {:>9}  {:>9}",
-            c.topic, c.schema, c.messages, rate
-        );
-    }
-    for a in &i.attachments {
-        let _ = writeln!(
-            out,
-            "  attachment {} ({}, {} bytes)",
-            a.name, a.media_type, a.bytes
-        );
-    }
+    channel_table(&mut out, i);
     if let Some(run) = i.metadata.get("run") {
         let get = |k: &str| run.get(k).map_or("?", String::as_str);
         let _ = writeln!(
@@ -140,6 +107,45 @@ pub fn text(file: &str, i: &Inspection) -> String {
         }
     }
     out
+}
+
+/// The channels, with their schemas, counts and rates, and the
+/// attachments.
+fn channel_table(out: &mut String, i: &Inspection) {
+    let topic_width = i
+        .channels
+        .iter()
+        .map(|c| c.topic.len())
+        .max()
+        .unwrap_or(5)
+        .max(5);
+    let schema_width = i
+        .channels
+        .iter()
+        .map(|c| c.schema.len())
+        .max()
+        .unwrap_or(6)
+        .max(6);
+    let _ = writeln!(
+        out,
+        "  {:<topic_width$}  {:<schema_width$}  {:>9}  {:>9}",
+        "topic", "schema", "messages", "rate Hz"
+    );
+    for c in &i.channels {
+        let rate = c.rate_hz.map_or("-".into(), |r| format!("{r:.2}"));
+        let _ = writeln!(
+            out,
+            "  {:<topic_width$}  {:<schema_width$}  {:>9}  {:>9}",
+            c.topic, c.schema, c.messages, rate
+        );
+    }
+    for a in &i.attachments {
+        let _ = writeln!(
+            out,
+            "  attachment {} ({}, {} bytes)",
+            a.name, a.media_type, a.bytes
+        );
+    }
 }
 
 pub fn run(args: InspectArgs) -> Result<()> {

@@ -250,6 +250,76 @@ impl Topic {
 pub fn topics(world: &World, settings: &RecordSettings) -> Vec<Topic> {
     channel_topics(&native::scene_clouds(&scene(world)), settings)
 }
+/// The world file as an attachment, then the `run` metadata: what a
+/// reader needs to know before the first message.
+fn write_header<W: Write + Seek>(
+    writer: &mut mcap::Writer<W>,
+    world: &World,
+    seed: u64,
+    settings: &RecordSettings,
+) -> Result<(), RecordError> {
+    writer.attach(&mcap::Attachment {
+        log_time: 0,
+        create_time: 0,
+        name: world.file.clone(),
+        media_type: "application/toml".into(),
+        data: std::borrow::Cow::Borrowed(world.source.as_bytes()),
+    })?;
+    let spec = &world.spec;
+    let mut meta: BTreeMap<String, String> = [
+        ("world", spec.name.clone()),
+        ("world_file", world.file.clone()),
+        ("seed", seed.to_string()),
+        ("itersteer_version", env!("CARGO_PKG_VERSION").to_string()),
+        ("layout_version", LAYOUT_VERSION.to_string()),
+        (
+            "time",
+            "simulated; ns from the start of the run (epoch 0)".to_string(),
+        ),
+        ("physics_dt_s", spec.sim.dt.to_string()),
+        ("sample_period_s", settings.sample_period.to_string()),
+        ("scene_period_s", settings.scene_period.to_string()),
+        ("solve_times", settings.solve_times.to_string()),
+        ("criteria", json(&spec.criteria)),
+        ("limits", json(&spec.limits)),
+        ("goal", json(&spec.goal)),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect();
+    if !world.sampled.is_empty() {
+        // The values the seed drew for the file's distributions.
+        meta.insert("drawn".into(), json(&world.sampled));
+    }
+    writer.write_metadata(&mcap::records::Metadata {
+        name: "run".into(),
+        metadata: meta,
+    })?;
+    Ok(())
+}
+
+/// Registers the schema and channel of every topic the recording writes.
+fn add_channels<W: Write + Seek>(
+    writer: &mut mcap::Writer<W>,
+    statics: &[(Cloud, Vec<[f64; 2]>)],
+    settings: &RecordSettings,
+) -> Result<BTreeMap<Topic, Channel>, RecordError> {
+    let mut channels = BTreeMap::new();
+    for topic in channel_topics(statics, settings) {
+        let schema = topic.schema().ok_or(RecordError::NoSchema {
+            topic: topic.name(),
+        })?;
+        let schema_id = writer.add_schema(&schema.name, &schema.encoding, &schema.data)?;
+        let id = writer.add_channel(
+            schema_id,
+            topic.name(),
+            topic.message_encoding(),
+            &BTreeMap::new(),
+        )?;
+        channels.insert(topic, Channel { id, sequence: 0 });
+    }
+    Ok(channels)
+}
 
 /// [`topics`], given the scene's clouds.
 fn channel_topics(clouds: &[(Cloud, Vec<[f64; 2]>)], settings: &RecordSettings) -> Vec<Topic> {
@@ -393,61 +463,12 @@ impl<W: Write + Seek> McapWriter<W> {
             .chunk_size(Some(4 << 20))
             .compression_threads(0)
             .create(sink)?;
-        writer.attach(&mcap::Attachment {
-            log_time: 0,
-            create_time: 0,
-            name: world.file.clone(),
-            media_type: "application/toml".into(),
-            data: std::borrow::Cow::Borrowed(world.source.as_bytes()),
-        })?;
-        let spec = &world.spec;
-        let mut meta: BTreeMap<String, String> = [
-            ("world", spec.name.clone()),
-            ("world_file", world.file.clone()),
-            ("seed", seed.to_string()),
-            ("itersteer_version", env!("CARGO_PKG_VERSION").to_string()),
-            ("layout_version", LAYOUT_VERSION.to_string()),
-            (
-                "time",
-                "simulated; ns from the start of the run (epoch 0)".to_string(),
-            ),
-            ("physics_dt_s", spec.sim.dt.to_string()),
-            ("sample_period_s", settings.sample_period.to_string()),
-            ("scene_period_s", settings.scene_period.to_string()),
-            ("solve_times", settings.solve_times.to_string()),
-            ("criteria", json(&spec.criteria)),
-            ("limits", json(&spec.limits)),
-            ("goal", json(&spec.goal)),
-        ]
-        .into_iter()
-        .map(|(k, v)| (k.to_string(), v))
-        .collect();
-        if !world.sampled.is_empty() {
-            // The values the seed drew for the file's distributions.
-            meta.insert("drawn".into(), json(&world.sampled));
-        }
-        writer.write_metadata(&mcap::records::Metadata {
-            name: "run".into(),
-            metadata: meta,
-        })?;
+        write_header(&mut writer, world, seed, &settings)?;
         // Channels after the attachment and metadata, so that their records
         // share the first chunk with the first messages.
         let scene = scene(world);
         let mut statics = native::scene_clouds(&scene);
-        let mut channels = BTreeMap::new();
-        for topic in channel_topics(&statics, &settings) {
-            let schema = topic.schema().ok_or(RecordError::NoSchema {
-                topic: topic.name(),
-            })?;
-            let schema_id = writer.add_schema(&schema.name, &schema.encoding, &schema.data)?;
-            let id = writer.add_channel(
-                schema_id,
-                topic.name(),
-                topic.message_encoding(),
-                &BTreeMap::new(),
-            )?;
-            channels.insert(topic, Channel { id, sequence: 0 });
-        }
+        let channels = add_channels(&mut writer, &statics, &settings)?;
         let path_poses = world
             .path
             .samples(PATH_POSE_SPACING)

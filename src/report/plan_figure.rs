@@ -202,26 +202,7 @@ impl PlanFigure<'_> {
             .legend(|(x, y)| {
                 PathElement::new(vec![(x, y), (x + 20, y)], ACCELERATION.stroke_width(2))
             });
-        for (value, color, name) in [
-            (l.j_max, JERK, "±j_max"),
-            (-l.j_max, JERK, ""),
-            (l.a_max, ACCELERATION, "a_max, a_min"),
-            (l.a_min, ACCELERATION, ""),
-        ] {
-            let s = chart
-                .draw_series(DashedLineSeries::new(
-                    [(0.0, value), (t_end, value)],
-                    8,
-                    5,
-                    color.stroke_width(1),
-                ))
-                .map_err(e)?;
-            if !name.is_empty() {
-                s.label(name).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(1))
-                });
-            }
-        }
+        limit_lines(&mut chart, &l, t_end)?;
         chart
             .configure_series_labels()
             .position(upper_legend)
@@ -374,6 +355,40 @@ impl PlanFigure<'_> {
         }
         Ok(())
     }
+}
+
+/// The upper panel's dashed limits: `±j_max` and `a_max, a_min`, each pair
+/// under one legend entry.
+fn limit_lines<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    l: &Limits,
+    t_end: f64,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    for (value, color, name) in [
+        (l.j_max, JERK, "±j_max"),
+        (-l.j_max, JERK, ""),
+        (l.a_max, ACCELERATION, "a_max, a_min"),
+        (l.a_min, ACCELERATION, ""),
+    ] {
+        let s = chart
+            .draw_series(DashedLineSeries::new(
+                [(0.0, value), (t_end, value)],
+                8,
+                5,
+                color.stroke_width(1),
+            ))
+            .map_err(e)?;
+        if !name.is_empty() {
+            s.label(name).legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(1))
+            });
+        }
+    }
+    Ok(())
 }
 
 /// A chart on plain `f64` axes.

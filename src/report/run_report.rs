@@ -445,20 +445,7 @@ impl Profiles<'_> {
                         PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
                     });
             }
-            for (value, label) in [(limit, format!("±{name} limit")), (-limit, String::new())] {
-                let s = chart
-                    .draw_series(DashedLineSeries::new(
-                        [(t.start, value), (t.end, value)],
-                        8,
-                        5,
-                        LIMIT.stroke_width(1),
-                    ))
-                    .map_err(err)?;
-                if !label.is_empty() {
-                    s.label(label)
-                        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], LIMIT));
-                }
-            }
+            limit_band(&mut chart, name, limit, &t)?;
             let corner = quiet_corner(log.states.iter().flat_map(|s| {
                 [1, 2].map(|k| {
                     (
@@ -471,6 +458,30 @@ impl Profiles<'_> {
         }
         Ok(())
     }
+}
+
+/// `±limit` as dashed lines under one legend entry.
+fn limit_band<'a, DB: DrawingBackend + 'a>(
+    chart: &mut TimeChart<'a, DB>,
+    name: &str,
+    limit: f64,
+    t: &std::ops::Range<f64>,
+) -> Result<(), FigureError> {
+    for (value, label) in [(limit, format!("±{name} limit")), (-limit, String::new())] {
+        let s = chart
+            .draw_series(DashedLineSeries::new(
+                [(t.start, value), (t.end, value)],
+                8,
+                5,
+                LIMIT.stroke_width(1),
+            ))
+            .map_err(err)?;
+        if !label.is_empty() {
+            s.label(label)
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], LIMIT));
+        }
+    }
+    Ok(())
 }
 
 /// Cross-track, heading and along-track errors over time.

@@ -29,7 +29,9 @@
 //! - [`continuous`] — the continuous-time minimum time (first guess, oracle)
 //!   and profiles of a prescribed duration (certificates);
 //! - [`outside_limits`] — Proposition 1 and the recovery of states outside the limits;
-//! - [`planner`] — the search and the result ([`Plan`]);
+//! - [`planner`] — the bounds, the first guess and the result ([`Plan`]);
+//!   beside it `validate` (the refusals), `search` (the prober and the
+//!   bracket) and `least_violation` (the plan that gives up least);
 //! - [`road`] — plans under a speed cap that varies along the path ([`RoadPlan`]);
 //! - [`windowed`] — a leg under a cap that varies within it (a sequential LP);
 //! - [`trajectory`] — the output motion and its exact evaluation;
@@ -40,12 +42,15 @@ pub mod continuous;
 pub mod dynamics;
 pub mod error;
 pub mod input;
+mod least_violation;
 pub mod lp;
 pub mod outside_limits;
 pub mod planner;
 pub mod road;
+mod search;
 pub mod settings;
 pub mod trajectory;
+mod validate;
 pub mod windowed;
 
 pub use error::PlanError;

@@ -199,30 +199,8 @@ pub fn test_horizon(
     max_iterations: u32,
 ) -> Result<(Feasibility, LpProbe), PlanError> {
     if kf == 0 {
-        let violation = terminal_error(problem.start, problem.goal);
-        let verdict = if violation <= tolerance {
-            Feasibility::Feasible {
-                jerk: Vec::new(),
-                violation,
-            }
-        } else {
-            Feasibility::Infeasible {
-                violation,
-                jerk: Vec::new(),
-            }
-        };
-        let probe = LpProbe {
-            kf,
-            by: Proof::Lp,
-            feasible: verdict.is_feasible(),
-            violation,
-            iterations: 0,
-            status: LpStatus::NotSolved,
-            retried: false,
-        };
-        return Ok((verdict, probe));
+        return Ok(empty_horizon(problem, tolerance));
     }
-
     let lp = match formulation {
         Formulation::Sparse => build_sparse(problem, kf),
         Formulation::Dense => build_dense(problem, kf),
@@ -279,6 +257,32 @@ pub fn test_horizon(
         kf,
         status: last_status.into(),
     })
+}
+
+/// Horizon 0: feasible when the start already is the goal.
+fn empty_horizon(problem: &SampledProblem, tolerance: f64) -> (Feasibility, LpProbe) {
+    let violation = terminal_error(problem.start, problem.goal);
+    let verdict = if violation <= tolerance {
+        Feasibility::Feasible {
+            jerk: Vec::new(),
+            violation,
+        }
+    } else {
+        Feasibility::Infeasible {
+            violation,
+            jerk: Vec::new(),
+        }
+    };
+    let probe = LpProbe {
+        kf: 0,
+        by: Proof::Lp,
+        feasible: verdict.is_feasible(),
+        violation,
+        iterations: 0,
+        status: LpStatus::NotSolved,
+        retried: false,
+    };
+    (verdict, probe)
 }
 
 /// Largest absolute difference of the three state components.

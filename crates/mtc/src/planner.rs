@@ -60,16 +60,17 @@
 
 use serde::Serialize;
 
-use super::certificate::{certify, Certificate};
 use super::continuous::min_time;
-use super::lp::{
-    smoothest, test_horizon, Feasibility, LpProbe, LpStatus, Proof, SampledProblem, GOAL_WEIGHT,
-};
+use super::lp::{smoothest, test_horizon, Feasibility, LpProbe, LpStatus, Proof, SampledProblem};
 use super::outside_limits::{
     proposition1, recover, start_violations, Proposition1, Recovery, RecoveryBounds,
 };
 use super::trajectory::{Extremes, Trajectory};
 use super::{Limits, Method, PlanError, PlanRequest, PlannerSettings, RecoveryPolicy, State};
+
+pub use super::least_violation::{plan_least_violation, Degradation, GivenUp};
+use super::search::{search, Prober, SearchError};
+pub use super::validate::validate;
 
 /// Where the search's first guess came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -220,148 +221,6 @@ impl Plan {
     }
 }
 
-fn invalid(field: &'static str, value: f64, reason: impl Into<String>) -> PlanError {
-    PlanError::InvalidInput {
-        field,
-        value,
-        reason: reason.into(),
-    }
-}
-
-/// Checks every field of the request and the settings.
-pub fn validate(request: &PlanRequest, settings: &PlannerSettings) -> Result<(), PlanError> {
-    let ts = request.ts;
-    finite("ts", ts)?;
-    if ts <= 0.0 {
-        return Err(invalid("ts", ts, "must be positive"));
-    }
-    validate_limits(&request.limits)?;
-    validate_states(request)?;
-    validate_settings(settings, &request.limits, ts)
-}
-
-/// `Ok` for a finite `value`, else the error naming `field`.
-fn finite(field: &'static str, value: f64) -> Result<(), PlanError> {
-    if value.is_finite() {
-        Ok(())
-    } else {
-        Err(invalid(field, value, "must be a finite number"))
-    }
-}
-
-/// The limits: finite, a velocity range, and accelerations both ways.
-fn validate_limits(l: &Limits) -> Result<(), PlanError> {
-    finite("limits.v_max", l.v_max)?;
-    finite("limits.v_min", l.v_min)?;
-    finite("limits.a_max", l.a_max)?;
-    finite("limits.a_min", l.a_min)?;
-    finite("limits.j_max", l.j_max)?;
-    if l.v_max <= 0.0 {
-        return Err(invalid("limits.v_max", l.v_max, "must be positive"));
-    }
-    if l.v_min >= l.v_max {
-        return Err(invalid(
-            "limits.v_min",
-            l.v_min,
-            format!("must be below limits.v_max = {}", l.v_max),
-        ));
-    }
-    if l.a_max <= 0.0 {
-        return Err(invalid("limits.a_max", l.a_max, "must be positive"));
-    }
-    if l.a_min >= 0.0 {
-        return Err(invalid(
-            "limits.a_min",
-            l.a_min,
-            "must be negative (the motion must be able to slow down)",
-        ));
-    }
-    if l.j_max <= 0.0 {
-        return Err(invalid("limits.j_max", l.j_max, "must be positive"));
-    }
-    Ok(())
-}
-
-/// The start and the goal: finite, and a goal within the limits and
-/// reachable without reversing when reversing is forbidden.
-fn validate_states(request: &PlanRequest) -> Result<(), PlanError> {
-    let (start, goal, l) = (request.start, request.goal, &request.limits);
-    finite("start.s", start.s)?;
-    finite("start.v", start.v)?;
-    finite("start.a", start.a)?;
-    finite("goal.s", goal.s)?;
-    finite("goal.v", goal.v)?;
-    finite("goal.a", goal.a)?;
-    if goal.v > l.v_max {
-        return Err(invalid(
-            "goal.v",
-            goal.v,
-            format!("is above limits.v_max = {}", l.v_max),
-        ));
-    }
-    if goal.v < l.v_min {
-        return Err(invalid(
-            "goal.v",
-            goal.v,
-            format!("is below limits.v_min = {}", l.v_min),
-        ));
-    }
-    if goal.a > l.a_max {
-        return Err(invalid(
-            "goal.a",
-            goal.a,
-            format!("is above limits.a_max = {}", l.a_max),
-        ));
-    }
-    if goal.a < l.a_min {
-        return Err(invalid(
-            "goal.a",
-            goal.a,
-            format!("is below limits.a_min = {}", l.a_min),
-        ));
-    }
-    if l.v_min >= 0.0 && goal.s < start.s {
-        return Err(invalid(
-            "goal.s",
-            goal.s,
-            format!(
-                "lies behind start.s = {} while limits.v_min = {} forbids reversing",
-                start.s, l.v_min
-            ),
-        ));
-    }
-    Ok(())
-}
-
-/// The settings, and the sampling period against the continuous-time
-/// velocity limit.
-fn validate_settings(settings: &PlannerSettings, l: &Limits, ts: f64) -> Result<(), PlanError> {
-    if !(settings.tolerance.is_finite() && settings.tolerance > 0.0) {
-        return Err(invalid(
-            "settings.tolerance",
-            settings.tolerance,
-            "must be a positive finite number",
-        ));
-    }
-    if settings.max_steps == 0 {
-        return Err(invalid("settings.max_steps", 0.0, "must be at least 1"));
-    }
-    if settings.continuous_velocity_limit {
-        let shrink = l.j_max * ts * ts / 8.0;
-        if l.v_max - shrink <= l.v_min + shrink {
-            return Err(invalid(
-                "ts",
-                ts,
-                format!(
-                    "is too long for settings.continuous_velocity_limit: j_max Ts^2/8 = {shrink} \
-                     leaves no velocity range"
-                ),
-            ));
-        }
-    }
-    Ok(())
-}
-
 /// The limits imposed at samples: the request's, tightened by `j_max Ts²/8`
 /// when the continuous-time velocity limit is asked for.
 fn sampled_limits(request: &PlanRequest, settings: &PlannerSettings) -> Limits {
@@ -374,7 +233,11 @@ fn sampled_limits(request: &PlanRequest, settings: &PlannerSettings) -> Limits {
     l
 }
 
-fn sampled_problem(start: State, request: &PlanRequest, limits: &Limits) -> SampledProblem {
+pub(crate) fn sampled_problem(
+    start: State,
+    request: &PlanRequest,
+    limits: &Limits,
+) -> SampledProblem {
     SampledProblem {
         start,
         goal: request.goal,
@@ -409,7 +272,7 @@ pub fn feasibility(
 }
 
 /// A rigorous lower bound on the sampled problem's `kf*`.
-fn lower_bound(p: &SampledProblem, tolerance: f64) -> usize {
+pub(crate) fn lower_bound(p: &SampledProblem, tolerance: f64) -> usize {
     let (x0, xf, ts) = (p.start, p.goal, p.ts);
     let err = (xf.s - x0.s)
         .abs()
@@ -470,7 +333,7 @@ fn continuous_lower_bound(p: &SampledProblem, tolerance: f64) -> Option<(usize, 
 /// minimum time (computed to about 1e-12).
 const BOUND_SLACK: f64 = 1e-9;
 
-fn no_feasible_horizon(
+pub(crate) fn no_feasible_horizon(
     settings: &PlannerSettings,
     ts: f64,
     violation: f64,
@@ -486,273 +349,20 @@ fn no_feasible_horizon(
     }
 }
 
-/// Runs feasibility tests and keeps their statistics in order of `kf`
-/// within each batch, so that the record does not depend on thread timing.
-struct Prober<'a> {
-    problem: &'a SampledProblem,
-    settings: &'a PlannerSettings,
-    probes: Vec<LpProbe>,
-    /// Horizons whose certificate already failed (within the step gap):
-    /// the search does not build it again.
-    uncertified: Vec<usize>,
-}
-
-enum SearchError {
-    Plan(PlanError),
-    /// Every horizon up to the largest is infeasible; the violation there.
-    Exhausted(f64),
-}
-
-impl Prober<'_> {
-    fn run(&self, kf: usize) -> Result<(Feasibility, LpProbe), PlanError> {
-        if self.settings.method == Method::Certified && !self.uncertified.contains(&kf) {
-            if let Some(Certificate { jerk, violation }) =
-                certify(self.problem, kf, self.settings.tolerance)
-            {
-                let probe = certified_probe(kf, violation);
-                return Ok((Feasibility::Feasible { jerk, violation }, probe));
-            }
-        }
-        test_horizon(
-            self.problem,
-            kf,
-            self.settings.formulation,
-            self.settings.tolerance,
-            self.settings.max_solver_iterations,
-        )
-    }
-
-    /// The first horizon of `lb ..= lb + gap` a certificate shows
-    /// feasible, with its jerk; LPs are left to the search.
-    fn within_gap(&mut self, lb: usize, gap: usize, max_steps: usize) -> Option<(usize, Vec<f64>)> {
-        for kf in lb..=(lb + gap).min(max_steps) {
-            if let Some(certificate) = certify(self.problem, kf, self.settings.tolerance) {
-                self.probes.push(certified_probe(kf, certificate.violation));
-                return Some((kf, certificate.jerk));
-            }
-            self.uncertified.push(kf);
-        }
-        None
-    }
-
-    /// The LPs solved so far.
-    fn lp_solves(&self) -> usize {
-        self.probes.iter().filter(|p| p.by == Proof::Lp).count()
-    }
-
-    fn one(&mut self, kf: usize) -> Result<Feasibility, SearchError> {
-        let (verdict, probe) = self.run(kf).map_err(SearchError::Plan)?;
-        self.probes.push(probe);
-        Ok(verdict)
-    }
-
-    /// Tests `a < b` together, on two threads when the settings allow.
-    fn two(&mut self, a: usize, b: usize) -> Result<(Feasibility, Feasibility), SearchError> {
-        let (ra, rb) = if self.settings.parallel_probes {
-            rayon::join(|| self.run(a), || self.run(b))
-        } else {
-            (self.run(a), self.run(b))
-        };
-        let (fa, pa) = ra.map_err(SearchError::Plan)?;
-        let (fb, pb) = rb.map_err(SearchError::Plan)?;
-        self.probes.push(pa);
-        self.probes.push(pb);
-        Ok((fa, fb))
-    }
-}
-
-/// The record of a horizon a certificate showed feasible.
-fn certified_probe(kf: usize, violation: f64) -> LpProbe {
-    LpProbe {
-        kf,
-        by: Proof::Certificate,
-        feasible: true,
-        violation,
-        iterations: 0,
-        status: LpStatus::NotSolved,
-        retried: false,
-    }
-}
-
-/// The search of the module docs. `lb ≥ 1`, `lb ≤ g ≤ max_steps`.
-fn search(
-    prober: &mut Prober,
-    lb: usize,
-    g: usize,
-    max_steps: usize,
-) -> Result<(usize, Vec<f64>, Minimality), SearchError> {
-    let mut bracket = Bracket {
-        lo: lb - 1,
-        lo_tested: false,
-        hi: None,
-        violation_at_lo: f64::INFINITY,
-    };
-    match bracket.guess(prober, lb, g)? {
-        Walk::Down(from) => bracket.walk_down(prober, from)?,
-        Walk::Up => bracket.walk_up(prober, g, max_steps)?,
-        Walk::Bracketed => {}
-    }
-    bracket.bisect(prober)
-}
-
-/// What the search knows: `lo`, the largest horizon known infeasible (by
-/// test, or by the lower bound), and `hi`, the smallest known feasible
-/// with its jerk.
-struct Bracket {
-    lo: usize,
-    /// Whether `lo` was tested, not only bounded.
-    lo_tested: bool,
-    hi: Option<(usize, Vec<f64>)>,
-    /// The least violation at `lo`, for a search that runs out of steps.
-    violation_at_lo: f64,
-}
-
-/// Where the search goes after its first guess.
-enum Walk {
-    /// `kf*` is below the feasible guess `from`.
-    Down(usize),
-    /// `kf*` is above the guess.
-    Up,
-    /// The guess is `kf*`, the step below it tested infeasible.
-    Bracketed,
-}
-
-impl Bracket {
-    fn feasible(&mut self, kf: usize, jerk: Vec<f64>) {
-        self.hi = Some((kf, jerk));
-    }
-
-    fn infeasible(&mut self, kf: usize, violation: f64) {
-        self.lo = kf;
-        self.lo_tested = true;
-        self.violation_at_lo = violation;
-    }
-
-    /// Tests the guess `g` and the step below it together: with a good
-    /// guess that is the whole search.
-    fn guess(&mut self, prober: &mut Prober, lb: usize, g: usize) -> Result<Walk, SearchError> {
-        use Feasibility::{Feasible, Infeasible};
-        if g <= lb {
-            return Ok(match prober.one(g)? {
-                Feasible { jerk, .. } => {
-                    self.feasible(g, jerk);
-                    Walk::Bracketed
-                }
-                Infeasible { violation, .. } => {
-                    self.infeasible(g, violation);
-                    Walk::Up
-                }
-            });
-        }
-        Ok(match prober.two(g - 1, g)? {
-            (Infeasible { violation, .. }, Feasible { jerk, .. }) => {
-                self.infeasible(g - 1, violation);
-                self.feasible(g, jerk);
-                Walk::Bracketed
-            }
-            (Feasible { jerk, .. }, _) => {
-                self.feasible(g - 1, jerk);
-                Walk::Down(g - 1)
-            }
-            (Infeasible { .. }, Infeasible { violation, .. }) => {
-                self.infeasible(g, violation);
-                Walk::Up
-            }
-        })
-    }
-
-    /// Below a feasible `from`: steps of 1, 2, 4, … down to the first
-    /// infeasible horizon.
-    fn walk_down(&mut self, prober: &mut Prober, from: usize) -> Result<(), SearchError> {
-        let mut step = 1;
-        while from > self.lo + step {
-            let c = from - step;
-            match prober.one(c)? {
-                Feasibility::Feasible { jerk, .. } => {
-                    self.feasible(c, jerk);
-                    step *= 2;
-                }
-                Feasibility::Infeasible { violation, .. } => {
-                    self.infeasible(c, violation);
-                    break;
-                }
-            }
-        }
-        Ok(())
-    }
-
-    /// Above an infeasible guess `g`: pairs at `g + step`, `g + 2 step`,
-    /// with `step` growing fourfold, up to the first feasible horizon.
-    fn walk_up(
-        &mut self,
-        prober: &mut Prober,
-        g: usize,
-        max_steps: usize,
-    ) -> Result<(), SearchError> {
-        let mut step = 1;
-        while self.hi.is_none() {
-            if self.lo >= max_steps {
-                return Err(SearchError::Exhausted(self.violation_at_lo));
-            }
-            let a = (g + step).min(max_steps);
-            let b = (g + 2 * step).min(max_steps);
-            let verdicts = if a < b {
-                let (fa, fb) = prober.two(a, b)?;
-                vec![(a, fa), (b, fb)]
-            } else {
-                vec![(a, prober.one(a)?)]
-            };
-            for (kf, verdict) in verdicts {
-                match verdict {
-                    Feasibility::Feasible { jerk, .. } => {
-                        self.feasible(kf, jerk);
-                        break;
-                    }
-                    Feasibility::Infeasible { violation, .. } => self.infeasible(kf, violation),
-                }
-            }
-            step *= 4;
-        }
-        Ok(())
-    }
-
-    /// Bisects between `lo` and `hi` to `kf*`, and says how its
-    /// minimality is known.
-    fn bisect(mut self, prober: &mut Prober) -> Result<(usize, Vec<f64>, Minimality), SearchError> {
-        let (mut hi_kf, mut hi_jerk) = self
-            .hi
-            .take()
-            .expect("the search ends with a feasible horizon");
-        while hi_kf - self.lo > 1 {
-            let m = self.lo + (hi_kf - self.lo) / 2;
-            match prober.one(m)? {
-                Feasibility::Feasible { jerk, .. } => {
-                    hi_kf = m;
-                    hi_jerk = jerk;
-                }
-                Feasibility::Infeasible { violation, .. } => self.infeasible(m, violation),
-            }
-        }
-        let minimality = if self.lo_tested && self.lo + 1 == hi_kf {
-            Minimality::Tested
-        } else {
-            Minimality::BelowLowerBound
-        };
-        Ok((hi_kf, hi_jerk, minimality))
-    }
-}
-
 /// The start the search plans from: the request's, or the handover state
 /// of a recovery from outside the limits.
-struct Prepared {
-    verdict: Proposition1,
-    limits: Limits,
-    recovery: Option<Recovery>,
-    prefix: Option<Trajectory>,
-    start: State,
+pub(crate) struct Prepared {
+    pub(crate) verdict: Proposition1,
+    pub(crate) limits: Limits,
+    pub(crate) recovery: Option<Recovery>,
+    pub(crate) prefix: Option<Trajectory>,
+    pub(crate) start: State,
 }
 
-fn prepare(request: &PlanRequest, settings: &PlannerSettings) -> Result<Prepared, PlanError> {
+pub(crate) fn prepare(
+    request: &PlanRequest,
+    settings: &PlannerSettings,
+) -> Result<Prepared, PlanError> {
     validate(request, settings)?;
     let verdict = proposition1(request.start, request.goal, &request.limits);
     let limits = sampled_limits(request, settings);
@@ -792,7 +402,7 @@ fn prepare(request: &PlanRequest, settings: &PlannerSettings) -> Result<Prepared
 
 impl Prepared {
     /// The plan of `jerk` from the prepared start, the recovery before it.
-    fn assemble(
+    pub(crate) fn assemble(
         self,
         request: &PlanRequest,
         jerk: Vec<f64>,
@@ -979,7 +589,7 @@ fn decide(
 }
 
 /// The search's first guess and where it came from.
-fn first_guess(
+pub(crate) fn first_guess(
     request: &PlanRequest,
     continuous_time: Option<f64>,
     lb: usize,
@@ -992,246 +602,4 @@ fn first_guess(
         ),
         (None, None) => (lb, GuessSource::LowerBound),
     }
-}
-
-/// The constraint a least-violation plan gives up.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum GivenUp {
-    /// A velocity bound at some sample.
-    Velocity,
-    /// An acceleration bound at some sample.
-    Acceleration,
-    /// The goal's position.
-    GoalPosition,
-    /// The goal's velocity.
-    GoalVelocity,
-    /// The goal's acceleration.
-    GoalAcceleration,
-}
-
-impl GivenUp {
-    /// The name used in messages and recordings.
-    pub fn name(self) -> &'static str {
-        match self {
-            GivenUp::Velocity => "velocity",
-            GivenUp::Acceleration => "acceleration",
-            GivenUp::GoalPosition => "goal position",
-            GivenUp::GoalVelocity => "goal velocity",
-            GivenUp::GoalAcceleration => "goal acceleration",
-        }
-    }
-
-    /// The unit of the amount given up.
-    pub fn unit(self) -> &'static str {
-        match self {
-            GivenUp::Velocity | GivenUp::GoalVelocity => "m/s",
-            GivenUp::Acceleration | GivenUp::GoalAcceleration => "m/s²",
-            GivenUp::GoalPosition => "m",
-        }
-    }
-}
-
-/// What a least-violation plan gives up, and by how much.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct Degradation {
-    /// The constraint with the largest violation.
-    pub constraint: GivenUp,
-    /// Its violation, in the constraint's unit.
-    pub amount: f64,
-    /// The worst violation over every constraint (the elastic optimum's
-    /// verified figure), SI units.
-    pub violation: f64,
-}
-
-/// Horizons a least-violation plan tries, as multiples of the first guess.
-const LEAST_VIOLATION_HORIZONS: [usize; 2] = [1, 2];
-/// A longer horizon replaces a shorter one only when it lowers the
-/// violation below this share of the shorter one's.
-const LONGER_HORIZON_GAIN: f64 = 0.5;
-
-/// [`plan`], and when no horizon meets every limit
-/// ([`PlanError::NoFeasibleHorizon`]), the plan of least violation instead.
-/// The elastic LP runs at the first guess (at least the time the velocity
-/// and acceleration change into the goal's takes), or at twice it when that
-/// halves the violation, with the goal position's slack weighted by
-/// [`GOAL_WEIGHT`], so that the goal's position is given up before a limit.
-/// When the goal position is what it gives up, the result is the
-/// minimum-time plan to where that sequence stops — every limit met, the
-/// goal missed by the amount reported; otherwise the elastic sequence
-/// itself, with the constraint it violates most. Its [`Plan::degradation`] says which constraint it gives up and by
-/// how much. Every other error stays an error.
-pub fn plan_least_violation(
-    request: &PlanRequest,
-    settings: &PlannerSettings,
-) -> Result<Plan, PlanError> {
-    match plan(request, settings) {
-        Err(PlanError::NoFeasibleHorizon { .. }) => least_violation(request, settings),
-        other => other,
-    }
-}
-
-fn least_violation(request: &PlanRequest, settings: &PlannerSettings) -> Result<Plan, PlanError> {
-    let prepared = prepare(request, settings)?;
-    let problem = SampledProblem {
-        goal_weight: GOAL_WEIGHT,
-        ..sampled_problem(prepared.start, request, &prepared.limits)
-    };
-    let lb = lower_bound(&problem, settings.tolerance).max(1);
-    let continuous_time = min_time(prepared.start, request.goal, &prepared.limits);
-    let (guess, guess_source) = first_guess(request, continuous_time, lb);
-    // Long enough at least to change the velocity and acceleration into
-    // the goal's, wherever that leaves the position.
-    let transition =
-        velocity_change_steps(prepared.start, request.goal, &prepared.limits, request.ts);
-    let guess = guess.max(transition).clamp(lb, settings.max_steps.max(lb));
-    let mut probes = Vec::new();
-    let mut best: Option<(f64, usize, Vec<f64>)> = None;
-    for factor in LEAST_VIOLATION_HORIZONS {
-        let kf = guess * factor;
-        let (verdict, probe) = test_horizon(
-            &problem,
-            kf,
-            settings.formulation,
-            settings.tolerance,
-            settings.max_solver_iterations,
-        )?;
-        probes.push(probe);
-        let (violation, jerk) = match verdict {
-            Feasibility::Feasible { jerk, violation }
-            | Feasibility::Infeasible { violation, jerk } => (violation, jerk),
-        };
-        if jerk.len() == kf
-            && best
-                .as_ref()
-                .is_none_or(|b| violation < LONGER_HORIZON_GAIN * b.0)
-        {
-            best = Some((violation, kf, jerk));
-        }
-    }
-    let Some((violation, kf, jerk)) = best else {
-        return Err(no_feasible_horizon(
-            settings,
-            request.ts,
-            f64::INFINITY,
-            probes.len(),
-        ));
-    };
-    let (constraint, amount) = given_up(&problem, &jerk);
-    if constraint == GivenUp::GoalPosition {
-        if let Some(p) = to_reachable_goal(request, settings, &problem, &jerk) {
-            return Ok(p);
-        }
-    }
-    let stats = SearchStats {
-        probes,
-        lower_bound: lb,
-        first_guess: guess,
-        guess_source,
-        continuous_time,
-        minimality: Minimality::Tested,
-        smoothing: None,
-    };
-    let mut plan = prepared.assemble(request, jerk, kf, stats);
-    plan.degradation = Some(Degradation {
-        constraint,
-        amount,
-        violation,
-    });
-    Ok(plan)
-}
-
-/// Tries of [`to_reachable_goal`], each a step further past the stop.
-const REACHABLE_TRIES: usize = 4;
-
-/// When only the goal's position is out of reach: the minimum-time plan
-/// to the nearest position where the goal's velocity and acceleration can
-/// be met within every limit — the end of the time-optimal change of
-/// `(v, a)` into the goal's, moved a little further (a sample's travel at
-/// a time) if the sampled plan needs it; `None` if none is found.
-fn to_reachable_goal(
-    request: &PlanRequest,
-    settings: &PlannerSettings,
-    problem: &SampledProblem,
-    jerk: &[f64],
-) -> Option<Plan> {
-    let start = problem.start;
-    let limits = Limits {
-        v_min: problem.v_lo,
-        v_max: problem.v_hi,
-        a_min: problem.a_lo,
-        a_max: problem.a_hi,
-        j_max: problem.j_max,
-    };
-    let phases = super::continuous::velocity_transition(
-        (start.v, start.a.clamp(limits.a_min, limits.a_max)),
-        (request.goal.v, request.goal.a),
-        limits.a_min,
-        limits.a_max,
-        limits.j_max,
-    );
-    let (stop, _, _) = super::continuous::run_phases(start, &phases);
-    let elastic_end = jerk
-        .iter()
-        .fold(start, |x, &j| super::dynamics::integrate(x, j, problem.ts));
-    let past = (elastic_end.s - request.goal.s).signum();
-    let step = (start.v.abs() * problem.ts).max(1e-3) * past;
-    (0..REACHABLE_TRIES).find_map(|k| {
-        let s = stop.s + k as f64 * step;
-        let reachable = PlanRequest {
-            goal: State::new(s, request.goal.v, request.goal.a),
-            kf_hint: Some(jerk.len()),
-            ..*request
-        };
-        let mut p = plan(&reachable, settings).ok()?;
-        let amount = (s - request.goal.s).abs();
-        p.degradation = Some(Degradation {
-            constraint: GivenUp::GoalPosition,
-            amount,
-            violation: amount,
-        });
-        Some(p)
-    })
-}
-
-/// Steps of the time-optimal change of `(v, a)` from `start` into the
-/// goal's, position left free.
-fn velocity_change_steps(start: State, goal: State, limits: &Limits, ts: f64) -> usize {
-    let a0 = start.a.clamp(limits.a_min, limits.a_max);
-    let a1 = goal.a.clamp(limits.a_min, limits.a_max);
-    let phases = super::continuous::velocity_transition(
-        (start.v, a0),
-        (goal.v, a1),
-        limits.a_min,
-        limits.a_max,
-        limits.j_max,
-    );
-    let t: f64 = phases.iter().map(|p| p.0.max(0.0)).sum();
-    (t / ts).ceil() as usize
-}
-
-/// The constraint `jerk` violates most from the problem's start, and by
-/// how much.
-fn given_up(problem: &SampledProblem, jerk: &[f64]) -> (GivenUp, f64) {
-    let mut x = problem.start;
-    let (mut v_excess, mut a_excess) = (0.0_f64, 0.0_f64);
-    let kf = jerk.len();
-    for (k, &j) in jerk.iter().enumerate() {
-        x = super::dynamics::integrate(x, j, problem.ts);
-        if k + 1 < kf {
-            v_excess = v_excess.max(x.v - problem.v_hi).max(problem.v_lo - x.v);
-            a_excess = a_excess.max(x.a - problem.a_hi).max(problem.a_lo - x.a);
-        }
-    }
-    let goal = problem.goal;
-    [
-        (GivenUp::Velocity, v_excess),
-        (GivenUp::Acceleration, a_excess),
-        (GivenUp::GoalPosition, (x.s - goal.s).abs()),
-        (GivenUp::GoalVelocity, (x.v - goal.v).abs()),
-        (GivenUp::GoalAcceleration, (x.a - goal.a).abs()),
-    ]
-    .into_iter()
-    .max_by(|a, b| a.1.total_cmp(&b.1))
-    .unwrap_or((GivenUp::GoalPosition, 0.0))
 }
