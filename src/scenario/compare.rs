@@ -523,7 +523,10 @@ fn compare_group(key: &Key, runs: Runs, settings: &Settings, out: &mut Compariso
         s.iter().map(|c| c.world_sha256.clone()).collect()
     };
     let (hb, hn) = (hashes(&sides[0]), hashes(&sides[1]));
-    let world_changed = !hb.contains(&None) && !hn.contains(&None) && hb != hn;
+    // Two variants of one sweep differ in their override by design: only
+    // two sweeps can say that a world file changed.
+    let world_changed =
+        settings.base_variant.is_none() && !hb.contains(&None) && !hn.contains(&None) && hb != hn;
     let ok = |s: &[&CaseResult]| [s.iter().filter(|c| c.ok).count(), s.len()];
     let as_expected = [ok(&sides[0]), ok(&sides[1])];
     let wilson = |[k, n]: [usize; 2]| {
@@ -802,7 +805,7 @@ impl Comparison {
         }
         let _ = writeln!(
             out,
-            "\n{:<13} {:<32} {:<26} {:>11} {:>11} {:>11}  {:<25} {:>9}",
+            "\n{:<13} {:<32} {:<30} {:>11} {:>11} {:>11}  {:<25} {:>9}",
             "class", "world", "figure", "base", "new", "shift", "interval", "p (Holm)"
         );
         for r in &self.rows {
@@ -844,9 +847,15 @@ fn row_line(r: &Row) -> String {
     } else {
         "(too few runs)".to_string()
     };
-    let p = r.p_holm.map_or("-".to_string(), |p| format!("{p:.3}"));
+    let p = r.p_holm.map_or("-".to_string(), |p| {
+        if p < 1e-3 {
+            format!("{p:.1e}")
+        } else {
+            format!("{p:.3}")
+        }
+    });
     let mut line = format!(
-        "{:<13} {:<32} {:<26} {:>11} {:>11} {:>11}  {:<25} {:>9}",
+        "{:<13} {:<32} {:<30} {:>11} {:>11} {:>11}  {:<25} {:>9}",
         r.class.name(),
         group_name(&r.world, &r.variant),
         r.figure,

@@ -215,6 +215,33 @@ fn different_seed_sets_are_compared_unpaired_and_say_so() {
 }
 
 #[test]
+fn a_changed_world_file_is_still_paired_and_named() {
+    let with_hash = |hash: &str| {
+        let cases = (0..10)
+            .map(|i| {
+                let mut c = case(i, "w", i as u64, 0.01, true);
+                c["world_sha256"] = json!(hash);
+                c
+            })
+            .collect();
+        report(cases)
+    };
+    let (base, new) = (with_hash("aa"), with_hash("bb"));
+    let c = compare(("base", &base), ("new", &new), &Settings::default()).unwrap();
+    assert!(c.groups[0].world_changed);
+    assert_eq!(c.groups[0].pairing, Pairing::Paired);
+    assert!(c.table().starts_with("w: paired runs, as expected 10/10"));
+    assert!(c
+        .table()
+        .lines()
+        .next()
+        .unwrap()
+        .ends_with("; the world file changed"));
+    let same = compare(("base", &base), ("new", &base), &Settings::default()).unwrap();
+    assert!(!same.groups[0].world_changed);
+}
+
+#[test]
 fn a_world_on_one_side_only_is_listed_as_unmatched() {
     let mut cases: Vec<Value> = (0..10)
         .map(|i| case(i, "a", i as u64, 0.01, true))
@@ -265,6 +292,7 @@ fn false_regressions_on_disjoint_seeds_stay_within_the_levels_binomial_bound() {
     // Holm holds each comparison's family-wise level at 5 %: the
     // comparisons that falsely regress are at most Binomial(20, 0.05),
     // whose 99th percentile is 4.
+    eprintln!("{false_regressions} of 20 comparisons falsely regressed");
     assert!(false_regressions <= 4, "{false_regressions} of 20");
 }
 
