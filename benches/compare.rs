@@ -1,0 +1,69 @@
+//! `itersteer compare` on two 3 400-run reports, the size of the 17
+//! shipped worlds × 200 seeds: generated results (each run's figures
+//! drawn, seeded), read from JSON and compared, as the CLI does. `cargo
+//! bench --bench compare`.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde_json::{json, Value};
+
+use itersteer::scenario::compare::{compare, Settings};
+use itersteer::scenario::results::SweepResults;
+
+/// A report of 17 worlds × 200 seeds, its figures drawn with `seed`.
+fn report(seed: u64, worse: f64) -> String {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let checks = ["reach_goal", "max_cross_track_error", "velocity_limit", "jerk_limit"];
+    let mut cases = Vec::new();
+    for w in 0..17 {
+        for s in 0..200u64 {
+            let x: f64 = 0.002 * (1.0 + rng.random::<f64>()) * (1.0 + worse * f64::from(w % 2));
+            let checks: Vec<Value> = checks
+                .iter()
+                .map(|c| json!({"name": c, "expected": "", "actual": "", "passed": true,
+                                "margin": rng.random::<f64>()}))
+                .collect();
+            cases.push(json!({
+                "index": cases.len(), "id": format!("w{w}__seed{s}"),
+                "world_file": format!("worlds/w{w}.toml"), "overrides": [], "seed": s,
+                "world": format!("w{w}"), "verdict": "PASS", "ok": rng.random_bool(0.98),
+                "outcome": "goal reached", "duration": 18.0, "checks": checks,
+                "failed_checks": [],
+                "metrics": {
+                    "cross_track_max": 2.0 * x, "cross_track_rms": x,
+                    "heading_error_max": rng.random::<f64>() * 0.01,
+                    "v_ratio": 0.99 + 0.01 * rng.random::<f64>(), "a_ratio": 0.9, "j_ratio": 1.0,
+                    "recoveries": rng.random_range(0..3), "planner_failures": 0,
+                    "time_over_first_plan": 1.0, "margin": rng.random::<f64>(),
+                    "time_over_no_jerk_bound": 1.08 + 0.01 * rng.random::<f64>(),
+                    "v_time_above": 0.0, "a_time_above": 0.0, "j_time_above": 0.02,
+                    "degraded_plans": 0, "replans": rng.random_range(14..18),
+                    "lp_solves_per_replan": 0.6
+                },
+                "error": null, "mcap": null, "world_sha256": "ab", "seeded": true
+            }));
+        }
+    }
+    json!({"format": "itersteer.sweep/2", "total_cases": cases.len(), "shards": [], "cases": cases})
+        .to_string()
+}
+
+fn bench(c: &mut Criterion) {
+    let (base, new) = (report(1, 0.0), report(2, 0.05));
+    let mut group = c.benchmark_group("compare");
+    group.sample_size(10);
+    group.bench_function("two_3400_run_reports", |b| {
+        b.iter(|| {
+            let base = SweepResults::from_json(&base, "base").unwrap();
+            let new = SweepResults::from_json(&new, "new").unwrap();
+            let c = compare(("base", &base), ("new", &new), &Settings::default()).unwrap();
+            assert_eq!(c.groups.len(), 17);
+            c.table().len()
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
