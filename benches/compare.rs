@@ -14,15 +14,22 @@ use itersteer::scenario::results::SweepResults;
 /// A report of 17 worlds × 200 seeds, its figures drawn with `seed`.
 fn report(seed: u64, worse: f64) -> String {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let checks = ["reach_goal", "max_cross_track_error", "velocity_limit", "jerk_limit"];
+    let checks = [
+        "reach_goal",
+        "max_cross_track_error",
+        "velocity_limit",
+        "jerk_limit",
+    ];
     let mut cases = Vec::new();
     for w in 0..17 {
         for s in 0..200u64 {
             let x: f64 = 0.002 * (1.0 + rng.random::<f64>()) * (1.0 + worse * f64::from(w % 2));
             let checks: Vec<Value> = checks
                 .iter()
-                .map(|c| json!({"name": c, "expected": "", "actual": "", "passed": true,
-                                "margin": rng.random::<f64>()}))
+                .map(|c| {
+                    json!({"name": c, "expected": "", "actual": "", "passed": true,
+                                "margin": rng.random::<f64>()})
+                })
                 .collect();
             cases.push(json!({
                 "index": cases.len(), "id": format!("w{w}__seed{s}"),

@@ -50,7 +50,7 @@ pub struct CompareArgs {
 }
 
 /// The results of a sweep: `DIR/results.json`, or the file itself.
-fn load(path: &Path) -> Result<(String, SweepResults)> {
+pub(super) fn load(path: &Path) -> Result<(String, SweepResults)> {
     let file = if path.is_dir() {
         path.join("results.json")
     } else {

@@ -64,6 +64,11 @@ pub struct SweepArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Then compare the sweep against the one in DIR (its results.json), as
+    /// `itersteer compare DIR OUT` does: exit 3 when a run missed what its
+    /// world expects or a figure regressed, and the last line says which.
+    #[arg(long, value_name = "DIR")]
+    baseline: Option<PathBuf>,
 }
 
 fn write_reports(report: &SweepResults, json: &[PathBuf], junit: Option<&PathBuf>) -> Result<()> {
@@ -78,6 +83,12 @@ fn write_reports(report: &SweepResults, json: &[PathBuf], junit: Option<&PathBuf
 
 pub fn run(args: SweepArgs) -> Result<u8> {
     let (sweep, shard) = plan_sweep(&args)?;
+    // A bad baseline is refused before anything runs or is written.
+    let baseline = args
+        .baseline
+        .as_deref()
+        .map(super::compare::load)
+        .transpose()?;
     let cases: Vec<_> = sweep
         .cases
         .iter()
@@ -110,13 +121,45 @@ pub fn run(args: SweepArgs) -> Result<u8> {
     write_reports(&report, &json, args.junit.as_ref())?;
     super::print_out(&report.table());
     speed_line(&report, wall, jobs, &args.out);
-    Ok(if stop() {
-        super::EXIT_INTERRUPTED
-    } else if report.ok() {
-        0
-    } else {
-        3
-    })
+    if stop() {
+        return Ok(super::EXIT_INTERRUPTED);
+    }
+    match baseline {
+        Some(base) => gate(&base, &report, &args.out),
+        None => Ok(if report.ok() { 0 } else { 3 }),
+    }
+}
+
+/// `--baseline`: the comparison against the baseline, and the exit code
+/// with its reason.
+fn gate(base: &(String, SweepResults), report: &SweepResults, out: &std::path::Path) -> Result<u8> {
+    let name = out.join("results.json").display().to_string();
+    let comparison = itersteer::scenario::compare::compare(
+        (&base.0, &base.1),
+        (&name, report),
+        &itersteer::scenario::compare::Settings::default(),
+    )?;
+    super::print_out(&format!(
+        "\nagainst the baseline {}:\n{}",
+        base.0,
+        comparison.table()
+    ));
+    let missed = report.cases.iter().filter(|c| !c.ok).count();
+    let regressed = comparison
+        .rows
+        .iter()
+        .filter(|r| r.class == itersteer::scenario::compare::Class::Regressed)
+        .count();
+    let reason = match (missed, regressed) {
+        (0, 0) => return Ok(0),
+        (m, 0) => format!("{m} run(s) did not do what their world expects"),
+        (0, r) => format!("{r} figure(s) regressed against the baseline"),
+        (m, r) => format!(
+            "{m} run(s) did not do what their world expects, and {r} figure(s) regressed against the baseline"
+        ),
+    };
+    super::print_out(&format!("exit 3: {reason}\n"));
+    Ok(3)
 }
 
 /// Runs `cases` on the current thread pool, counting on `bar` the ones

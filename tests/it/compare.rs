@@ -367,3 +367,82 @@ fn bad_inputs_are_refused_with_their_reasons() {
         "--base-variant supervisor.kind=mtc: no run of base.json has that override"
     );
 }
+
+#[test]
+fn sweep_with_a_baseline_gates_on_regressions_and_says_why() {
+    let base = sweep(
+        "gate_base",
+        &["worlds/noisy_sensors.toml", "--seeds", "1..10"],
+    );
+    let same = fresh_dir("compare/gate_same");
+    let o = itersteer(&[
+        "sweep",
+        "worlds/noisy_sensors.toml",
+        "--seeds",
+        "1..10",
+        "--record",
+        "none",
+        "--quiet",
+        "--out",
+        p(&same),
+        "--baseline",
+        p(&base),
+    ]);
+    let out = String::from_utf8(o.stdout).unwrap();
+    assert_eq!(o.status.code(), Some(0), "{out}");
+    assert!(out.contains(&format!(
+        "against the baseline {}",
+        base.join("results.json").display()
+    )));
+    // The same world, its lateral gain weakened in the file itself: the
+    // runs pair, the world is said to have changed, and the gate fails.
+    let dir = fresh_dir("compare/gate_weak");
+    let text = std::fs::read_to_string("worlds/noisy_sensors.toml").unwrap();
+    let weak = text.replace("k_lateral = 4.0", "k_lateral = 1.0");
+    assert_ne!(weak, text);
+    let file = dir.join("noisy_sensors.toml");
+    std::fs::write(&file, weak).unwrap();
+    let out_dir = dir.join("out");
+    let o = itersteer(&[
+        "sweep",
+        p(&file),
+        "--seeds",
+        "1..10",
+        "--record",
+        "none",
+        "--quiet",
+        "--out",
+        p(&out_dir),
+        "--baseline",
+        p(&base),
+    ]);
+    let out = String::from_utf8(o.stdout).unwrap();
+    assert_eq!(o.status.code(), Some(3), "{out}");
+    assert!(
+        out.contains("noisy-sensors: paired runs, as expected 10/10"),
+        "{out}"
+    );
+    assert!(out.contains("; the world file changed"), "{out}");
+    let last = out.lines().last().unwrap();
+    assert!(
+        last.starts_with("exit 3: ") && last.ends_with(" figure(s) regressed against the baseline"),
+        "{last}"
+    );
+    // A baseline that is not one: refused before anything runs.
+    let nothing = fresh_dir("compare/gate_bad");
+    let o = itersteer(&[
+        "sweep",
+        "worlds/noisy_sensors.toml",
+        "--quiet",
+        "--out",
+        p(&nothing),
+        "--baseline",
+        "worlds",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(
+        String::from_utf8_lossy(&o.stderr),
+        "error: cannot read worlds/results.json: No such file or directory (os error 2)\n"
+    );
+    assert!(!nothing.join("results.json").exists());
+}
