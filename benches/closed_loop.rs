@@ -29,7 +29,10 @@ fn closed_loop(c: &mut Criterion) {
         .sample_size(10)
         .measurement_time(Duration::from_secs(20));
     for name in ["paper_example_1", "corridor", "s_curve", "realistic_robot"] {
-        let path = format!("{}/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+        let path = format!(
+            "{}/worlds/{name}.toml",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/..")
+        );
         let world = World::load(std::path::Path::new(&path)).unwrap();
         print_speed(name, &run(&world, RunOptions::default(), &mut NullRecorder));
         group.bench_with_input(BenchmarkId::new("run", name), &world, |b, w| {
@@ -38,7 +41,10 @@ fn closed_loop(c: &mut Criterion) {
     }
     // The trapezoidal baseline on the S-curve: the loop with a planner
     // that solves no LP (`supervisor.kind = "trapezoid"`).
-    let path = format!("{}/worlds/s_curve.toml", env!("CARGO_MANIFEST_DIR"));
+    let path = format!(
+        "{}/worlds/s_curve.toml",
+        concat!(env!("CARGO_MANIFEST_DIR"), "/..")
+    );
     let set = ["supervisor.kind=trapezoid".parse().unwrap()];
     let world = World::load_with(std::path::Path::new(&path), &set).unwrap();
     print_speed(
@@ -49,7 +55,10 @@ fn closed_loop(c: &mut Criterion) {
         b.iter(|| run(&world, RunOptions::default(), &mut NullRecorder))
     });
     // The same run recorded to MCAP in memory: the cost of recording.
-    let path = format!("{}/worlds/s_curve.toml", env!("CARGO_MANIFEST_DIR"));
+    let path = format!(
+        "{}/worlds/s_curve.toml",
+        concat!(env!("CARGO_MANIFEST_DIR"), "/..")
+    );
     let world = World::load(std::path::Path::new(&path)).unwrap();
     group.bench_function("run_recorded/s_curve", |b| {
         b.iter(|| {
@@ -82,7 +91,10 @@ fn closed_loop(c: &mut Criterion) {
     let mut long = c.benchmark_group("closed_loop_minute");
     long.sample_size(10)
         .measurement_time(Duration::from_secs(60));
-    let path = format!("{}/worlds/figure_eight.toml", env!("CARGO_MANIFEST_DIR"));
+    let path = format!(
+        "{}/worlds/figure_eight.toml",
+        concat!(env!("CARGO_MANIFEST_DIR"), "/..")
+    );
     let text = std::fs::read_to_string(&path)
         .unwrap()
         .replace("replan_period = 0.2", "replan_period = 0.1");
@@ -123,7 +135,10 @@ fn closed_loop(c: &mut Criterion) {
         .sample_size(10)
         .measurement_time(Duration::from_secs(40));
     for name in ["zigzag_route", "long_route"] {
-        let path = format!("{}/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+        let path = format!(
+            "{}/worlds/{name}.toml",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/..")
+        );
         let world = World::load(std::path::Path::new(&path)).unwrap();
         print_speed(name, &run(&world, RunOptions::default(), &mut NullRecorder));
         routes.bench_with_input(BenchmarkId::new("run", name), &world, |b, w| {
@@ -139,7 +154,10 @@ fn estimator_step(c: &mut Criterion) {
     use itersteer::estimate::{Actuation, Estimator, Kalman, Raw};
     use itersteer::path::Pose;
     use itersteer::sim::{Sensors, TrueState};
-    let path = format!("{}/worlds/realistic_robot.toml", env!("CARGO_MANIFEST_DIR"));
+    let path = format!(
+        "{}/worlds/realistic_robot.toml",
+        concat!(env!("CARGO_MANIFEST_DIR"), "/..")
+    );
     let world = World::load(std::path::Path::new(&path)).unwrap();
     let mut sensors = Sensors::new(&world, 1);
     let readings: Vec<_> = (0..2000)

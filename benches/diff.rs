@@ -13,7 +13,8 @@ use itersteer::scenario::{run, McapRecorder, RunOptions};
 use itersteer::world::{Override, World};
 
 fn recording(period: &str) -> Vec<u8> {
-    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/figure_eight.toml");
+    let file =
+        Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join("worlds/figure_eight.toml");
     let set: Override = format!("supervisor.replan_period={period}")
         .parse()
         .unwrap();

@@ -142,7 +142,10 @@ fn road(c: &mut Criterion) {
         .sample_size(10)
         .measurement_time(Duration::from_secs(20));
     for name in ["s_curve", "figure_eight", "zigzag_route"] {
-        let path = format!("{}/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+        let path = format!(
+            "{}/worlds/{name}.toml",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/..")
+        );
         let world = World::load(std::path::Path::new(&path)).unwrap();
         let lead = ceiling_lead(&world.limits());
         let (pieces, cells) = (road::cap_profile(&world), road::tracking_cap(&world, lead));

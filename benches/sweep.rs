@@ -11,9 +11,10 @@ use itersteer::scenario::sweep::{run_case, world_files, RecordPolicy, Sweep};
 use rayon::prelude::*;
 
 fn sweep(c: &mut Criterion) {
-    let files = world_files(&Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds")).unwrap();
+    let files =
+        world_files(&Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join("worlds")).unwrap();
     let sweep = Sweep::new(&files, &[], None).unwrap();
-    let out = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/bench-sweep");
+    let out = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join("target/bench-sweep");
     let mut group = c.benchmark_group("sweep_shipped_suite");
     group
         .sample_size(10)
@@ -52,7 +53,8 @@ fn sweep(c: &mut Criterion) {
 /// validation), and a falsification that finds and shrinks its failure
 /// (seed 8: 21 search runs, 53 shrinking runs).
 fn falsify(c: &mut Criterion) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/randomized_s_curve.toml");
+    let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+        .join("worlds/randomized_s_curve.toml");
     let world = itersteer::world::World::load(&path).unwrap();
     let mut group = c.benchmark_group("randomized_s_curve");
     group.bench_function("draw_world", |b| {

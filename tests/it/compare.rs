@@ -446,3 +446,31 @@ fn sweep_with_a_baseline_gates_on_regressions_and_says_why() {
     );
     assert!(!nothing.join("results.json").exists());
 }
+
+#[test]
+fn seeds_needed_give_the_stated_power_in_simulation() {
+    // Paired differences N(effect, 1): with the seeds `seeds_needed` asks
+    // for, the signed-rank test at 5 % rejects in about 80 % of 500
+    // simulated sweeps (its standard error is 1.8 points).
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    for effect in [0.3, 0.5] {
+        let n = itersteer::stats::paired_seeds_needed(effect, 1.0, 0.05, 0.8).unwrap() as usize;
+        let rejected = (0..500)
+            .filter(|_| {
+                let d: Vec<f64> = (0..n)
+                    .map(|_| {
+                        let u: f64 = (0..12).map(|_| rng.random::<f64>()).sum::<f64>() - 6.0;
+                        effect + u
+                    })
+                    .collect();
+                itersteer::stats::wilcoxon(&d).unwrap().p < 0.05
+            })
+            .count();
+        let power = rejected as f64 / 500.0;
+        eprintln!("effect {effect}: {n} paired seeds, power {power}");
+        assert!(
+            (0.73..=0.87).contains(&power),
+            "effect {effect}: {n} seeds, power {power}"
+        );
+    }
+}
