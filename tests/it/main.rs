@@ -32,6 +32,7 @@ mod obstacle_geometry;
 mod outside_limits;
 mod paper_examples;
 mod path_geometry;
+mod planner_crate;
 mod planner_errors;
 mod planner_properties;
 mod plots;
