@@ -7,7 +7,7 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 
 use itersteer::record::output::write_atomically;
-use itersteer::scenario::compare::{compare, Comparison, Settings, Variant};
+use itersteer::scenario::compare::{compare, group_name, Class, Comparison, Settings, Variant};
 use itersteer::scenario::results::SweepResults;
 
 /// Compare two sweeps (their output directories or `results.json` files)
@@ -95,7 +95,7 @@ fn junit(c: &Comparison) -> String {
     let failures = c
         .rows
         .iter()
-        .filter(|r| r.class.name() == "regressed")
+        .filter(|r| r.class == Class::Regressed)
         .count();
     let mut out = format!(
         "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites name=\"itersteer compare\" tests=\"{}\" failures=\"{failures}\">\n  <testsuite name=\"compare\" tests=\"{}\" failures=\"{failures}\">\n",
@@ -103,13 +103,9 @@ fn junit(c: &Comparison) -> String {
         c.rows.len()
     );
     for r in &c.rows {
-        let name = escape(format!(
-            "{} {}",
-            itersteer::scenario::compare::group_name(&r.world, &r.variant),
-            r.figure
-        ));
+        let name = escape(format!("{} {}", group_name(&r.world, &r.variant), r.figure));
         out += &format!("    <testcase classname=\"itersteer.compare\" name=\"{name}\"");
-        if r.class.name() == "regressed" {
+        if r.class == Class::Regressed {
             let message = escape(format!(
                 "regressed: {} → {} (shift {}, interval [{}, {}], p (Holm) {:.4})",
                 r.medians[0],

@@ -100,7 +100,9 @@ fn a_weaker_lateral_gain_regresses_cross_track_and_the_reverse_improves_it() {
         assert_eq!(r.class, Class::Improved, "{r:?}");
         assert!(r.interval[1] < 0.0, "{r:?}");
     }
-    // The same through the CLI: exit 3, the regressions printed first.
+    // The same through the CLI: exit 3, the regressions printed first,
+    // and one JUnit failure per regressed row of the JSON.
+    let (json, junit) = (dir.join("compare.json"), dir.join("compare.xml"));
     let o = itersteer(&[
         "compare",
         p(&dir),
@@ -108,8 +110,22 @@ fn a_weaker_lateral_gain_regresses_cross_track_and_the_reverse_improves_it() {
         strong,
         "--new-variant",
         weak,
+        "--json",
+        p(&json),
+        "--junit",
+        p(&junit),
     ]);
     assert_eq!(o.status.code(), Some(3));
+    let rows: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let rows = rows["rows"].as_array().unwrap();
+    let regressed = rows.iter().filter(|r| r["class"] == "regressed").count();
+    let xml = std::fs::read_to_string(&junit).unwrap();
+    assert_eq!(xml.matches("<testcase ").count(), rows.len());
+    assert_eq!(
+        xml.matches("<failure type=\"regression\"").count(),
+        regressed
+    );
+    assert!(xml.contains(&format!("failures=\"{regressed}\"")));
     let out = String::from_utf8(o.stdout).unwrap();
     let first = out
         .lines()
