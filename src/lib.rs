@@ -79,6 +79,7 @@ pub mod estimate;
 /// (`crates/mtc`, `itersteer-mtc`): no physics, no I/O, no clock.
 pub use itersteer_mtc as mtc;
 pub mod path;
+pub mod prelude;
 pub mod record;
 pub mod report;
 pub mod scenario;
