@@ -11,6 +11,7 @@ use rayon::prelude::*;
 
 use itersteer::record::output::write_atomically;
 use itersteer::scenario::results::{SweepResults, FORMAT};
+use itersteer::scenario::store::{to_parquet, Provenance};
 use itersteer::scenario::sweep::{
     parse_seeds, parse_set, run_case, world_files, Case, CaseResult, RecordPolicy, Shard, Sweep,
 };
@@ -49,7 +50,8 @@ pub struct SweepArgs {
     /// Run only the K-th of N disjoint parts: `K/N`.
     #[arg(long)]
     shard: Option<String>,
-    /// Directory for the MCAP files and `results.json`.
+    /// Directory for the MCAP files, `results.json` and `runs.parquet`
+    /// (a row per run, for DuckDB, polars or pandas).
     #[arg(long, default_value = "logs/sweep")]
     out: PathBuf,
     /// Also write the JUnit XML here.
@@ -71,14 +73,43 @@ pub struct SweepArgs {
     baseline: Option<PathBuf>,
 }
 
-fn write_reports(report: &SweepResults, json: &[PathBuf], junit: Option<&PathBuf>) -> Result<()> {
-    for path in json {
+/// Where the reports of a sweep or a merge go.
+struct Outputs<'a> {
+    json: &'a [PathBuf],
+    junit: Option<&'a PathBuf>,
+    parquet: Option<&'a PathBuf>,
+}
+
+fn write_reports(report: &SweepResults, out: &Outputs) -> Result<()> {
+    for path in out.json {
         write_atomically(path, report.to_json().as_bytes())?;
     }
-    if let Some(path) = junit {
+    if let Some(path) = out.junit {
         write_atomically(path, report.to_junit().as_bytes())?;
     }
+    if let Some(path) = out.parquet {
+        write_atomically(path, &to_parquet(report, &provenance())?)?;
+    }
     Ok(())
+}
+
+/// This build's version and the project's commit: `ITERSTEER_COMMIT` (and
+/// `ITERSTEER_COMMIT_TIME`) where set, as a CI job without `.git` sets
+/// them, else what git says of the current directory, else unknown.
+fn provenance() -> Provenance {
+    let git = |args: &[&str]| {
+        let out = std::process::Command::new("git").args(args).output().ok()?;
+        let text = String::from_utf8(out.stdout).ok()?;
+        (out.status.success() && !text.trim().is_empty()).then(|| text.trim().to_string())
+    };
+    let env = |name: &str| std::env::var(name).ok().filter(|v| !v.is_empty());
+    let mut p = Provenance::this_version();
+    p.commit = env("ITERSTEER_COMMIT").or_else(|| git(&["rev-parse", "HEAD"]));
+    p.commit_time = env("ITERSTEER_COMMIT_TIME").or_else(|| {
+        let commit = p.commit.as_deref()?;
+        git(&["show", "-s", "--format=%cI", commit])
+    });
+    p
 }
 
 pub fn run(args: SweepArgs) -> Result<u8> {
@@ -118,7 +149,13 @@ pub fn run(args: SweepArgs) -> Result<u8> {
     };
     let mut json = vec![args.out.join("results.json")];
     json.extend(args.json.clone());
-    write_reports(&report, &json, args.junit.as_ref())?;
+    let parquet = args.out.join("runs.parquet");
+    let outputs = Outputs {
+        json: &json,
+        junit: args.junit.as_ref(),
+        parquet: Some(&parquet),
+    };
+    write_reports(&report, &outputs)?;
     super::print_out(&report.table());
     speed_line(&report, wall, jobs, &args.out);
     if stop() {
@@ -244,7 +281,7 @@ fn speed_line(report: &SweepResults, wall: f64, jobs: usize, out: &std::path::Pa
     );
 }
 
-/// Merge the results of sweep shards into one JSON and JUnit report.
+/// Merge the results of sweep shards into one JSON, JUnit and Parquet report.
 ///
 /// Exit code 0 when every run did what its world expects, 3 when one did
 /// not, 1 when the shards do not make up one whole sweep.
@@ -259,6 +296,10 @@ pub struct MergeArgs {
     /// Write the merged JUnit XML here.
     #[arg(long, value_name = "FILE.xml")]
     junit: Option<PathBuf>,
+    /// Write the merged per-run table as Parquet here, as a sweep writes
+    /// OUT/runs.parquet.
+    #[arg(long, value_name = "FILE.parquet")]
+    parquet: Option<PathBuf>,
 }
 
 fn results_file(input: &Path) -> PathBuf {
@@ -278,7 +319,12 @@ pub fn merge(args: MergeArgs) -> Result<u8> {
         reports.push((name.clone(), SweepResults::from_json(&text, &name)?));
     }
     let merged = SweepResults::merge(&reports)?;
-    write_reports(&merged, args.json.as_slice(), args.junit.as_ref())?;
+    let outputs = Outputs {
+        json: args.json.as_slice(),
+        junit: args.junit.as_ref(),
+        parquet: args.parquet.as_ref(),
+    };
+    write_reports(&merged, &outputs)?;
     super::print_out(&merged.table());
     Ok(if merged.ok() { 0 } else { 3 })
 }

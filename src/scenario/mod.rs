@@ -43,6 +43,7 @@ pub mod falsify;
 mod judge;
 pub mod recording;
 pub mod results;
+pub mod store;
 mod summary;
 pub mod sweep;
 

@@ -42,6 +42,7 @@ mod report;
 mod rerun_viewer;
 mod rest_to_rest_oracle;
 mod road_plans;
+mod runs_table;
 mod slurm;
 mod stats_scipy;
 mod step_gap;
