@@ -9,16 +9,23 @@ use rand_chacha::ChaCha8Rng;
 use serde_json::{json, Value};
 
 use itersteer::scenario::compare::{compare, Settings};
+use itersteer::scenario::dashboard::dashboard;
 use itersteer::scenario::results::SweepResults;
 
-/// A report of 17 worlds × 200 seeds, its figures drawn with `seed`.
+/// A report of 17 worlds × 200 seeds, its figures drawn with `seed`: every
+/// figure and margin varies, the dashboard's largest case.
 fn report(seed: u64, worse: f64) -> String {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let checks = [
         "reach_goal",
         "max_cross_track_error",
         "velocity_limit",
+        "acceleration_limit",
         "jerk_limit",
+        "no_collision",
+        "max_planner_failures",
+        "max_degraded_plans",
+        "max_recoveries",
     ];
     let mut cases = Vec::new();
     for w in 0..17 {
@@ -40,13 +47,16 @@ fn report(seed: u64, worse: f64) -> String {
                 "metrics": {
                     "cross_track_max": 2.0 * x, "cross_track_rms": x,
                     "heading_error_max": rng.random::<f64>() * 0.01,
-                    "v_ratio": 0.99 + 0.01 * rng.random::<f64>(), "a_ratio": 0.9, "j_ratio": 1.0,
+                    "v_ratio": 0.99 + 0.01 * rng.random::<f64>(), "a_ratio": 0.9 + 0.05 * rng.random::<f64>(),
+                    "j_ratio": 1.0 + 0.01 * rng.random::<f64>(),
                     "recoveries": rng.random_range(0..3), "planner_failures": 0,
                     "time_over_first_plan": 1.0, "margin": rng.random::<f64>(),
                     "time_over_no_jerk_bound": 1.08 + 0.01 * rng.random::<f64>(),
-                    "v_time_above": 0.0, "a_time_above": 0.0, "j_time_above": 0.02,
-                    "degraded_plans": 0, "replans": rng.random_range(14..18),
-                    "lp_solves_per_replan": 0.6
+                    "v_time_above": 0.01 * rng.random::<f64>(),
+                    "a_time_above": 0.01 * rng.random::<f64>(),
+                    "j_time_above": 0.02 * rng.random::<f64>(),
+                    "degraded_plans": rng.random_range(0..2), "replans": rng.random_range(14..18),
+                    "lp_solves_per_replan": 0.6 + 0.1 * rng.random::<f64>()
                 },
                 "error": null, "mcap": null, "world_sha256": "ab", "seeded": true
             }));
@@ -68,6 +78,20 @@ fn bench(c: &mut Criterion) {
             assert_eq!(c.groups.len(), 17);
             c.table().len()
         })
+    });
+    let parse = |text: &str| SweepResults::from_json(text, "report").unwrap();
+    let (b, n) = (parse(&base), parse(&new));
+    let comparison = compare(("base", &b), ("new", &n), &Settings::default()).unwrap();
+    let link = |m: &str| m.to_string();
+    let page = dashboard(&comparison, ["base", "new"], &link);
+    eprintln!(
+        "dashboard of two 3400-run reports: {} bytes ({:.2} MB), {} panels",
+        page.len(),
+        page.len() as f64 / 1e6,
+        page.matches("<figure>").count()
+    );
+    group.bench_function("dashboard_of_two_3400_run_reports", |b| {
+        b.iter(|| dashboard(&comparison, ["base", "new"], &link).len())
     });
     group.finish();
 }

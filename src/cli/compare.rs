@@ -8,6 +8,7 @@ use clap::Args;
 
 use itersteer::record::output::write_atomically;
 use itersteer::scenario::compare::{compare, group_name, Class, Comparison, Settings, Variant};
+use itersteer::scenario::dashboard::dashboard;
 use itersteer::scenario::results::SweepResults;
 
 /// Compare two sweeps (their output directories or `results.json` files)
@@ -47,6 +48,11 @@ pub struct CompareArgs {
     /// a failure.
     #[arg(long, value_name = "FILE.xml")]
     junit: Option<PathBuf>,
+    /// Write a self-contained dashboard here: per world, each figure's
+    /// distributions for base and new, the table, and the runs whose
+    /// verdict changed, linked to their MCAP files.
+    #[arg(long, value_name = "FILE.html")]
+    html: Option<PathBuf>,
 }
 
 /// The results of a sweep: `DIR/results.json`, or the file itself.
@@ -84,8 +90,46 @@ pub fn run(args: CompareArgs) -> Result<u8> {
     if let Some(path) = &args.junit {
         write_atomically(path, junit(&comparison).as_bytes())?;
     }
+    if let Some(path) = &args.html {
+        let from = path.parent().unwrap_or(Path::new(""));
+        let link = |mcap: &str| href(Path::new(mcap), from);
+        let side = |name: &str, variant: &Option<String>| match variant {
+            Some(v) => format!("{name} [{v}]"),
+            None => name.to_string(),
+        };
+        let names = [
+            side(&base.0, &args.base_variant),
+            side(&new.0, &args.new_variant),
+        ];
+        let page = dashboard(&comparison, [&names[0], &names[1]], &link);
+        write_atomically(path, page.as_bytes())?;
+    }
     super::print_out(&comparison.table());
     Ok(if comparison.regressed() { 3 } else { 0 })
+}
+
+/// `target` as a link from a page in directory `from`: relative where both
+/// are known from the current directory, else `file://` and absolute.
+fn href(target: &Path, from: &Path) -> String {
+    let absolute = |p: &Path| std::path::absolute(p).ok();
+    let (Some(target), Some(from)) = (absolute(target), absolute(from)) else {
+        return target.display().to_string();
+    };
+    let common = target
+        .components()
+        .zip(from.components())
+        .take_while(|(a, b)| a == b)
+        .count();
+    if common <= 1 {
+        return format!("file://{}", target.display());
+    }
+    let ups = from.components().count() - common;
+    let mut relative = PathBuf::new();
+    for _ in 0..ups {
+        relative.push("..");
+    }
+    relative.extend(target.components().skip(common));
+    relative.display().to_string()
 }
 
 /// JUnit XML: one testsuite, a testcase per world × figure, a failure per

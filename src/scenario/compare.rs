@@ -263,6 +263,15 @@ pub enum Class {
 }
 
 impl Class {
+    /// Every class, worst first.
+    pub const ALL: [Class; 5] = [
+        Class::Regressed,
+        Class::Changed,
+        Class::Inconclusive,
+        Class::Improved,
+        Class::Unchanged,
+    ];
+
     /// The name in the table and JSON.
     pub const fn name(self) -> &'static str {
         match self {
@@ -308,6 +317,10 @@ pub struct Row {
     /// For an inconclusive paired row: the paired seeds that would resolve
     /// a shift of the observed size at 80 % power.
     pub seeds_needed: Option<u64>,
+    /// The values compared, base and new, by seed (empty for
+    /// [`PASS_RATE`]); the dashboard draws them, the JSON leaves them out.
+    #[serde(skip)]
+    pub samples: [Vec<f64>; 2],
 }
 
 /// A run whose verdict differs between the sides.
@@ -633,6 +646,7 @@ impl Template<'_> {
             p_holm: None,
             class: Class::Inconclusive,
             seeds_needed: None,
+            samples: [Vec::new(), Vec::new()],
         }
     }
 
@@ -681,6 +695,7 @@ impl Template<'_> {
             }
         }
         row.class = provisional(&row, band);
+        row.samples = [b, n];
         Some(row)
     }
 
@@ -847,13 +862,7 @@ fn row_line(r: &Row) -> String {
     } else {
         "(too few runs)".to_string()
     };
-    let p = r.p_holm.map_or("-".to_string(), |p| {
-        if p < 1e-3 {
-            format!("{p:.1e}")
-        } else {
-            format!("{p:.3}")
-        }
-    });
+    let p = p_value(r.p_holm);
     let mut line = format!(
         "{:<13} {:<32} {:<30} {:>11} {:>11} {:>11}  {:<25} {:>9}",
         r.class.name(),
@@ -871,8 +880,17 @@ fn row_line(r: &Row) -> String {
     line
 }
 
+/// A p-value in the table: three decimals, or two digits below 0.001.
+pub(super) fn p_value(p: Option<f64>) -> String {
+    match p {
+        None => "-".to_string(),
+        Some(p) if p < 1e-3 => format!("{p:.1e}"),
+        Some(p) => format!("{p:.3}"),
+    }
+}
+
 /// A figure in the table: four significant digits.
-fn number(x: f64) -> String {
+pub(super) fn number(x: f64) -> String {
     if x == 0.0 {
         "0".to_string()
     } else if x.abs() >= 1e4 || x.abs() < 1e-3 {

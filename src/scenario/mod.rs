@@ -39,6 +39,7 @@
 //! for a failing world and shrinks it to a minimal one.
 
 pub mod compare;
+pub mod dashboard;
 pub mod falsify;
 mod judge;
 pub mod recording;

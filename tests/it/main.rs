@@ -17,6 +17,7 @@ mod compare;
 mod continuous_limit;
 mod continuous_oracle;
 mod criteria;
+mod dashboard;
 mod distributions;
 mod estimator;
 mod examples;
