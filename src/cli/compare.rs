@@ -10,6 +10,7 @@ use itersteer::record::output::write_atomically;
 use itersteer::scenario::compare::{compare, group_name, Class, Comparison, Settings, Variant};
 use itersteer::scenario::dashboard::dashboard;
 use itersteer::scenario::results::SweepResults;
+use itersteer::scenario::store::from_parquet;
 
 /// Compare two sweeps (their output directories or `results.json` files)
 /// run by run, paired by world, overrides and seed: for every figure the
@@ -20,7 +21,8 @@ use itersteer::scenario::results::SweepResults;
 /// Exit code 0 when nothing regressed, 3 when something did, 1 on an error.
 #[derive(Debug, Args)]
 pub struct CompareArgs {
-    /// The base sweep: its output directory or its results.json.
+    /// The base sweep: its output directory, its results.json or its
+    /// runs.parquet.
     base: PathBuf,
     /// The new sweep; without it, compare `--base-variant` and
     /// `--new-variant` of BASE.
@@ -55,16 +57,27 @@ pub struct CompareArgs {
     html: Option<PathBuf>,
 }
 
-/// The results of a sweep: `DIR/results.json`, or the file itself.
+/// The results of a sweep: `DIR/results.json` (else `DIR/runs.parquet`),
+/// or the file itself, read as Parquet when its name ends in `.parquet`.
 pub(super) fn load(path: &Path) -> Result<(String, SweepResults)> {
     let file = if path.is_dir() {
-        path.join("results.json")
+        ["results.json", "runs.parquet"]
+            .map(|f| path.join(f))
+            .into_iter()
+            .find(|f| f.exists())
+            .with_context(|| format!("{}: no results.json or runs.parquet in it", path.display()))?
     } else {
         path.to_path_buf()
     };
     let name = file.display().to_string();
-    let text = std::fs::read_to_string(&file).with_context(|| format!("cannot read {name}"))?;
-    Ok((name.clone(), SweepResults::from_json(&text, &name)?))
+    let results = if file.extension().is_some_and(|e| e == "parquet") {
+        let bytes = std::fs::read(&file).with_context(|| format!("cannot read {name}"))?;
+        from_parquet(bytes, &name)?
+    } else {
+        let text = std::fs::read_to_string(&file).with_context(|| format!("cannot read {name}"))?;
+        SweepResults::from_json(&text, &name)?
+    };
+    Ok((name, results))
 }
 
 pub fn run(args: CompareArgs) -> Result<u8> {

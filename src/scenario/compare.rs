@@ -24,7 +24,9 @@
 //! the adjusted p-value is below `alpha` and the interval excludes zero
 //! (`changed` for a figure with no better direction, such as the replan
 //! count); else `inconclusive`, with the paired seeds a test would need to
-//! resolve a shift of the observed size at 80 % power.
+//! resolve a shift of the observed size at 80 % power, at the level Holm's
+//! first step asks of one row (`alpha / m`), and never fewer than the exact
+//! test needs to reach that level at all.
 
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -680,12 +682,6 @@ impl Template<'_> {
                 row.test = "wilcoxon";
                 // All differences zero: nothing to test, nothing moved.
                 row.p = Some(stats::wilcoxon(&d).map_or(1.0, |t| t.p));
-                row.seeds_needed = stats::paired_seeds_needed(
-                    shift.estimate,
-                    stats::std_dev(&d),
-                    self.settings.alpha,
-                    POWER,
-                );
             }
             Pairing::Unpaired => {
                 let shift = stats::unpaired_shift(&b, &n, self.settings.alpha)?;
@@ -775,26 +771,39 @@ fn direction(better: Better, shift: f64) -> Class {
 fn adjust(rows: &mut [Row], settings: &Settings) {
     let tested: Vec<usize> = (0..rows.len()).filter(|&i| rows[i].p.is_some()).collect();
     let p: Vec<f64> = tested.iter().map(|&i| rows[i].p.unwrap_or(1.0)).collect();
+    let level = seed_level(settings.alpha, tested.len());
     for (&i, q) in tested.iter().zip(stats::holm(&p)) {
         let row = &mut rows[i];
         row.p_holm = Some(q);
+        row.seeds_needed = None;
         if row.class != Class::Inconclusive {
-            row.seeds_needed = None;
             continue;
         }
         let [lo, hi] = row.interval;
         let excludes_zero = lo > 0.0 || hi < 0.0 || row.figure == PASS_RATE;
         if q < settings.alpha && excludes_zero && row.shift != 0.0 {
             row.class = direction(row.better, row.shift);
-            row.seeds_needed = None;
+        } else if row.pairing == Pairing::Paired && row.figure != PASS_RATE {
+            row.seeds_needed = seeds_needed(row, level);
         }
     }
-    for row in rows
-        .iter_mut()
-        .filter(|r| r.pairing != Pairing::Paired || r.class != Class::Inconclusive)
-    {
-        row.seeds_needed = None;
-    }
+}
+
+/// The level one row must reach for the table to call it: Holm's first
+/// step, `alpha / m` over `m` tested rows (the most any row needs).
+fn seed_level(alpha: f64, tested: usize) -> f64 {
+    alpha / tested.max(1) as f64
+}
+
+/// The paired seeds that would resolve the row's shift at 80 % power at
+/// `level`: Noether's estimate, and never fewer than the exact signed-rank
+/// test needs to reach `level` at all (its smallest p-value is `2 / 2^n`).
+fn seeds_needed(row: &Row, level: f64) -> Option<u64> {
+    let [b, n] = &row.samples;
+    let d: Vec<f64> = b.iter().zip(n).map(|(b, n)| n - b).collect();
+    let estimate = stats::paired_seeds_needed(row.shift, stats::std_dev(&d), level, POWER)?;
+    let attainable = (2.0 / level).log2().ceil() as u64;
+    Some(estimate.max(attainable))
 }
 
 impl Comparison {

@@ -8,7 +8,8 @@
 //! - the run: `world`, `world_file`, `overrides` (space-separated
 //!   `field=value`), `seed`, `case_index`, `case_id`, `verdict`
 //!   (`PASS`, `EXPECTED_FAIL`, …), `as_expected`, `outcome`,
-//!   `duration_s`, `failed_checks` (comma-separated), `error`, `mcap`,
+//!   `duration_s`, `failed_checks` and `optional_checks`
+//!   (comma-separated), `error`, `mcap`,
 //!   `world_sha256`, `seeded`;
 //! - every figure `compare` knows, under its name there
 //!   ([`FIGURES`](super::compare::FIGURES)), and `time_over_first_plan`;
@@ -20,6 +21,10 @@
 //!
 //! The bytes depend only on the results and the provenance: the same sweep
 //! of the same commit writes the same file.
+//!
+//! [`from_parquet`] reads such a table back into the results `compare`
+//! needs: every figure, margin and verdict (the checks' texts and the drawn
+//! values' quantiles are not in the table).
 
 use std::sync::Arc;
 
@@ -32,9 +37,10 @@ use parquet::schema::types::Type;
 use thiserror::Error;
 
 use super::compare::FIGURES;
-use super::results::SweepResults;
-use super::sweep::CaseResult;
-use crate::world::SampledValue;
+use super::results::{SweepResults, FORMAT as RESULTS_FORMAT};
+use super::sweep::{Case, CaseMetrics, CaseResult};
+use super::CheckResult;
+use crate::world::{Check, SampledValue, Verdict};
 
 /// The table's name and version, in the file's key-value metadata
 /// (`itersteer.format`).
@@ -62,10 +68,21 @@ impl Provenance {
     }
 }
 
-/// Why the table could not be written.
+/// Why the table could not be written or read.
 #[derive(Debug, Error)]
-#[error("runs.parquet: {0}")]
-pub struct StoreError(#[from] parquet::errors::ParquetError);
+pub enum StoreError {
+    /// The Parquet library's error.
+    #[error("runs.parquet: {0}")]
+    Parquet(#[from] parquet::errors::ParquetError),
+    /// A file that is not an itersteer runs table.
+    #[error("{file}: not an itersteer runs table: {reason}")]
+    NotATable {
+        /// The file.
+        file: String,
+        /// Why.
+        reason: String,
+    },
+}
 
 /// One column's values, a row per run.
 enum Values {
@@ -135,6 +152,15 @@ fn run_columns(cases: &[CaseResult]) -> Vec<Column> {
         Column::real("duration_s", cases, |c| Some(c.duration)),
         Column::text("failed_checks", cases, |c| {
             let names: Vec<&str> = c.failed_checks.iter().map(|k| k.name()).collect();
+            Some(names.join(","))
+        }),
+        Column::text("optional_checks", cases, |c| {
+            let names: Vec<&str> = c
+                .checks
+                .iter()
+                .filter(|k| k.optional)
+                .map(|k| k.name.name())
+                .collect();
             Some(names.join(","))
         }),
         Column::text("error", cases, |c| c.error.clone()),
@@ -287,4 +313,166 @@ fn write_values(
         }
     }
     Ok(())
+}
+
+/// One row of a table read back: its non-null values, in column order.
+type Record = Vec<(String, parquet::record::Field)>;
+
+fn get<'a>(r: &'a Record, column: &str) -> Option<&'a parquet::record::Field> {
+    r.iter().find(|(c, _)| c == column).map(|(_, f)| f)
+}
+
+/// The results in the runs table `bytes` (named `file` in errors): what
+/// `compare` reads of a sweep.
+pub fn from_parquet(bytes: Vec<u8>, file: &str) -> Result<SweepResults, StoreError> {
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    let not_a_table = |reason: String| StoreError::NotATable {
+        file: file.to_string(),
+        reason,
+    };
+    let reader = SerializedFileReader::new(bytes::Bytes::from(bytes))
+        .map_err(|e| not_a_table(e.to_string()))?;
+    let format = reader
+        .metadata()
+        .file_metadata()
+        .key_value_metadata()
+        .and_then(|kv| kv.iter().find(|k| k.key == "itersteer.format"))
+        .and_then(|k| k.value.clone());
+    if format.as_deref() != Some(FORMAT) {
+        return Err(not_a_table(format!(
+            "its itersteer.format is {format:?}, not \"{FORMAT}\""
+        )));
+    }
+    let mut cases = Vec::new();
+    for row in reader.get_row_iter(None)? {
+        let record: Record = row?
+            .into_columns()
+            .into_iter()
+            .filter(|(_, f)| *f != parquet::record::Field::Null)
+            .collect();
+        cases.push(case_of(&record).map_err(not_a_table)?);
+    }
+    Ok(SweepResults {
+        format: RESULTS_FORMAT.into(),
+        total_cases: cases.len(),
+        shards: Vec::new(),
+        cases,
+    })
+}
+
+fn text(r: &Record, column: &str) -> Option<String> {
+    match get(r, column) {
+        Some(parquet::record::Field::Str(s)) => Some(s.clone()),
+        _ => None,
+    }
+}
+
+fn real(r: &Record, column: &str) -> Option<f64> {
+    match get(r, column) {
+        Some(parquet::record::Field::Double(x)) => Some(*x),
+        _ => None,
+    }
+}
+
+fn integer(r: &Record, column: &str) -> Option<i64> {
+    match get(r, column) {
+        Some(parquet::record::Field::Long(x)) => Some(*x),
+        _ => None,
+    }
+}
+
+fn flag(r: &Record, column: &str) -> Option<bool> {
+    match get(r, column) {
+        Some(parquet::record::Field::Bool(x)) => Some(*x),
+        _ => None,
+    }
+}
+
+fn names(r: &Record, column: &str) -> Vec<String> {
+    text(r, column)
+        .unwrap_or_default()
+        .split(',')
+        .filter(|s| !s.is_empty())
+        .map(str::to_string)
+        .collect()
+}
+
+fn check_named(name: &str) -> Result<Check, String> {
+    name.parse()
+        .map_err(|_| format!("\"{name}\" is not a check"))
+}
+
+/// A run from its row.
+fn case_of(r: &Record) -> Result<CaseResult, String> {
+    let required = |column: &str| format!("its {column} column is missing or null");
+    let verdict: Verdict = text(r, "verdict")
+        .ok_or_else(|| required("verdict"))?
+        .parse()
+        .map_err(|e| format!("verdict: {e}"))?;
+    let optional = names(r, "optional_checks");
+    let mut checks = Vec::new();
+    for (column, _) in r.iter().filter(|(c, _)| c.starts_with("margin_")) {
+        let name = &column["margin_".len()..];
+        let margin = real(r, column).ok_or_else(|| required(column))?;
+        checks.push(CheckResult {
+            name: check_named(name)?,
+            expected: String::new(),
+            actual: String::new(),
+            passed: margin >= 0.0,
+            optional: optional.iter().any(|o| o == name),
+            margin,
+        });
+    }
+    let failed_checks = names(r, "failed_checks")
+        .iter()
+        .map(|n| check_named(n))
+        .collect::<Result<_, _>>()?;
+    let count = |column: &str| real(r, column).map(|x| x as u32);
+    Ok(CaseResult {
+        case: Case {
+            index: integer(r, "case_index").ok_or_else(|| required("case_index"))? as usize,
+            id: text(r, "case_id").unwrap_or_default(),
+            world_file: text(r, "world_file").unwrap_or_default(),
+            overrides: text(r, "overrides")
+                .unwrap_or_default()
+                .split(' ')
+                .filter(|s| !s.is_empty())
+                .map(str::to_string)
+                .collect(),
+            seed: integer(r, "seed").ok_or_else(|| required("seed"))? as u64,
+            variant: 0,
+        },
+        world: text(r, "world").ok_or_else(|| required("world"))?,
+        verdict,
+        ok: flag(r, "as_expected").ok_or_else(|| required("as_expected"))?,
+        outcome: text(r, "outcome").unwrap_or_default(),
+        ended: None,
+        duration: real(r, "duration_s").unwrap_or(0.0),
+        checks,
+        failed_checks,
+        metrics: CaseMetrics {
+            cross_track_max: real(r, "cross_track_max").unwrap_or(0.0),
+            cross_track_rms: real(r, "cross_track_rms").unwrap_or(0.0),
+            heading_error_max: real(r, "heading_error_max").unwrap_or(0.0),
+            v_ratio: real(r, "v_over_limit").unwrap_or(0.0),
+            a_ratio: real(r, "a_over_limit").unwrap_or(0.0),
+            j_ratio: real(r, "j_over_limit").unwrap_or(0.0),
+            recoveries: count("recoveries").unwrap_or(0),
+            planner_failures: count("planner_failures").unwrap_or(0),
+            time_over_first_plan: real(r, "time_over_first_plan").unwrap_or(0.0),
+            margin: real(r, "margin").unwrap_or(0.0),
+            time_over_no_jerk_bound: real(r, "time_over_no_jerk_bound"),
+            v_time_above: real(r, "v_time_above"),
+            a_time_above: real(r, "a_time_above"),
+            j_time_above: real(r, "j_time_above"),
+            degraded_plans: count("degraded_plans"),
+            replans: count("replans"),
+            lp_solves_per_replan: real(r, "lp_solves_per_replan"),
+        },
+        error: text(r, "error"),
+        mcap: text(r, "mcap"),
+        parameters: Vec::new(),
+        world_sha256: text(r, "world_sha256"),
+        seeded: flag(r, "seeded"),
+    })
 }

@@ -331,8 +331,7 @@ fn bad_inputs_are_refused_with_their_reasons() {
         ),
         (
             vec!["compare", "worlds", "worlds"],
-            "error: cannot read worlds/results.json: No such file or directory (os error 2)\n"
-                .to_string(),
+            "error: worlds: no results.json or runs.parquet in it\n".to_string(),
         ),
     ];
     for (args, message) in cases {
@@ -458,7 +457,7 @@ fn sweep_with_a_baseline_gates_on_regressions_and_says_why() {
     assert_eq!(o.status.code(), Some(1));
     assert_eq!(
         String::from_utf8_lossy(&o.stderr),
-        "error: cannot read worlds/results.json: No such file or directory (os error 2)\n"
+        "error: worlds: no results.json or runs.parquet in it\n"
     );
     assert!(!nothing.join("results.json").exists());
 }

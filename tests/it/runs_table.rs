@@ -170,3 +170,61 @@ fn a_directory_of_sweeps_is_one_glob_for_duckdb() {
         assert_eq!(row["commits"], 1);
     }
 }
+
+#[test]
+fn compare_reads_runs_parquet_as_it_reads_results_json() {
+    let dir = fresh_dir("runs_table/compare");
+    let out = dir.join("gains");
+    let o = itersteer(&[
+        "sweep",
+        "worlds/noisy_sensors.toml",
+        "--seeds",
+        "1..12",
+        "--set",
+        "supervisor.gains.k_lateral=4.0,1.0",
+        "--record",
+        "none",
+        "--quiet",
+        "--out",
+        p(&out),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{o:?}");
+    let rows = |input: &Path, json: &str| {
+        let path = dir.join(json);
+        let o = itersteer(&[
+            "compare",
+            p(input),
+            "--base-variant",
+            "supervisor.gains.k_lateral=4.0",
+            "--new-variant",
+            "supervisor.gains.k_lateral=1.0",
+            "--json",
+            p(&path),
+        ]);
+        assert_eq!(o.status.code(), Some(3), "{o:?}");
+        std::fs::read_to_string(path).unwrap()
+    };
+    let from_json = rows(&out.join("results.json"), "from_json.json");
+    let from_parquet = rows(&out.join("runs.parquet"), "from_parquet.json");
+    assert!(from_json.contains("\"regressed\""));
+    assert_eq!(from_parquet, from_json);
+}
+
+#[test]
+fn a_truncated_runs_table_is_refused_with_its_name() {
+    let dir = fresh_dir("runs_table/truncated");
+    let out = sweep(&dir, "sweep", &[]);
+    let table = out.join("runs.parquet");
+    let bytes = std::fs::read(&table).unwrap();
+    let cut = dir.join("cut.parquet");
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+    let o = itersteer(&["compare", p(&table), p(&cut)]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(
+        String::from_utf8(o.stderr).unwrap(),
+        format!(
+            "error: {}: not an itersteer runs table: Parquet error: Invalid Parquet file. Corrupt footer\n",
+            cut.display()
+        )
+    );
+}
