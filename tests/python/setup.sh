@@ -17,6 +17,9 @@ if [ -x "$venv/bin/python" ] && cmp -s "$here/requirements.txt" "$stamp"; then
 fi
 rm -rf "$venv"
 python3 -m venv "$venv"
-"$venv/bin/pip" install --quiet --disable-pip-version-check --no-input \
+# --no-compile: the tests import a small part of these packages, and Python
+# compiles what they import on first use; compiling all of them up front
+# took 14 of the 33 s here.
+"$venv/bin/pip" install --quiet --no-compile --disable-pip-version-check --no-input \
     -r "$here/requirements.txt"
 cp "$here/requirements.txt" "$stamp"
