@@ -159,13 +159,14 @@ fn panels(rows: &[&Row]) -> String {
     let mut out = String::from("<div class=\"grid\">\n");
     let mut constant = Vec::new();
     for r in rows {
+        // The pass rate has no samples: the table is its whole account.
+        if r.samples.iter().any(Vec::is_empty) {
+            continue;
+        }
         let all = r.samples.iter().flatten();
         let (lo, hi) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
             (lo.min(x), hi.max(x))
         });
-        if r.samples.iter().any(Vec::is_empty) {
-            continue;
-        }
         if hi <= lo || r.samples.iter().all(|s| s.len() < 2) {
             constant.push(format!("{} = {}", escape(&r.figure), number(lo)));
             continue;
