@@ -480,21 +480,6 @@ fn read_caps(file: &std::path::Path) -> Result<CapProfile> {
     })
 }
 
-/// The pieces a cap file's road plan has legs for: the file's own steps
-/// when each lasts [`road::MIN_PIECE_TIME`] at its cap, else the file
-/// rounded like a world's cap, so that a finely sampled file does not make
-/// a leg per row. Every sample meets the file's own cap either way.
-fn pieces_of(caps: &CapProfile, request: &PlanRequest) -> CapProfile {
-    let (span, v_max) = ((request.start.s, request.goal.s), request.limits.v_max);
-    let pieces = caps.pieces(span.0, span.1, v_max);
-    let long = |p: &mtc::Piece| p.length() >= road::MIN_PIECE_TIME * p.v_cap;
-    if pieces.iter().all(long) {
-        caps.clone()
-    } else {
-        road::round(caps, span, v_max)
-    }
-}
-
 /// `plan --cap-file`: the road plan, as a table of its legs, a CSV with the
 /// cap, or JSON.
 fn run_road(
@@ -505,11 +490,9 @@ fn run_road(
 ) -> Result<String> {
     let plot_format = args.plot.as_deref().map(report::Format::of).transpose()?;
     let started = Instant::now();
-    let pieces = pieces_of(caps, request);
-    let road = mtc::plan_road(request, &pieces, settings)?;
-    let road = mtc::tighten(road, request, caps, settings);
+    let road = road::plan_under(request, caps, settings)?;
     let seconds = started.elapsed().as_secs_f64();
-    let joined = joined(&road);
+    let joined = road.joined();
     if let (Some(path), Some(format)) = (&args.plot, plot_format) {
         let figure = PlanFigure {
             plan: &joined,
@@ -575,17 +558,6 @@ fn run_road(
             text
         }
     })
-}
-
-/// The road plan as one plan, for the figure and the profile: the first
-/// leg's verdicts and search, the whole motion.
-fn joined(road: &mtc::RoadPlan) -> Plan {
-    let first = &road.legs[0].plan;
-    Plan {
-        trajectory: road.trajectory(),
-        kf_star: road.steps(),
-        ..first.clone()
-    }
 }
 
 /// One leg in the road report.

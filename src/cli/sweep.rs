@@ -7,13 +7,12 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use rayon::prelude::*;
 
 use itersteer::record::output::write_atomically;
 use itersteer::scenario::results::{SweepResults, FORMAT};
 use itersteer::scenario::store::{to_parquet, Provenance};
 use itersteer::scenario::sweep::{
-    parse_seeds, parse_set, run_case, world_files, Case, CaseResult, RecordPolicy, Shard, Sweep,
+    parse_seeds, parse_set, world_files, Case, CaseResult, RecordPolicy, Shard, Sweep,
 };
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -199,8 +198,7 @@ fn gate(base: &(String, SweepResults), report: &SweepResults, out: &std::path::P
     Ok(3)
 }
 
-/// Runs `cases` on the current thread pool, counting on `bar` the ones
-/// that did not do what their world expects.
+/// The cases on the current pool, the bar counting them.
 fn run_cases(
     sweep: &Sweep,
     cases: &[&Case],
@@ -210,24 +208,17 @@ fn run_cases(
     bar: &ProgressBar,
 ) -> Vec<CaseResult> {
     let failed = std::sync::atomic::AtomicUsize::new(0);
-    cases
-        .par_iter()
-        // After Ctrl-C the runs under way end as interrupted; the rest
-        // do not start, and the report holds what ran.
-        .filter(|_| !stop())
-        .map(|case| {
-            let r = run_case(&sweep.worlds[case.variant], case, policy, out, stop);
-            if !r.ok {
-                failed.fetch_add(1, Ordering::Relaxed);
-            }
-            bar.set_message(format!(
-                "{} not as expected",
-                failed.load(Ordering::Relaxed)
-            ));
-            bar.inc(1);
-            r
-        })
-        .collect()
+    let done = |r: &CaseResult| {
+        if !r.ok {
+            failed.fetch_add(1, Ordering::Relaxed);
+        }
+        bar.set_message(format!(
+            "{} not as expected",
+            failed.load(Ordering::Relaxed)
+        ));
+        bar.inc(1);
+    };
+    itersteer::scenario::sweep::run_cases(sweep, cases, policy, out, stop, &done)
 }
 
 /// The sweep the arguments describe, and the shard of it to run.

@@ -55,8 +55,8 @@ use std::time::{Duration, Instant};
 pub use crate::world::Verdict;
 pub use judge::{Differ, Judge, Sample};
 pub use recording::{
-    run_mirrored, run_to_file, Event, McapRecorder, MemoryRecorder, NullRecorder, Recorder,
-    RecordingError, ReplanRecord, StepRecord, Tee,
+    run_mirrored, run_to_file, run_to_file_with, Event, McapRecorder, MemoryRecorder, NullRecorder,
+    Recorder, RecordingError, ReplanRecord, StepRecord, Tee,
 };
 pub use summary::{
     nees2, CheckResult, EstimationStats, LimitStat, Outcome, RunSummary, Timing, PUSH_EXCLUSION,
@@ -177,6 +177,18 @@ impl<'a> Control<'a> {
     }
 }
 
+/// [`run_with`], also stopping as [`Outcome::Interrupted`] as soon as
+/// `stop` returns true (see [`run_until`]).
+pub fn run_with_until(
+    world: &World,
+    options: RunOptions,
+    supervisor: &mut dyn Supervisor,
+    recorder: &mut dyn Recorder,
+    stop: &dyn Fn() -> bool,
+) -> RunSummary {
+    run_loop(world, options, supervisor, recorder, stop)
+}
+
 /// The supervise stage: replans when due, records them, and gives the
 /// reference now.
 fn supervise(
@@ -282,15 +294,22 @@ fn run_loop(
         for event in judge.events(&record) {
             recorder.event(&event);
         }
-        if let Some(outcome) = judge.ended(&record, stop) {
-            recorder.event(&Event::of_outcome(&outcome));
+        let fault = supervisor.fault();
+        let ended = match fault {
+            Some(_) => Some(Outcome::SupervisorFailed { time: record.t }),
+            None => judge.ended(&record, stop),
+        };
+        if let Some(outcome) = ended {
+            recorder.event(&Event::of_outcome(&outcome, fault.as_deref()));
             break outcome;
         }
         sim.step(command.wheels);
         judge.contact(sim.in_contact());
     };
     timing.wall = started.elapsed();
-    judge.finish(outcome, world, timing)
+    let mut summary = judge.finish(outcome, world, timing);
+    summary.supervisor_error = supervisor.fault();
+    summary
 }
 
 /// Wall-clock time as seconds, for the summary.

@@ -84,17 +84,26 @@ pub enum StoreError {
     },
 }
 
-/// One column's values, a row per run.
-enum Values {
+/// One column's values, a row per run; `None` is a null.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Values {
+    /// UTF-8 text.
     Text(Vec<Option<String>>),
+    /// 64-bit integers.
     Integer(Vec<Option<i64>>),
+    /// Doubles, in the column's SI unit.
     Real(Vec<Option<f64>>),
+    /// Booleans.
     Flag(Vec<Option<bool>>),
 }
 
-struct Column {
-    name: String,
-    values: Values,
+/// One column of the runs table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Column {
+    /// Its name, e.g. `duration_s`.
+    pub name: String,
+    /// Its values, a row per run.
+    pub values: Values,
 }
 
 impl Column {
@@ -236,9 +245,9 @@ fn first_seen<'a>(names: impl Iterator<Item = &'a str>) -> Vec<&'a str> {
     out
 }
 
-/// The table of `results` as a Parquet file's bytes: one row group,
-/// uncompressed (a sweep of 3 400 runs is a few hundred kB).
-pub fn to_parquet(results: &SweepResults, provenance: &Provenance) -> Result<Vec<u8>, StoreError> {
+/// The runs table of `results`, a row per run: what `runs.parquet` holds
+/// and Python's `Results.to_pandas()` shows.
+pub fn columns(results: &SweepResults, provenance: &Provenance) -> Vec<Column> {
     let cases = &results.cases;
     let mut columns = run_columns(cases);
     columns.extend(figure_columns(cases));
@@ -249,6 +258,13 @@ pub fn to_parquet(results: &SweepResults, provenance: &Provenance) -> Result<Vec
     columns.push(Column::text("commit_time", cases, |_| {
         provenance.commit_time.clone()
     }));
+    columns
+}
+
+/// The table of `results` as a Parquet file's bytes: one row group,
+/// uncompressed (a sweep of 3 400 runs is a few hundred kB).
+pub fn to_parquet(results: &SweepResults, provenance: &Provenance) -> Result<Vec<u8>, StoreError> {
+    let columns = columns(results, provenance);
     let fields = columns
         .iter()
         .map(|c| c.schema().map(Arc::new))

@@ -35,6 +35,12 @@ pub enum Outcome {
         /// Simulated time, s.
         time: f64,
     },
+    /// The supervisor could not go on (a Python supervisor raised): an
+    /// error, not a verdict on it. [`RunSummary::supervisor_error`] says why.
+    SupervisorFailed {
+        /// Simulated time, s.
+        time: f64,
+    },
 }
 
 impl Outcome {
@@ -44,18 +50,20 @@ impl Outcome {
             Outcome::GoalReached { time }
             | Outcome::Collision { time }
             | Outcome::Timeout { time }
-            | Outcome::Interrupted { time } => time,
+            | Outcome::Interrupted { time }
+            | Outcome::SupervisorFailed { time } => time,
         }
     }
 
     /// Why the run stopped, in words: `goal reached`, `collision`,
-    /// `time-out` or `interrupted`.
+    /// `time-out`, `interrupted` or `supervisor failed`.
     pub fn reason(&self) -> &'static str {
         match self {
             Outcome::GoalReached { .. } => "goal reached",
             Outcome::Collision { .. } => "collision",
             Outcome::Timeout { .. } => "time-out",
             Outcome::Interrupted { .. } => "interrupted",
+            Outcome::SupervisorFailed { .. } => "supervisor failed",
         }
     }
 
@@ -272,6 +280,10 @@ pub struct RunSummary {
     pub parameters: Vec<crate::world::Sampled>,
     /// How it ended.
     pub outcome: Outcome,
+    /// Why the supervisor failed, when it did
+    /// ([`Outcome::SupervisorFailed`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub supervisor_error: Option<String>,
     /// The first plan's `tf`, s.
     pub first_plan_tf: Option<f64>,
     /// The world's no-jerk time-optimal bound on the time to goal
@@ -371,6 +383,7 @@ impl RunSummary {
     pub fn verdict(&self) -> Verdict {
         match (&self.outcome, self.passed, self.as_expected) {
             (Outcome::Interrupted { .. }, _, _) => Verdict::Interrupted,
+            (Outcome::SupervisorFailed { .. }, _, _) => Verdict::Error,
             (_, true, true) => Verdict::Pass,
             (_, true, false) => Verdict::UnexpectedPass,
             (_, false, true) => Verdict::ExpectedFail,
@@ -391,6 +404,7 @@ impl RunSummary {
             // Set by `finish`: a summary is handed out only once its run
             // has ended (`Judge::finish`).
             outcome: Outcome::Interrupted { time: 0.0 },
+            supervisor_error: None,
             first_plan_tf: None,
             no_jerk_bound: world.no_jerk_bound(),
             duration: 0.0,

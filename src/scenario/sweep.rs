@@ -469,6 +469,29 @@ pub fn sha256_hex(text: &str) -> String {
         .collect()
 }
 
+/// Runs `cases` of `sweep` in parallel on the current rayon pool, calling
+/// `done` after each. After `stop` turns true the runs under way end as
+/// interrupted and the rest do not start: the results hold what ran.
+pub fn run_cases(
+    sweep: &Sweep,
+    cases: &[&Case],
+    policy: RecordPolicy,
+    out_dir: &Path,
+    stop: &(dyn Fn() -> bool + Sync),
+    done: &(dyn Fn(&CaseResult) + Sync),
+) -> Vec<CaseResult> {
+    use rayon::prelude::*;
+    cases
+        .par_iter()
+        .filter(|_| !stop())
+        .map(|case| {
+            let r = run_case(&sweep.worlds[case.variant], case, policy, out_dir, stop);
+            done(&r);
+            r
+        })
+        .collect()
+}
+
 /// Runs one case; with a recording policy other than `None`, into
 /// `out_dir/<id>.mcap`, kept as the policy says.
 pub fn run_case(

@@ -41,6 +41,14 @@ pub trait Supervisor {
 
     /// The active plan, as the recorder shows it; `None` without one.
     fn active(&self) -> Option<ActiveView<'_>>;
+
+    /// Why the supervisor cannot go on, once it cannot (a Python
+    /// supervisor's exception): the loop then ends the run as
+    /// [`Outcome::SupervisorFailed`](crate::scenario::Outcome::SupervisorFailed),
+    /// verdict `ERROR`. `None`, the default, while it can.
+    fn fault(&self) -> Option<String> {
+        None
+    }
 }
 
 /// Whether `estimated` has left `reference` by more than [`DEVIATION_V`]

@@ -17,7 +17,7 @@
 //! keeps the pieces few.
 
 use super::World;
-use crate::mtc::CapProfile;
+use crate::mtc::{CapProfile, Piece, PlanError, PlanRequest, PlannerSettings, RoadPlan};
 
 /// Sampling of the continuous cap, m.
 pub const CAP_SPACING: f64 = 0.01;
@@ -47,6 +47,28 @@ pub fn cap_profile_with(world: &World, ratio: f64, min_time: f64) -> CapProfile 
 pub fn round(caps: &CapProfile, (s0, s1): (f64, f64), v_max: f64) -> CapProfile {
     let ladder = (LEVEL_RATIO, MIN_PIECE_TIME);
     rounded(|s| caps.at(s).min(v_max), (s0, s1), v_max, ladder)
+}
+
+/// The road plan of `request` under a cap profile of its own (a
+/// `plan --cap-file`'s, or Python's `plan(caps=...)`): one leg per piece of
+/// `caps` when each lasts [`MIN_PIECE_TIME`] at its cap, else `caps`
+/// rounded like a world's ([`round`]), so that a finely sampled profile
+/// does not make a leg per row; then [`tighten`](crate::mtc::tighten)ed.
+/// Every sample meets the profile's own cap either way.
+pub fn plan_under(
+    request: &PlanRequest,
+    caps: &CapProfile,
+    settings: &PlannerSettings,
+) -> Result<RoadPlan, PlanError> {
+    let (span, v_max) = ((request.start.s, request.goal.s), request.limits.v_max);
+    let long = |p: &Piece| p.length() >= MIN_PIECE_TIME * p.v_cap;
+    let pieces = if caps.pieces(span.0, span.1, v_max).iter().all(long) {
+        caps.clone()
+    } else {
+        round(caps, span, v_max)
+    };
+    let road = crate::mtc::plan_road(request, &pieces, settings)?;
+    Ok(crate::mtc::tighten(road, request, caps, settings))
 }
 
 /// The cap `at(s)` (m/s) over `[s0, s1]` sampled and rounded into pieces

@@ -255,6 +255,17 @@ impl RoadPlan {
         b.extend(self.legs.last().map(|l| l.plan.trajectory.end()));
         b
     }
+    /// The road plan as one [`Plan`]: the whole motion, its steps as
+    /// `kf_star`, and the first leg's verdicts, search and recovery (what
+    /// `plan --cap-file` reports and draws).
+    pub fn joined(&self) -> Plan {
+        let first = &self.legs[0].plan;
+        Plan {
+            trajectory: self.trajectory(),
+            kf_star: self.steps(),
+            ..first.clone()
+        }
+    }
     /// The whole motion as one trajectory.
     pub fn trajectory(&self) -> Trajectory {
         let mut legs = self.legs.iter().map(|l| l.plan.trajectory.clone());

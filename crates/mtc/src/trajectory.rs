@@ -57,6 +57,29 @@ impl Trajectory {
         Self { ts, jerk, states }
     }
 
+    /// A profile given by its sampled velocity and acceleration (a
+    /// Python supervisor's, say), `v[k]` and `a[k]` at `k Ts`, from arc
+    /// length `s0`: the jerk held over each period is the acceleration's
+    /// difference quotient, and the arc length the exact integral of each
+    /// period's state and jerk, as the planner's own. The velocities are
+    /// kept as given. `v` and `a` have the same length, at least one.
+    pub fn from_samples(s0: f64, v: &[f64], a: &[f64], ts: f64) -> Self {
+        assert!(
+            !v.is_empty() && v.len() == a.len(),
+            "one v and a per sample"
+        );
+        let jerk: Vec<f64> = a.windows(2).map(|w| (w[1] - w[0]) / ts).collect();
+        let mut s = s0;
+        let mut states = Vec::with_capacity(v.len());
+        for k in 0..v.len() {
+            states.push(State::new(s, v[k], a[k]));
+            if let Some(&j) = jerk.get(k) {
+                s = integrate(states[k], j, ts).s;
+            }
+        }
+        Self { ts, jerk, states }
+    }
+
     /// Appends another trajectory that starts where this one ends.
     pub fn append(&mut self, other: Trajectory) {
         let mut x = *self.states.last().expect("a trajectory has a start");

@@ -14,7 +14,8 @@ use thiserror::Error;
 use super::{McapRecorder, Recorder, Tee};
 use crate::record::output::{commit, temporary_path, OutputError};
 use crate::record::{Discard, Mirror, RecordError, RecordSettings};
-use crate::scenario::{run_until, RunOptions, RunSummary};
+use crate::scenario::{run_until, run_with_until, RunOptions, RunSummary};
+use crate::steer::Supervisor;
 use crate::world::World;
 
 /// Why a recorded run failed.
@@ -70,7 +71,25 @@ pub fn run_to_file(
     observer: &mut dyn Recorder,
     stop: &dyn Fn() -> bool,
 ) -> Result<RunSummary, RecordingError> {
-    run_to_file_mirrored(world, options, path, settings, None, observer, stop)
+    let run = |recorder: &mut dyn Recorder| run_until(world, options, recorder, stop);
+    run_to_file_mirrored(world, options, path, settings, None, observer, run)
+}
+
+/// [`run_to_file`] with `supervisor` in the loop instead of the one the
+/// world selects (see [`run_with`](crate::scenario::run_with)).
+#[allow(clippy::too_many_arguments)]
+pub fn run_to_file_with(
+    world: &World,
+    options: RunOptions,
+    supervisor: &mut dyn Supervisor,
+    path: &Path,
+    settings: RecordSettings,
+    observer: &mut dyn Recorder,
+    stop: &dyn Fn() -> bool,
+) -> Result<RunSummary, RecordingError> {
+    let run =
+        |recorder: &mut dyn Recorder| run_with_until(world, options, supervisor, recorder, stop);
+    run_to_file_mirrored(world, options, path, settings, None, observer, run)
 }
 
 /// Runs `world` with its recording's messages handed to `mirror` (the live
@@ -93,9 +112,12 @@ pub fn run_mirrored(
         mcap.finish(&summary)?;
         return Ok(summary);
     };
-    run_to_file_mirrored(world, options, path, settings, Some(mirror), observer, stop)
+    let run = |recorder: &mut dyn Recorder| run_until(world, options, recorder, stop);
+    run_to_file_mirrored(world, options, path, settings, Some(mirror), observer, run)
 }
 
+/// Runs `world` with `run` (the loop, given its recorder) into the MCAP
+/// file `path`, handing everything to `observer` as well.
 fn run_to_file_mirrored(
     world: &World,
     options: RunOptions,
@@ -103,7 +125,7 @@ fn run_to_file_mirrored(
     settings: RecordSettings,
     mirror: Option<Box<dyn Mirror>>,
     observer: &mut dyn Recorder,
-    stop: &dyn Fn() -> bool,
+    run: impl FnOnce(&mut dyn Recorder) -> RunSummary,
 ) -> Result<RunSummary, RecordingError> {
     let seed = options.seed.unwrap_or(world.spec.sim.seed);
     let tmp = temporary_path(path)?;
@@ -116,9 +138,7 @@ fn run_to_file_mirrored(
         if let Some(mirror) = mirror {
             mcap = mcap.with_mirror(mirror);
         }
-        let ran = catch_unwind(AssertUnwindSafe(|| {
-            run_until(world, options, &mut Tee(observer, &mut mcap), stop)
-        }));
+        let ran = catch_unwind(AssertUnwindSafe(|| run(&mut Tee(observer, &mut mcap))));
         match ran {
             Ok(summary) => {
                 close(mcap.finish(&summary)?, &tmp)?;

@@ -227,6 +227,11 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
             Event::GoalReached { .. } => (LogLevel::Info, "run", "goal reached".into()),
             Event::Timeout { .. } => (LogLevel::Error, "run", "time-out".into()),
             Event::Interrupted { .. } => (LogLevel::Error, "run", "interrupted".into()),
+            Event::SupervisorFailed { reason, .. } => (
+                LogLevel::Error,
+                "supervisor",
+                format!("supervisor failed: {reason}"),
+            ),
         };
         self.writer.log(e.time(), level, name, message);
     }

@@ -12,7 +12,7 @@ mod file;
 mod mcap;
 
 pub(crate) use file::panic_message;
-pub use file::{run_mirrored, run_to_file, RecordingError};
+pub use file::{run_mirrored, run_to_file, run_to_file_with, RecordingError};
 pub use mcap::McapRecorder;
 
 use std::time::Duration;
@@ -122,6 +122,13 @@ pub enum Event {
         /// Simulated time, s.
         t: f64,
     },
+    /// The supervisor could not go on ([`Supervisor::fault`](crate::steer::Supervisor::fault)).
+    SupervisorFailed {
+        /// Simulated time, s.
+        t: f64,
+        /// Why.
+        reason: String,
+    },
     /// A true `|v|`, `|a|` or `|j|` rose above its limit plus the criteria's
     /// tolerance (once per excursion).
     LimitViolation {
@@ -163,13 +170,18 @@ impl Event {
         }
     }
 
-    /// The event of how a run ended.
-    pub fn of_outcome(outcome: &Outcome) -> Event {
+    /// The event of how a run ended; `fault` is the supervisor's, for
+    /// [`Outcome::SupervisorFailed`].
+    pub fn of_outcome(outcome: &Outcome, fault: Option<&str>) -> Event {
         match *outcome {
             Outcome::GoalReached { time } => Event::GoalReached { t: time },
             Outcome::Collision { time } => Event::Collision { t: time },
             Outcome::Timeout { time } => Event::Timeout { t: time },
             Outcome::Interrupted { time } => Event::Interrupted { t: time },
+            Outcome::SupervisorFailed { time } => Event::SupervisorFailed {
+                t: time,
+                reason: fault.unwrap_or("no reason given").to_string(),
+            },
         }
     }
 
@@ -183,6 +195,7 @@ impl Event {
             | Event::GoalReached { t }
             | Event::Timeout { t }
             | Event::Interrupted { t }
+            | Event::SupervisorFailed { t, .. }
             | Event::LimitViolation { t, .. } => t,
         }
     }
