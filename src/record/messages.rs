@@ -172,16 +172,19 @@ pub enum ReplanKind {
     OnPlan,
     /// The planner failed; the previous plan stays active.
     Failed,
+    /// The supervisor kept its active plan.
+    Kept,
 }
 
 impl ReplanKind {
     /// Every kind, in the order of the declaration.
-    pub const ALL: [ReplanKind; 5] = [
+    pub const ALL: [ReplanKind; 6] = [
         ReplanKind::Planned,
         ReplanKind::Degraded,
         ReplanKind::FinalApproach,
         ReplanKind::OnPlan,
         ReplanKind::Failed,
+        ReplanKind::Kept,
     ];
 
     /// The recorded name, e.g. `final_approach`.
@@ -192,6 +195,7 @@ impl ReplanKind {
             ReplanKind::FinalApproach => "final_approach",
             ReplanKind::OnPlan => "on_plan",
             ReplanKind::Failed => "failed",
+            ReplanKind::Kept => "kept",
         }
     }
 

@@ -202,6 +202,7 @@ fn supervise(
 ) -> (State, f64) {
     let t = step as f64 * dt;
     let start = State::new(estimate.s, estimate.v, estimate.a);
+    supervisor.sense(estimate);
     if supervisor.due(step, start) {
         let t0 = Instant::now();
         let [_, sigma_v, sigma_a] = estimate.std();
@@ -210,7 +211,7 @@ fn supervise(
         // A skipped replan solved nothing: it stays out of the solve times.
         if !matches!(
             replan.outcome,
-            ReplanOutcome::FinalApproach | ReplanOutcome::OnPlan
+            ReplanOutcome::FinalApproach | ReplanOutcome::OnPlan | ReplanOutcome::Kept
         ) {
             timing.add_solve(solve_time);
         }

@@ -8,6 +8,10 @@ use super::{seconds, StepRecord};
 use crate::steer::{Replan, ReplanOutcome};
 use crate::world::{Check, CriteriaSpec, Verdict, World};
 
+fn is_zero(n: &u32) -> bool {
+    *n == 0
+}
+
 /// Time after an impulse disturbance left out of the limit statistics, s.
 pub const PUSH_EXCLUSION: f64 = 0.5;
 
@@ -329,6 +333,10 @@ pub struct RunSummary {
     pub final_approach_skips: u32,
     /// Replans skipped in a leg of varying cap while on its plan.
     pub on_plan_skips: u32,
+    /// Replans where the supervisor kept its active plan (a Python
+    /// supervisor's `replan` returned `None`); absent when none did.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub kept_plans: u32,
     /// The largest true `|v| / cap(s) − 1` over the judged steps, with
     /// `cap` the world's speed cap at the true arc length
     /// ([`World::speed_cap`]): 0.02 is 2 % over the cap, negative is
@@ -428,6 +436,7 @@ impl RunSummary {
             slowdowns: 0,
             final_approach_skips: 0,
             on_plan_skips: 0,
+            kept_plans: 0,
             speed_cap_excess: -1.0,
             lp_solves_mean: 0.0,
             lp_solves_max: 0,
@@ -463,6 +472,7 @@ impl RunSummary {
             }
             ReplanOutcome::FinalApproach => self.final_approach_skips += 1,
             ReplanOutcome::OnPlan => self.on_plan_skips += 1,
+            ReplanOutcome::Kept => self.kept_plans += 1,
             ReplanOutcome::Failed { .. } => self.planner_failures += 1,
         }
     }

@@ -12,8 +12,12 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use super::{run_to_file, CheckResult, NullRecorder, Outcome, RunOptions, RunSummary, Verdict};
+use super::{
+    run_to_file, run_to_file_with, CheckResult, NullRecorder, Outcome, RunOptions, RunSummary,
+    Verdict,
+};
 use crate::record::RecordSettings;
+use crate::steer::Supervisor;
 use crate::world::{Check, Override, World, WorldError};
 
 /// Why a sweep could not be set up.
@@ -501,6 +505,33 @@ pub fn run_case(
     out_dir: &Path,
     stop: &dyn Fn() -> bool,
 ) -> CaseResult {
+    run_case_by(world, case, policy, out_dir, stop, None)
+}
+
+/// Makes the supervisor of one case, for the world its seed drew.
+pub type SupervisorFactory<'a> = dyn FnMut(&World) -> Box<dyn Supervisor> + 'a;
+
+/// [`run_case`] with the supervisor `make` gives for the case's world
+/// instead of the one the world selects (a Python supervisor's sweep).
+pub fn run_case_with(
+    world: &World,
+    case: &Case,
+    policy: RecordPolicy,
+    out_dir: &Path,
+    stop: &dyn Fn() -> bool,
+    make: &mut SupervisorFactory<'_>,
+) -> CaseResult {
+    run_case_by(world, case, policy, out_dir, stop, Some(make))
+}
+
+fn run_case_by(
+    world: &World,
+    case: &Case,
+    policy: RecordPolicy,
+    out_dir: &Path,
+    stop: &dyn Fn() -> bool,
+    make: Option<&mut SupervisorFactory<'_>>,
+) -> CaseResult {
     // The variant's file, not the world its seed drew.
     let (world_sha256, seeded) = (sha256_hex(&world.source), world.is_seeded());
     let drawn = match world.at_seed(case.seed) {
@@ -520,25 +551,30 @@ pub fn run_case(
         seed: Some(case.seed),
     };
     let file = out_dir.join(format!("{}.mcap", case.id));
-    let result = match policy {
+    let mut supervisor = make.map(|make| make(world));
+    let result = match (policy, supervisor.as_deref_mut()) {
         // A panic in the loop is this run's error, not the sweep's end (with
         // a recording, `run_to_file` catches it and finishes the file).
-        RecordPolicy::None => std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            super::run_until(world, options, &mut NullRecorder, stop)
-        }))
-        .map_err(|payload| {
-            let reason = super::recording::panic_message(payload.as_ref());
-            format!("the run failed: {reason}")
-        }),
-        _ => run_to_file(
-            world,
-            options,
-            &file,
-            RecordSettings::default(),
-            &mut NullRecorder,
-            stop,
-        )
-        .map_err(|e| e.to_string()),
+        (RecordPolicy::None, supervisor) => {
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| match supervisor {
+                Some(s) => super::run_with_until(world, options, s, &mut NullRecorder, stop),
+                None => super::run_until(world, options, &mut NullRecorder, stop),
+            }))
+            .map_err(|payload| {
+                let reason = super::recording::panic_message(payload.as_ref());
+                format!("the run failed: {reason}")
+            })
+        }
+        (_, supervisor) => {
+            let settings = RecordSettings::default();
+            match supervisor {
+                Some(s) => {
+                    run_to_file_with(world, options, s, &file, settings, &mut NullRecorder, stop)
+                }
+                None => run_to_file(world, options, &file, settings, &mut NullRecorder, stop),
+            }
+            .map_err(|e| e.to_string())
+        }
     };
     let mut r = CaseResult::blank(case, world);
     r.world_sha256 = Some(world_sha256);
@@ -552,6 +588,7 @@ pub fn run_case(
             r.duration = s.duration;
             r.metrics = CaseMetrics::of(&s);
             r.failed_checks = s.failed_checks.clone();
+            r.error = s.supervisor_error.clone();
             r.checks = s.checks;
         }
         Err(e) => r.error = Some(e),

@@ -17,8 +17,8 @@ pub use controller::{track, CommandShaper, TrackingCommand, TrackingErrors};
 pub use mtc_supervisor::MtcSupervisor;
 pub use periodic::{PeriodicSupervisor, PlanTask, Planner};
 pub use supervisor::{
-    deviates, ActiveView, Replan, ReplanOutcome, Supervisor, DEVIATION_A, DEVIATION_HOLDOFF,
-    DEVIATION_V,
+    approach_time, deviates, ActiveView, Replan, ReplanOutcome, Supervisor, DEVIATION_A,
+    DEVIATION_HOLDOFF, DEVIATION_V,
 };
 pub use trapezoid::TrapezoidPlanner;
 

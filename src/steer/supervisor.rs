@@ -42,6 +42,11 @@ pub trait Supervisor {
     /// The active plan, as the recorder shows it; `None` without one.
     fn active(&self) -> Option<ActiveView<'_>>;
 
+    /// The whole estimate of this physics step (pose, covariance), before
+    /// [`due`](Self::due): for a supervisor that needs more than the state
+    /// along the path. The default ignores it.
+    fn sense(&mut self, _estimate: &crate::estimate::Estimate) {}
+
     /// Why the supervisor cannot go on, once it cannot (a Python
     /// supervisor's exception): the loop then ends the run as
     /// [`Outcome::SupervisorFailed`](crate::scenario::Outcome::SupervisorFailed),
@@ -139,6 +144,9 @@ pub enum ReplanOutcome {
     /// thresholds): the active plan runs on, as a replan of such a leg
     /// solves LPs.
     OnPlan,
+    /// The supervisor kept its active plan (a Python supervisor's
+    /// `replan` returned `None`).
+    Kept,
     /// The planner failed; the previous plan stays active.
     Failed {
         /// The planner's error.

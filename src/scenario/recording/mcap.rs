@@ -153,7 +153,9 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
         let search = r.active.as_ref().and_then(|a| a.search);
         if let Some(text) = replan_log(rp) {
             let level = match rp.outcome {
-                ReplanOutcome::FinalApproach | ReplanOutcome::OnPlan => LogLevel::Debug,
+                ReplanOutcome::FinalApproach | ReplanOutcome::OnPlan | ReplanOutcome::Kept => {
+                    LogLevel::Debug
+                }
                 _ => LogLevel::Info,
             };
             self.writer.log(r.t, level, "supervisor", text);
@@ -318,6 +320,7 @@ fn planner_stats(t: f64, rp: &Replan, search: Option<&SearchStats>) -> PlannerSt
         }
         ReplanOutcome::FinalApproach => stats.outcome = ReplanKind::FinalApproach.name().into(),
         ReplanOutcome::OnPlan => stats.outcome = ReplanKind::OnPlan.name().into(),
+        ReplanOutcome::Kept => stats.outcome = ReplanKind::Kept.name().into(),
         ReplanOutcome::Failed { error } => {
             stats.outcome = ReplanKind::Failed.name().into();
             stats.error = error.to_string();
@@ -346,6 +349,7 @@ fn replan_log(rp: &Replan) -> Option<String> {
         )),
         ReplanOutcome::FinalApproach => Some("replan skipped on the final approach".into()),
         ReplanOutcome::OnPlan => Some("replan skipped: on the plan of a leg of varying cap".into()),
+        ReplanOutcome::Kept => Some("replan kept the active plan".into()),
         _ => None,
     }
 }
