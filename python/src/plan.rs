@@ -164,7 +164,8 @@ fn cap_profile(caps: PyReadonlyArray2<'_, f64>) -> PyResult<CapProfile> {
 #[pyo3(signature = (
     distance, *, v_max, a_max, j_max, ts, v0 = 0.0, a0 = 0.0, vf = 0.0, af = 0.0,
     v_min = None, a_min = None, caps = None, method = "certified", formulation = "sparse",
-    continuous_limit = false, step_gap = 0, max_steps = None, tolerance = None, recovery = true
+    continuous_limit = false, step_gap = 0, max_steps = None, tolerance = None, recovery = true,
+    join = true
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn plan(
@@ -188,6 +189,7 @@ pub fn plan(
     max_steps: Option<usize>,
     tolerance: Option<f64>,
     recovery: bool,
+    join: bool,
 ) -> PyResult<Plan> {
     let mut limits = Limits::symmetric(v_max, a_max, j_max);
     if let Some(v_min) = v_min {
@@ -219,7 +221,7 @@ pub fn plan(
             Plan::new(py, &planned, planned.lp_solves())
         }
         Some(caps) => {
-            let road = py.detach(|| road::plan_under(&request, &caps, &settings));
+            let road = py.detach(|| road::plan_under(&request, &caps, &settings, join));
             let road = road.map_err(|e| plan_error(&e))?;
             Plan::new(py, &road.joined(), road.lp_solves())
         }

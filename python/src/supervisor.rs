@@ -286,7 +286,7 @@ impl PySupervisor {
             vf: self.goal.v,
             af: self.goal.a,
             ts: self.ts,
-            limits: crate::arrays::to_python(py, &self.limits)?.unbind(),
+            limits: limits_namespace(py, &self.limits)?.unbind(),
             caps: frozen_pairs(py, &rows)?,
         })
     }
@@ -341,6 +341,15 @@ impl PySupervisor {
         );
         Ok(Some((placed, lp_solves)))
     }
+}
+
+/// The limits as `state.limits.v_max`, ...: a `types.SimpleNamespace`.
+fn limits_namespace<'py>(py: Python<'py>, limits: &Limits) -> PyResult<Bound<'py, PyAny>> {
+    let fields = crate::arrays::to_python(py, limits)?;
+    let fields = fields.cast::<pyo3::types::PyDict>()?;
+    py.import("types")?
+        .getattr("SimpleNamespace")?
+        .call((), Some(fields))
 }
 
 /// The last line of the exception's traceback, `ValueError: ...`, with

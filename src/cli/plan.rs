@@ -116,6 +116,11 @@ pub struct PlanArgs {
     /// is faster (see `mtc::road` and `mtc::windowed`).
     #[arg(long, value_name = "FILE.csv")]
     cap_file: Option<PathBuf>,
+    /// With --cap-file: keep one leg of constant cap per piece, without
+    /// joining legs into legs of varying cap (no windowed LPs: faster, and
+    /// slower to the goal where a join would have gained).
+    #[arg(long)]
+    no_join: bool,
     /// Draw the plan like the paper's figures (jerk and acceleration;
     /// velocity and position; limits dashed) into FILE.svg or FILE.png.
     #[arg(long, value_name = "FILE.svg|FILE.png")]
@@ -490,7 +495,7 @@ fn run_road(
 ) -> Result<String> {
     let plot_format = args.plot.as_deref().map(report::Format::of).transpose()?;
     let started = Instant::now();
-    let road = road::plan_under(request, caps, settings)?;
+    let road = road::plan_under(request, caps, settings, !args.no_join)?;
     let seconds = started.elapsed().as_secs_f64();
     let joined = road.joined();
     if let (Some(path), Some(format)) = (&args.plot, plot_format) {

@@ -53,12 +53,15 @@ pub fn round(caps: &CapProfile, (s0, s1): (f64, f64), v_max: f64) -> CapProfile 
 /// `plan --cap-file`'s, or Python's `plan(caps=...)`): one leg per piece of
 /// `caps` when each lasts [`MIN_PIECE_TIME`] at its cap, else `caps`
 /// rounded like a world's ([`round`]), so that a finely sampled profile
-/// does not make a leg per row; then [`tighten`](crate::mtc::tighten)ed.
+/// does not make a leg per row; then, with `join`, the legs between peaks
+/// of the boundary velocity joined into legs of varying cap where that is
+/// faster ([`tighten`](crate::mtc::tighten): windowed LPs, tens of ms).
 /// Every sample meets the profile's own cap either way.
 pub fn plan_under(
     request: &PlanRequest,
     caps: &CapProfile,
     settings: &PlannerSettings,
+    join: bool,
 ) -> Result<RoadPlan, PlanError> {
     let (span, v_max) = ((request.start.s, request.goal.s), request.limits.v_max);
     let long = |p: &Piece| p.length() >= MIN_PIECE_TIME * p.v_cap;
@@ -68,7 +71,11 @@ pub fn plan_under(
         round(caps, span, v_max)
     };
     let road = crate::mtc::plan_road(request, &pieces, settings)?;
-    Ok(crate::mtc::tighten(road, request, caps, settings))
+    Ok(if join {
+        crate::mtc::tighten(road, request, caps, settings)
+    } else {
+        road
+    })
 }
 
 /// The cap `at(s)` (m/s) over `[s0, s1]` sampled and rounded into pieces

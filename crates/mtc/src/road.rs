@@ -462,15 +462,28 @@ pub const LEG_EXTRA_STEPS: usize = 50;
 
 /// `settings` with `max_steps` bounded for one leg (see [`LEG_EXTRA_STEPS`]).
 fn leg_settings(leg: &PlanRequest, settings: &PlannerSettings) -> PlannerSettings {
-    // A start outside the limits has no continuous-time bound: its
-    // recovery comes first, and the leg keeps the caller's bound.
-    match min_time(leg.start, leg.goal, &leg.limits) {
-        Some(bound) => {
-            let steps = 2 * (bound / leg.ts).ceil() as usize + LEG_EXTRA_STEPS;
-            settings.max_steps(settings.max_steps.min(steps))
-        }
-        None => *settings,
+    let steps = 2 * (leg_bound(leg) / leg.ts).ceil() as usize + LEG_EXTRA_STEPS;
+    settings.max_steps(settings.max_steps.min(steps))
+}
+
+/// A bound on a leg's duration, s: its continuous-time minimum. A leg
+/// without one (a start outside its limits, above a lower cap it was
+/// merged into, or a start that overshoots the leg's goal) is bounded by
+/// that from its start clamped onto the limits, or by [`MAX_LEG_TIME`],
+/// plus a recovery's own time (the excess braked at `a_max` between two
+/// jerk ramps). Without a bound such a leg searched horizons up to the
+/// caller's `max_steps` (100 000 by default: 8 s of LPs for a leg of a
+/// few steps) before it could be merged with its neighbour.
+fn leg_bound(leg: &PlanRequest) -> f64 {
+    if let Some(bound) = min_time(leg.start, leg.goal, &leg.limits) {
+        return bound;
     }
+    let (x, l) = (leg.start, &leg.limits);
+    let clamped = State::new(x.s, x.v.clamp(l.v_min, l.v_max), x.a.clamp(l.a_min, l.a_max));
+    let excess_v = (x.v - clamped.v).abs();
+    let excess_a = (x.a - clamped.a).abs();
+    let recovery = excess_v / l.a_max + (excess_a + 2.0 * l.a_max) / l.j_max;
+    min_time(clamped, leg.goal, l).unwrap_or(MAX_LEG_TIME) + recovery
 }
 
 /// Longest leg, in seconds at its piece's cap: a longer piece is split
@@ -671,4 +684,31 @@ fn join(
         plan,
         cap: LegCap::Varying,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A leg whose start overshoots its goal has no continuous-time bound:
+    /// its search is bounded all the same, so that refusing it (and merging
+    /// it into its neighbour) costs a few LPs, not a search to 100 000 steps.
+    #[test]
+    fn a_leg_that_overshoots_its_goal_searches_a_bounded_horizon() {
+        let limits = Limits::symmetric(0.793, 0.5, 1.0).with_v_min(0.0);
+        let leg = PlanRequest::new(
+            State::new(0.0, 0.752, 0.289),
+            State::new(0.845, 0.623, 0.0),
+            limits,
+            0.02,
+        );
+        assert!(min_time(leg.start, leg.goal, &leg.limits).is_none());
+        let settings = leg_settings(&leg, &PlannerSettings::default());
+        let bound = MAX_LEG_TIME + 2.0 * 0.5 / 1.0;
+        assert_eq!(
+            settings.max_steps,
+            2 * (bound / 0.02).ceil() as usize + LEG_EXTRA_STEPS
+        );
+        assert!(plan(&leg, &settings).is_err());
+    }
 }
