@@ -1,6 +1,7 @@
 """Type stubs of the native module. SI units: m, s, m/s, m/s², m/s³, rad."""
 
 import os
+import pathlib
 from typing import Any, Dict, Iterable, List, Mapping, Optional, Protocol, Sequence, Tuple, Union
 
 import numpy as np
@@ -210,7 +211,7 @@ class Run:
     def replans(self) -> List[Dict[str, Any]]:
         """``t``, ``outcome``, ``kf_star``, ``tf`` of each replan."""
     @property
-    def out(self) -> Optional[str]:
+    def out(self) -> Optional[pathlib.Path]:
         """The MCAP file it was recorded to."""
     def series(self) -> Dict[str, FloatArray]:
         """Per-step signals: ``t``; true ``s, v, a, j``; estimated
@@ -242,7 +243,8 @@ class Results:
     def passed(self) -> bool:
         """Every run did what its world expects."""
     @property
-    def out(self) -> Optional[str]: ...
+    def out(self) -> Optional[pathlib.Path]:
+        """The directory the sweep wrote into."""
     def failed_runs(self) -> List[Dict[str, Any]]:
         """The runs not as expected, each as in ``results.json``."""
     def to_json(self) -> str:
@@ -276,7 +278,7 @@ def sweep(
 class Recording:
     """A recorded run, as arrays per channel."""
 
-    path: str
+    path: pathlib.Path
     @property
     def channels(self) -> Dict[str, Dict[str, FloatArray]]:
         """``/robot/pose``, ``/state``, ``/tracking``, ``/estimate``,

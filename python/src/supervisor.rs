@@ -333,12 +333,7 @@ impl PySupervisor {
                 "returned a {kind}: expected an itersteer.Plan, an itersteer.Profile or None"
             ));
         };
-        let start = relative.start();
-        let placed = Trajectory::from_jerk(
-            State::new(s, start.v, start.a),
-            relative.jerk().to_vec(),
-            relative.ts(),
-        );
+        let placed = relative.moved_to(s);
         Ok(Some((placed, lp_solves)))
     }
 }

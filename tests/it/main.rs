@@ -37,6 +37,7 @@ mod planner_crate;
 mod planner_errors;
 mod planner_properties;
 mod plots;
+mod python_package;
 mod regression;
 mod replanning;
 mod report;

@@ -479,7 +479,11 @@ fn leg_bound(leg: &PlanRequest) -> f64 {
         return bound;
     }
     let (x, l) = (leg.start, &leg.limits);
-    let clamped = State::new(x.s, x.v.clamp(l.v_min, l.v_max), x.a.clamp(l.a_min, l.a_max));
+    let clamped = State::new(
+        x.s,
+        x.v.clamp(l.v_min, l.v_max),
+        x.a.clamp(l.a_min, l.a_max),
+    );
     let excess_v = (x.v - clamped.v).abs();
     let excess_a = (x.a - clamped.a).abs();
     let recovery = excess_v / l.a_max + (excess_a + 2.0 * l.a_max) / l.j_max;

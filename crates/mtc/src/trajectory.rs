@@ -80,6 +80,22 @@ impl Trajectory {
         Self { ts, jerk, states }
     }
 
+    /// The same motion started at arc length `s` (m): every state's arc
+    /// length moved by `s − start().s`, nothing integrated again.
+    pub fn moved_to(&self, s: f64) -> Self {
+        let ds = s - self.states[0].s;
+        let states = self
+            .states
+            .iter()
+            .map(|x| State::new(x.s + ds, x.v, x.a))
+            .collect();
+        Self {
+            ts: self.ts,
+            jerk: self.jerk.clone(),
+            states,
+        }
+    }
+
     /// Appends another trajectory that starts where this one ends.
     pub fn append(&mut self, other: Trajectory) {
         let mut x = *self.states.last().expect("a trajectory has a start");
