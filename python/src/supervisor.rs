@@ -367,7 +367,7 @@ fn last_line(py: Python<'_>, e: &PyErr) -> String {
 
 impl LibSupervisor for PySupervisor {
     fn sense(&mut self, estimate: &Estimate) {
-        self.estimate = Some(estimate.clone());
+        self.estimate = Some(*estimate);
     }
 
     fn due(&self, step: u64, estimated: State) -> bool {
