@@ -333,5 +333,11 @@ fn start_live(args: &RunArgs, world: &World) -> Result<Option<LiveServer>> {
         server.address(),
         args.rate
     );
+    if !server.address().ip().is_loopback() {
+        eprintln!(
+            "warning: --live {}: listens beyond this machine; anyone on the network can watch the run",
+            server.address()
+        );
+    }
     Ok(Some(server))
 }

@@ -1,7 +1,10 @@
 //! `itersteer run --live`: the run served over the Foxglove WebSocket
-//! protocol while it runs, checked by an independent client
+//! protocol while it runs, checked by two independent clients
 //! (`tests/python/live_client.py`: Python `websockets` and Foxglove's MCAP
-//! decoders, pinned in `tests/python/requirements.txt`), and its refusals.
+//! decoders, pinned in `tests/python/requirements.txt`; and
+//! `tests/node/live_client.js`: Foxglove's own `@foxglove/ws-protocol`
+//! client, pinned in `tests/node/package-lock.json`, under each of the
+//! protocol's names), and its refusals.
 
 use crate::common;
 
@@ -22,10 +25,12 @@ fn world() -> String {
         .into_owned()
 }
 
-/// Runs the world live (port chosen by the system, waiting for a viewer,
-/// recording to `out`), connects the independent client for `expected`
-/// messages, and returns its report and the run's exit code.
-fn serve_and_watch(out: &Path, rate: &str, expected: u64) -> (Value, Option<i32>) {
+/// A running `itersteer run --live` (port chosen by the system, waiting
+/// for a viewer, recording to `out`), with its standard error kept open
+/// (a closed pipe would fail its later lines), and the address it serves.
+type Serving = (std::process::Child, BufReader<std::process::ChildStderr>);
+
+fn serve(out: &Path, rate: &str) -> (Serving, String) {
     let mut run = Command::new(env!("CARGO_BIN_EXE_itersteer"))
         .args([
             "run",
@@ -49,11 +54,11 @@ fn serve_and_watch(out: &Path, rate: &str, expected: u64) -> (Value, Option<i32>
             break rest.split_whitespace().next().unwrap().to_string();
         }
     };
-    let client = Command::new(venv_python())
-        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/live_client.py"))
-        .args([url.as_str(), &expected.to_string(), "60"])
-        .output()
-        .unwrap();
+    ((run, stderr), url)
+}
+
+/// The client's JSON report, after it succeeded; and the run's exit code.
+fn watched((mut run, _stderr): Serving, client: std::process::Output) -> (Value, Option<i32>) {
     assert!(
         client.status.success(),
         "{}",
@@ -64,6 +69,61 @@ fn serve_and_watch(out: &Path, rate: &str, expected: u64) -> (Value, Option<i32>
         serde_json::from_slice(&client.stdout).unwrap(),
         status.code(),
     )
+}
+
+/// Serves the world live and watches it with the Python client for
+/// `expected` messages.
+fn serve_and_watch(out: &Path, rate: &str, expected: u64) -> (Value, Option<i32>) {
+    let (run, url) = serve(out, rate);
+    let client = Command::new(venv_python())
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/live_client.py"))
+        .args([url.as_str(), &expected.to_string(), "60"])
+        .output()
+        .unwrap();
+    watched(run, client)
+}
+
+/// The Node client's modules, installed on first use
+/// (`tests/node/setup.sh` does nothing when they are there).
+fn node_modules() -> PathBuf {
+    static DIR: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    DIR.get_or_init(|| {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+            .parent()
+            .unwrap()
+            .join("node-client");
+        let o = Command::new("bash")
+            .arg(root.join("tests/node/setup.sh"))
+            .arg(&dir)
+            .output()
+            .expect("bash runs");
+        assert!(
+            o.status.success(),
+            "tests/node/setup.sh failed: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        dir.join("node_modules")
+    })
+    .clone()
+}
+
+/// Serves the world live and watches it with Foxglove's own client,
+/// offering `subprotocol`.
+fn serve_and_watch_with_foxglove_client(
+    out: &Path,
+    subprotocol: &str,
+    expected: u64,
+) -> (Value, Option<i32>) {
+    let modules = node_modules();
+    let (run, url) = serve(out, "8");
+    let client = Command::new("node")
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/node/live_client.js"))
+        .args([url.as_str(), subprotocol, &expected.to_string(), "60"])
+        .env("NODE_PATH", modules)
+        .output()
+        .unwrap();
+    watched(run, client)
 }
 
 fn reference(dir: &Path) -> PathBuf {
@@ -105,6 +165,62 @@ fn live_run_serves_every_recorded_message_in_time_order_and_records_the_same_fil
     assert_eq!(
         std::fs::read(&live).unwrap(),
         std::fs::read(&reference).unwrap()
+    );
+}
+
+#[test]
+fn foxglove_ws_protocol_client_connects_under_every_name_of_the_protocol() {
+    let dir = common::fresh_dir("live_ws_protocol");
+    let reference = reference(&dir);
+    let expected = common::message_counts(&reference);
+    let total: u64 = expected.values().sum();
+    let log = itersteer::record::read::read(&std::fs::read(&reference).unwrap()).unwrap();
+    for subprotocol in ["foxglove.websocket.v1", "foxglove.sdk.v1"] {
+        let live = dir.join(format!("{subprotocol}.mcap"));
+        let (report, code) = serve_and_watch_with_foxglove_client(&live, subprotocol, total);
+        assert_eq!(code, Some(0), "{subprotocol}");
+        assert_eq!(report["protocol"], subprotocol);
+        assert_eq!(report["errors"], serde_json::json!([]), "{subprotocol}");
+        assert_eq!(report["advertised"], expected.len() as u64, "{subprotocol}");
+        let topics = report["topics"].as_object().unwrap();
+        let served: BTreeMap<String, u64> = topics
+            .iter()
+            .map(|(t, v)| (t.clone(), v["messages"].as_u64().unwrap()))
+            .collect();
+        assert_eq!(served, expected, "{subprotocol}: messages per channel");
+        for (topic, v) in topics {
+            assert_eq!(v["decoded"], v["messages"], "{subprotocol} {topic}");
+        }
+        assert!(report["time_broadcasts"].as_u64().unwrap() > 0);
+        let first = &report["first_state"];
+        assert_eq!(first["v_reference"].as_f64(), Some(log.states[0].v[2]));
+        assert_eq!(first["j_reference"].as_f64(), Some(log.states[0].j[2]));
+        assert_eq!(
+            std::fs::read(&live).unwrap(),
+            std::fs::read(&reference).unwrap()
+        );
+    }
+}
+
+#[test]
+fn live_on_a_non_loopback_address_warns_that_anyone_can_watch() {
+    let o = common::itersteer(&[
+        "run",
+        &world(),
+        "--live=0.0.0.0:0",
+        "--rate",
+        "64",
+        "--quiet",
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{stderr}");
+    let warning = stderr.lines().nth(1).unwrap_or("");
+    assert!(
+        warning.starts_with("warning: --live 0.0.0.0:")
+            && warning.ends_with(
+                ": listens beyond this machine; anyone on the network can watch the run"
+            ),
+        "{stderr}"
     );
 }
 

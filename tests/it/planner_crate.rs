@@ -36,11 +36,17 @@ fn the_library_without_its_cli_feature_depends_on_no_cli_crate() {
     assert!(!direct.contains("anyhow"), "{direct:?}");
     let tool = tree("itersteer", &["--depth", "1"]);
     for present in ["clap", "indicatif", "anyhow", "ctrlc"] {
-        assert!(tool.contains(present), "{present} missing from the tool's tree");
+        assert!(
+            tool.contains(present),
+            "{present} missing from the tool's tree"
+        );
     }
     // The Python package's native module takes the library without them.
     let python = tree("itersteer-python", &[]);
-    assert!(python.contains("pyo3") && python.contains("numpy"), "{python:?}");
+    assert!(
+        python.contains("pyo3") && python.contains("numpy"),
+        "{python:?}"
+    );
     assert!(!python.contains("clap") && !python.contains("indicatif"));
 }
 

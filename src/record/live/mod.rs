@@ -1,7 +1,9 @@
 //! `itersteer run --live`: the recording's channels, with the same schemas
 //! and the same message bytes, served over the Foxglove WebSocket protocol
-//! (the `foxglove` crate's server) while the run runs, so that Foxglove and
-//! Lichtblick can connect to it.
+//! (the `foxglove` crate's server, behind [`gate`], which lets clients in
+//! under each of the protocol's names) while the run runs, so that
+//! Foxglove, Lichtblick and every `@foxglove/ws-protocol` client can
+//! connect to it.
 //!
 //! Messages go out paced at `rate` × real time against the simulated time
 //! they carry, and the server broadcasts that time (the protocol's `time`
@@ -19,6 +21,9 @@ use foxglove::{ChannelBuilder, Context, PartialMetadata, RawChannel, WebSocketSe
 use thiserror::Error;
 
 use super::{Mirror, Topic};
+
+pub mod gate;
+use gate::Gate;
 
 /// The address `--live` binds without one: loopback only.
 pub const DEFAULT_ADDRESS: &str = "127.0.0.1:8765";
@@ -113,6 +118,9 @@ pub struct LiveServer {
     subscriptions: Arc<Subscriptions>,
     channels: Arc<BTreeMap<Topic, Arc<RawChannel>>>,
     rate: f64,
+    /// The public listener, relaying to the server on loopback; dropped
+    /// last.
+    _gate: Gate,
 }
 
 /// One raw channel per topic, with the recording's schema and encoding.
@@ -159,29 +167,32 @@ impl LiveServer {
             address: settings.address.clone(),
             reason,
         };
-        // Bind once ourselves first: the server's own error on a taken port
-        // does not say which port or why.
-        std::net::TcpListener::bind(address).map_err(|e| bind_error(e.to_string()))?;
+        // The gate holds the user's address (and says which port is taken
+        // and why); the crate's server listens on loopback behind it.
+        let listener =
+            std::net::TcpListener::bind(address).map_err(|e| bind_error(e.to_string()))?;
         let context = Context::new();
         let channels = channels(&context, topics)?;
         let subscriptions = Arc::new(Subscriptions::default());
         let handle = WebSocketServer::new()
             .name("itersteer")
-            .bind(address.ip().to_string(), address.port())
+            .bind("127.0.0.1", 0)
             .context(&context)
             .capabilities([Capability::Time])
             .listener(subscriptions.clone())
             .message_backlog_size(BACKLOG)
             .start_blocking()
             .map_err(|e| bind_error(e.to_string()))?;
-        let address = SocketAddr::new(address.ip(), handle.port());
+        let server = SocketAddr::from(([127, 0, 0, 1], handle.port()));
+        let gate = Gate::start(listener, server).map_err(|e| bind_error(e.to_string()))?;
         Ok(Self {
             _context: context,
             handle: Arc::new(handle),
-            address,
+            address: gate.address(),
             subscriptions,
             channels: Arc::new(channels),
             rate: settings.rate,
+            _gate: gate,
         })
     }
 
