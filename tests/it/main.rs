@@ -5,6 +5,7 @@
 mod common;
 
 mod asymmetric_limits;
+mod book;
 mod bracket_hint;
 mod certified_search;
 mod cli_check;
@@ -37,7 +38,6 @@ mod planner_crate;
 mod planner_errors;
 mod planner_properties;
 mod plots;
-mod python_package;
 mod regression;
 mod replanning;
 mod report;

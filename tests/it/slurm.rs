@@ -112,11 +112,11 @@ fn readme_job_array_on_slurm_merges_to_the_unsharded_sweep() {
 }
 
 #[test]
-fn readme_shows_the_job_array_script_as_committed() {
-    let readme = std::fs::read_to_string("README.md").unwrap();
+fn book_shows_the_job_array_script_as_committed() {
+    let chapter = std::fs::read_to_string("docs/src/clusters.md").unwrap();
     let script = std::fs::read_to_string(SCRIPT).unwrap();
     assert!(
-        readme.contains(&format!("```sh\n{script}```")),
-        "README's Slurm script differs from {SCRIPT}"
+        chapter.contains(&format!("```sh\n{script}```")),
+        "the book's Slurm script differs from {SCRIPT}"
     );
 }
