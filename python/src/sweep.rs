@@ -8,7 +8,7 @@ use std::sync::Arc;
 use pyo3::prelude::*;
 use pyo3::types::{PyList, PyString};
 
-use itersteer::record::output::write_atomically;
+use itersteer::record::atomic::write_atomically;
 use itersteer::scenario::results::{SweepResults, FORMAT};
 use itersteer::scenario::store::{columns, to_parquet, Provenance, Values};
 use itersteer::scenario::sweep::{

@@ -6,8 +6,8 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::{Args, ValueEnum};
 
-use itersteer::record::output::write_atomically;
-use itersteer::world::{topp, World, WorldSummary};
+use itersteer::record::atomic::write_atomically;
+use itersteer::world::{bound, World, WorldSummary};
 
 #[derive(Debug, Clone, Copy, ValueEnum, PartialEq)]
 enum Format {
@@ -137,10 +137,10 @@ pub fn run(args: CheckArgs) -> Result<()> {
 
 /// The bound's envelope as CSV, written through a temporary file.
 fn write_envelope(world: &World, file: &std::path::Path) -> Result<()> {
-    let bound = topp::no_jerk_bound(world, topp::GRID_SPACING);
+    let no_jerk = bound::no_jerk_bound(world, bound::GRID_SPACING);
     let mut csv = String::from("s,cap,speed\n");
-    for (i, (cap, speed)) in bound.cap.iter().zip(&bound.speed).enumerate() {
-        let s = bound.s_start + bound.spacing * i as f64;
+    for (i, (cap, speed)) in no_jerk.cap.iter().zip(&no_jerk.speed).enumerate() {
+        let s = no_jerk.s_start + no_jerk.spacing * i as f64;
         let _ = writeln!(csv, "{s},{cap},{speed}");
     }
     write_atomically(file, csv.as_bytes())?;

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context, Result};
 use clap::Args;
 
-use itersteer::record::output::write_atomically;
+use itersteer::record::atomic::write_atomically;
 use itersteer::scenario::compare::{compare, group_name, Class, Comparison, Settings, Variant};
 use itersteer::scenario::dashboard::dashboard;
 use itersteer::scenario::results::SweepResults;

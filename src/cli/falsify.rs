@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 
-use itersteer::record::output::write_atomically;
+use itersteer::record::atomic::write_atomically;
 use itersteer::record::RecordSettings;
 use itersteer::scenario::falsify::{self, Falsification, Method, Settings};
 use itersteer::scenario::{run_to_file, NullRecorder, RunOptions};

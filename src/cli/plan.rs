@@ -511,7 +511,7 @@ fn run_road(
             cap: Some(caps),
         };
         let bytes = report::render(&figure, format)?;
-        itersteer::record::output::write_atomically(path, &bytes)?;
+        itersteer::record::atomic::write_atomically(path, &bytes)?;
         eprintln!("wrote {}", path.display());
     }
     let legs: Vec<LegJson> = road
@@ -656,7 +656,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
             cap: None,
         };
         let bytes = report::render(&figure, format)?;
-        itersteer::record::output::write_atomically(path, &bytes)?;
+        itersteer::record::atomic::write_atomically(path, &bytes)?;
         eprintln!("wrote {}", path.display());
     }
 
@@ -703,7 +703,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
 fn emit(args: &PlanArgs, text: &str) -> Result<()> {
     match &args.out {
         Some(path) => {
-            itersteer::record::output::write_atomically(path, text.as_bytes())?;
+            itersteer::record::atomic::write_atomically(path, text.as_bytes())?;
             if args.format != Format::Csv {
                 eprintln!("wrote {}", path.display());
             }

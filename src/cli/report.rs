@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 
-use itersteer::record::output::write_atomically;
+use itersteer::record::atomic::write_atomically;
 use itersteer::report::overlay::Overlay;
 use itersteer::report::{self, run_report, Format};
 

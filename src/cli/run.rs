@@ -252,7 +252,7 @@ pub fn run(args: RunArgs) -> Result<u8> {
     let live = start_live(&args, &world)?;
     if let Some(path) = &args.dump_world {
         let text = world.concrete_text(seed)?;
-        itersteer::record::output::write_atomically(path, text.as_bytes())?;
+        itersteer::record::atomic::write_atomically(path, text.as_bytes())?;
         if !args.quiet {
             eprintln!("wrote {}", path.display());
         }

@@ -8,7 +8,7 @@ use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use itersteer::record::output::write_atomically;
+use itersteer::record::atomic::write_atomically;
 use itersteer::scenario::results::{SweepResults, FORMAT};
 use itersteer::scenario::store::{to_parquet, Provenance};
 use itersteer::scenario::sweep::{

@@ -18,14 +18,14 @@
 //! (viewers show 1970-01-01 00:00:00 as the start); never the wall clock.
 //! Root frame `world`, robot frame `base_link`.
 
+pub mod atomic;
 pub mod diff;
 pub mod inspect;
 pub mod live;
 pub mod messages;
-pub mod native;
-pub mod output;
 pub mod read;
 mod scene;
+pub mod well_known;
 
 use std::collections::BTreeMap;
 use std::io::{Seek, Write};
@@ -45,7 +45,7 @@ use messages::{
     EstimatorState, LimitChecks, PlanProfile, PlannerStats, PlannerTiming, RobotState,
     TrackingErrors,
 };
-use native::{Cloud, Signal, Track};
+use well_known::{Cloud, Signal, Track};
 
 /// Version of the channel layout, in the `run` metadata; bumped whenever a
 /// channel or field changes meaning.
@@ -224,9 +224,9 @@ impl Topic {
         match self {
             Topic::Cloud(_) => PointCloud::get_schema(),
             Topic::Signal(_) => Some(foxglove::Schema::new(
-                native::FLOAT64_MULTI_ARRAY.0,
+                well_known::FLOAT64_MULTI_ARRAY.0,
                 "ros2msg",
-                native::FLOAT64_MULTI_ARRAY.1.as_bytes().to_vec(),
+                well_known::FLOAT64_MULTI_ARRAY.1.as_bytes().to_vec(),
             )),
             Topic::Tf => FrameTransforms::get_schema(),
             Topic::RobotPose => PoseInFrame::get_schema(),
@@ -248,7 +248,7 @@ impl Topic {
 /// `/planner/timing` unless asked for, and but the scene's clouds that
 /// would stay empty (a world without obstacles has no `/world/obstacles`).
 pub fn topics(world: &World, settings: &RecordSettings) -> Vec<Topic> {
-    channel_topics(&native::scene_clouds(&scene(world)), settings)
+    channel_topics(&well_known::scene_clouds(&scene(world)), settings)
 }
 /// The world file as an attachment, then the `run` metadata: what a
 /// reader needs to know before the first message.
@@ -467,7 +467,7 @@ impl<W: Write + Seek> McapWriter<W> {
         // Channels after the attachment and metadata, so that their records
         // share the first chunk with the first messages.
         let scene = scene(world);
-        let mut statics = native::scene_clouds(&scene);
+        let mut statics = well_known::scene_clouds(&scene);
         let channels = add_channels(&mut writer, &statics, &settings)?;
         let path_poses = world
             .path
@@ -478,7 +478,7 @@ impl<W: Write + Seek> McapWriter<W> {
         statics.retain(|(_, points)| !points.is_empty());
         statics.push((
             Cloud::Footprint,
-            native::footprint(&world.spec.robot.footprint),
+            well_known::footprint(&world.spec.robot.footprint),
         ));
         let l = world.limits();
         Ok(Self {
@@ -557,14 +557,14 @@ impl<W: Write + Seek> McapWriter<W> {
 
     /// A point cloud on `cloud`'s channel at `t` (s).
     fn write_cloud(&mut self, cloud: Cloud, t: f64, points: &[[f64; 2]]) {
-        let message = native::point_cloud(cloud, t, points);
+        let message = well_known::point_cloud(cloud, t, points);
         self.write(Topic::Cloud(cloud), t, &message);
     }
 
     /// `values` on `signal`'s channel at `t` (s), in [`Signal::series`]
     /// order.
     fn write_signal(&mut self, signal: Signal, t: f64, values: &[f64]) {
-        self.write_bytes(Topic::Signal(signal), t, &native::float64_array(values));
+        self.write_bytes(Topic::Signal(signal), t, &well_known::float64_array(values));
     }
 
     /// `/signals/...` at `t` (s): the reference, true and measured `v`,
@@ -712,7 +712,11 @@ impl<W: Write + Seek> McapWriter<W> {
                 poses,
             },
         );
-        self.write_cloud(Cloud::Plan, t, &native::thin(native::sample(&ahead, false)));
+        self.write_cloud(
+            Cloud::Plan,
+            t,
+            &well_known::thin(well_known::sample(&ahead, false)),
+        );
     }
 
     /// An `/events` line from `name` (`supervisor`, `planner`, `criteria`,

@@ -12,7 +12,7 @@
 //!   (comma-separated), `error`, `mcap`,
 //!   `world_sha256`, `seeded`;
 //! - every figure `compare` knows, under its name there
-//!   ([`FIGURES`](super::compare::FIGURES)), and `time_over_first_plan`;
+//!   ([`FIGURES`]), and `time_over_first_plan`;
 //! - each check's margin, `margin_<check>` (`compare`'s `margin:<check>`);
 //! - each drawn distribution field, `parameter_<dotted.field>` (a number,
 //!   or the choice's text);

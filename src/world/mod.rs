@@ -1,14 +1,14 @@
 //! World files: the TOML format ([`spec`]), parsing with file, line and
 //! field in every error, and validation into a [`World`] ready to run.
 
+pub mod bound;
 pub mod distribution;
 pub mod envelope;
 pub mod geometry;
 mod overrides;
+pub mod randomized;
 pub mod road;
-pub mod space;
 pub mod spec;
-pub mod topp;
 mod validate;
 mod verdict;
 pub mod zones;
@@ -22,7 +22,7 @@ use crate::mtc::outside_limits::Proposition1;
 use crate::path::{Path, Pose, SpeedCapStretch};
 pub use distribution::{Sampled, SampledValue};
 pub use overrides::{label as override_label, Override};
-pub use space::Space;
+pub use randomized::Space;
 pub use spec::*;
 pub use verdict::Verdict;
 
@@ -168,7 +168,7 @@ pub struct WorldSummary {
     /// Where the world is outside the supported envelope
     /// ([`envelope`]), one line each.
     pub envelope_warnings: Vec<String>,
-    /// The no-jerk time-optimal bound on the time to goal ([`topp`]), s.
+    /// The no-jerk time-optimal bound on the time to goal ([`bound`]), s.
     pub no_jerk_bound: f64,
 }
 
@@ -301,12 +301,12 @@ impl World {
             })
     }
 
-    /// The no-jerk time-optimal bound on the time to goal ([`topp`]) on
+    /// The no-jerk time-optimal bound on the time to goal ([`bound`]) on
     /// its default grid, s.
     pub fn no_jerk_bound(&self) -> f64 {
         *self
             .no_jerk_bound
-            .get_or_init(|| topp::no_jerk_bound(self, topp::GRID_SPACING).time)
+            .get_or_init(|| bound::no_jerk_bound(self, bound::GRID_SPACING).time)
     }
 
     /// The speed the wheels can reach, m/s.

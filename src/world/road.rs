@@ -199,7 +199,7 @@ pub const CEILING_BRAKING: f64 = 0.5;
 
 /// The highest forward speed at each arc length from which the robot can
 /// still brake to the cap ahead at [`CEILING_BRAKING`]` · |a_min|`: the
-/// backward pass of [`super::topp`] over the world's continuous cap
+/// backward pass of [`super::bound`] over the world's continuous cap
 /// ([`World::speed_cap`]) on a [`CAP_SPACING`] grid. The command shaper
 /// keeps the forward speed under it, where the plan keeps only the path
 /// speed under the cap.

@@ -1,4 +1,4 @@
-//! The no-jerk time-optimal bound (`world::topp`): against toppra (pinned
+//! The no-jerk time-optimal bound (`world::bound`): against toppra (pinned
 //! in `tests/python/requirements.txt`) on the shipped worlds, and against
 //! the runs it bounds.
 
@@ -9,7 +9,7 @@ use std::process::Command;
 
 use common::python::venv_python;
 use itersteer::scenario::{run, NullRecorder, Outcome, RunOptions};
-use itersteer::world::topp::{no_jerk_bound, GRID_SPACING};
+use itersteer::world::bound::{no_jerk_bound, GRID_SPACING};
 use itersteer::world::World;
 
 fn world_file(name: &str) -> PathBuf {

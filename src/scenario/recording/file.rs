@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 use super::{McapRecorder, Recorder, Tee};
-use crate::record::output::{commit, temporary_path, OutputError};
+use crate::record::atomic::{commit, temporary_path, OutputError};
 use crate::record::{Discard, Mirror, RecordError, RecordSettings};
 use crate::scenario::{run_until, run_with_until, RunOptions, RunSummary};
 use crate::steer::Supervisor;
