@@ -22,7 +22,7 @@ use pyo3::prelude::*;
 use itersteer::estimate::Estimate;
 use itersteer::mtc::{CapProfile, Limits, State, Trajectory};
 use itersteer::steer::{
-    approach_time, ActiveView, Replan, ReplanOutcome, Supervisor as LibSupervisor,
+    ActivePlan, ActiveView, Replan, ReplanOutcome, Supervisor as LibSupervisor,
 };
 use itersteer::world::{road, World};
 
@@ -205,7 +205,7 @@ pub struct PySupervisor {
     dt: f64,
     min_replan_distance: f64,
     estimate: Option<Estimate>,
-    active: Option<(Trajectory, u64)>,
+    active: Option<ActivePlan>,
     fault: RefCell<Option<String>>,
     /// Set when Ctrl-C arrived inside the supervisor's own code.
     interrupted: Arc<AtomicBool>,
@@ -306,12 +306,10 @@ impl PySupervisor {
 
     /// On the final approach, where the shipped supervisors keep their plan.
     fn final_approach(&self, step: u64, x: State) -> bool {
-        let Some((trajectory, start_step)) = &self.active else {
-            return false;
-        };
-        let approach = approach_time(self.limits.v_max, self.goal.v, &self.limits);
-        let left = trajectory.duration() - step.saturating_sub(*start_step) as f64 * self.dt;
-        self.goal.s - x.s < self.min_replan_distance || left < approach
+        let goal = (self.goal, &self.limits);
+        self.active.as_ref().is_some_and(|active| {
+            active.final_approach(step, self.dt, x, goal, self.min_replan_distance)
+        })
     }
 
     /// The profile `value` gives, placed at arc length `s`.
@@ -421,7 +419,10 @@ impl LibSupervisor for PySupervisor {
                     slowdown: false,
                     proposition1_holds: true,
                 };
-                self.active = Some((trajectory, step));
+                self.active = Some(ActivePlan {
+                    trajectory,
+                    start_step: step,
+                });
                 outcome
             }
             Ok(None) | Err(()) => ReplanOutcome::Kept,
@@ -440,19 +441,11 @@ impl LibSupervisor for PySupervisor {
     }
 
     fn reference(&self, step: u64) -> Option<(State, f64)> {
-        let (trajectory, start_step) = self.active.as_ref()?;
-        let t = step.saturating_sub(*start_step) as f64 * self.dt;
-        Some(trajectory.evaluate(t))
+        Some(self.active.as_ref()?.reference(step, self.dt))
     }
 
     fn active(&self) -> Option<ActiveView<'_>> {
-        let (trajectory, _) = self.active.as_ref()?;
-        Some(ActiveView {
-            head: trajectory,
-            kf_star: trajectory.steps(),
-            tail: Vec::new(),
-            search: None,
-        })
+        Some(self.active.as_ref()?.view())
     }
 
     fn fault(&self) -> Option<String> {

@@ -15,7 +15,7 @@ pub mod trapezoid;
 
 pub use controller::{track, CommandShaper, TrackingCommand, TrackingErrors};
 pub use mtc_supervisor::MtcSupervisor;
-pub use periodic::{PeriodicSupervisor, PlanTask, Planner};
+pub use periodic::{ActivePlan, PeriodicSupervisor, PlanTask, Planner};
 pub use supervisor::{
     approach_time, deviates, ActiveView, Replan, ReplanOutcome, Supervisor, DEVIATION_A,
     DEVIATION_HOLDOFF, DEVIATION_V,

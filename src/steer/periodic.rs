@@ -14,6 +14,58 @@ use crate::world::{road, World};
 use super::supervisor::{approach_time, deviates, ActiveView, Replan, ReplanOutcome, Supervisor};
 use super::DEVIATION_HOLDOFF;
 
+/// A plan being tracked, and the physics step it started at: the state a
+/// supervisor that plans whole profiles keeps ([`PeriodicSupervisor`],
+/// the Python package's supervisors).
+#[derive(Clone, Debug)]
+pub struct ActivePlan {
+    /// The plan, from the state it was planned from.
+    pub trajectory: Trajectory,
+    /// The physics step it starts at.
+    pub start_step: u64,
+}
+
+impl ActivePlan {
+    /// Seconds into the plan at `step`, physics steps of `dt` s.
+    fn elapsed(&self, step: u64, dt: f64) -> f64 {
+        step.saturating_sub(self.start_step) as f64 * dt
+    }
+
+    /// The reference state and jerk (m/s³) at `step`.
+    pub fn reference(&self, step: u64, dt: f64) -> (State, f64) {
+        self.trajectory.evaluate(self.elapsed(step, dt))
+    }
+
+    /// Whether `estimated` at `step` is on the final approach to `goal`:
+    /// closer than `min_replan_distance` (m), or with less time left in the
+    /// plan than a change from `v_max` to the goal's velocity takes
+    /// ([`approach_time`]). There a state a hair ahead of a plan at the
+    /// limits has no plan that stops at the goal; this one brings the
+    /// robot there.
+    pub fn final_approach(
+        &self,
+        step: u64,
+        dt: f64,
+        estimated: State,
+        (goal, limits): (State, &Limits),
+        min_replan_distance: f64,
+    ) -> bool {
+        let approach = approach_time(limits.v_max, goal.v, limits);
+        let left = self.trajectory.duration() - self.elapsed(step, dt);
+        goal.s - estimated.s < min_replan_distance || left < approach
+    }
+
+    /// The plan as the recorder shows it: a head without a tail.
+    pub fn view(&self) -> ActiveView<'_> {
+        ActiveView {
+            head: &self.trajectory,
+            kf_star: self.trajectory.steps(),
+            tail: Vec::new(),
+            search: None,
+        }
+    }
+}
+
 /// What a [`Planner`] is asked for.
 #[derive(Clone, Copy, Debug)]
 pub struct PlanTask<'a> {
@@ -52,8 +104,8 @@ pub struct PeriodicSupervisor<P> {
     dt: f64,
     replan_steps: u64,
     min_replan_distance: f64,
-    /// The active plan and the physics step it starts at.
-    active: Option<(Trajectory, u64)>,
+    /// The active plan.
+    active: Option<ActivePlan>,
 }
 
 impl<P: Planner> PeriodicSupervisor<P> {
@@ -90,12 +142,11 @@ impl<P: Planner> Supervisor for PeriodicSupervisor<P> {
     /// of a plan at the limits leaves a state a hair ahead of it no plan
     /// that stops at the goal; the active one brings the robot there.
     fn due(&self, step: u64, estimated: State) -> bool {
-        let Some((trajectory, start_step)) = &self.active else {
+        let Some(active) = &self.active else {
             return step % self.replan_steps == 0;
         };
-        let approach = approach_time(self.limits.v_max, self.goal.v, &self.limits);
-        let left = trajectory.duration() - step.saturating_sub(*start_step) as f64 * self.dt;
-        if self.goal.s - estimated.s < self.min_replan_distance || left < approach {
+        let goal = (self.goal, &self.limits);
+        if active.final_approach(step, self.dt, estimated, goal, self.min_replan_distance) {
             return false;
         }
         if step % self.replan_steps == 0 {
@@ -103,7 +154,7 @@ impl<P: Planner> Supervisor for PeriodicSupervisor<P> {
         }
         let holdoff = (DEVIATION_HOLDOFF / self.dt).round() as u64;
         let reference = self.reference(step).map(|(x, _)| x);
-        step >= start_step + holdoff
+        step >= active.start_step + holdoff
             && reference.is_some_and(|r| deviates(estimated, r, self.limits.a_max))
     }
 
@@ -125,7 +176,10 @@ impl<P: Planner> Supervisor for PeriodicSupervisor<P> {
                     slowdown: false,
                     proposition1_holds: true,
                 };
-                self.active = Some((trajectory, step));
+                self.active = Some(ActivePlan {
+                    trajectory,
+                    start_step: step,
+                });
                 outcome
             }
             Err(error) => ReplanOutcome::Failed { error },
@@ -144,18 +198,10 @@ impl<P: Planner> Supervisor for PeriodicSupervisor<P> {
     }
 
     fn reference(&self, step: u64) -> Option<(State, f64)> {
-        let (trajectory, start_step) = self.active.as_ref()?;
-        let t = step.saturating_sub(*start_step) as f64 * self.dt;
-        Some(trajectory.evaluate(t))
+        Some(self.active.as_ref()?.reference(step, self.dt))
     }
 
     fn active(&self) -> Option<ActiveView<'_>> {
-        let (trajectory, _) = self.active.as_ref()?;
-        Some(ActiveView {
-            head: trajectory,
-            kf_star: trajectory.steps(),
-            tail: Vec::new(),
-            search: None,
-        })
+        Some(self.active.as_ref()?.view())
     }
 }
