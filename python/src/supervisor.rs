@@ -411,14 +411,7 @@ impl LibSupervisor for PySupervisor {
         });
         let outcome = match answer {
             Ok(Some((trajectory, lp_solves))) => {
-                let outcome = ReplanOutcome::Planned {
-                    kf_star: trajectory.steps(),
-                    tf: trajectory.duration(),
-                    lp_solves,
-                    recovery: None,
-                    slowdown: false,
-                    proposition1_holds: true,
-                };
+                let outcome = ReplanOutcome::planned(&trajectory, lp_solves);
                 self.active = Some(ActivePlan {
                     trajectory,
                     start_step: step,
@@ -427,17 +420,8 @@ impl LibSupervisor for PySupervisor {
             }
             Ok(None) | Err(()) => ReplanOutcome::Kept,
         };
-        Replan {
-            step,
-            measured: estimated,
-            start: estimated,
-            clamped: false,
-            relaxed: false,
-            v_max: self.caps.at(estimated.s).min(self.limits.v_max),
-            hint: None,
-            ts: self.ts,
-            outcome,
-        }
+        let v_max = self.caps.at(estimated.s).min(self.limits.v_max);
+        Replan::from_measured(step, estimated, v_max, self.ts, outcome)
     }
 
     fn reference(&self, step: u64) -> Option<(State, f64)> {

@@ -168,14 +168,7 @@ impl<P: Planner> Supervisor for PeriodicSupervisor<P> {
         };
         let outcome = match self.planner.plan(&task) {
             Ok(trajectory) => {
-                let outcome = ReplanOutcome::Planned {
-                    kf_star: trajectory.steps(),
-                    tf: trajectory.duration(),
-                    lp_solves: 0,
-                    recovery: None,
-                    slowdown: false,
-                    proposition1_holds: true,
-                };
+                let outcome = ReplanOutcome::planned(&trajectory, 0);
                 self.active = Some(ActivePlan {
                     trajectory,
                     start_step: step,
@@ -184,17 +177,8 @@ impl<P: Planner> Supervisor for PeriodicSupervisor<P> {
             }
             Err(error) => ReplanOutcome::Failed { error },
         };
-        Replan {
-            step,
-            measured: estimated,
-            start: estimated,
-            clamped: false,
-            relaxed: false,
-            v_max: self.caps.at(estimated.s).min(self.limits.v_max),
-            hint: None,
-            ts: self.ts,
-            outcome,
-        }
+        let v_max = self.caps.at(estimated.s).min(self.limits.v_max);
+        Replan::from_measured(step, estimated, v_max, self.ts, outcome)
     }
 
     fn reference(&self, step: u64) -> Option<(State, f64)> {

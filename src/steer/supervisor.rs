@@ -154,6 +154,21 @@ pub enum ReplanOutcome {
     },
 }
 
+impl ReplanOutcome {
+    /// A new plan, `trajectory`, from a state inside the limits, that took
+    /// `lp_solves` LPs: what a supervisor planning whole profiles reports.
+    pub fn planned(trajectory: &Trajectory, lp_solves: usize) -> Self {
+        ReplanOutcome::Planned {
+            kf_star: trajectory.steps(),
+            tf: trajectory.duration(),
+            lp_solves,
+            recovery: None,
+            slowdown: false,
+            proposition1_holds: true,
+        }
+    }
+}
+
 /// One replan.
 #[derive(Clone, Debug)]
 pub struct Replan {
@@ -176,4 +191,28 @@ pub struct Replan {
     pub ts: f64,
     /// What happened.
     pub outcome: ReplanOutcome,
+}
+
+impl Replan {
+    /// A replan from the measured state itself (not clamped, not relaxed,
+    /// no bracket hint) under the velocity limit `v_max` (m/s), at `ts`.
+    pub fn from_measured(
+        step: u64,
+        measured: State,
+        v_max: f64,
+        ts: f64,
+        outcome: ReplanOutcome,
+    ) -> Self {
+        Replan {
+            step,
+            measured,
+            start: measured,
+            clamped: false,
+            relaxed: false,
+            v_max,
+            hint: None,
+            ts,
+            outcome,
+        }
+    }
 }

@@ -126,6 +126,35 @@ fn serve_and_watch_with_foxglove_client(
     watched(run, client)
 }
 
+/// Messages per topic in a client's report.
+fn served(topics: &serde_json::Map<String, Value>) -> BTreeMap<String, u64> {
+    topics
+        .iter()
+        .map(|(t, v)| (t.clone(), v["messages"].as_u64().unwrap()))
+        .collect()
+}
+
+/// The client decoded the first `/state` the file holds, and the live
+/// recording is byte-identical to the unserved one.
+fn assert_decoded_and_unchanged(report: &Value, reference: &Path, live: &Path) {
+    let log = itersteer::record::read::read(&std::fs::read(reference).unwrap()).unwrap();
+    let first = &report["first_state"];
+    assert_eq!(
+        first["v_reference"].as_f64(),
+        Some(log.states[0].v[2]),
+        "{first}"
+    );
+    assert_eq!(
+        first["j_reference"].as_f64(),
+        Some(log.states[0].j[2]),
+        "{first}"
+    );
+    assert_eq!(
+        std::fs::read(live).unwrap(),
+        std::fs::read(reference).unwrap()
+    );
+}
+
 fn reference(dir: &Path) -> PathBuf {
     let path = dir.join("reference.mcap");
     let o = common::itersteer(&["run", &world(), "--quiet", "--out", path.to_str().unwrap()]);
@@ -146,10 +175,7 @@ fn live_run_serves_every_recorded_message_in_time_order_and_records_the_same_fil
     assert_eq!(report["arrival_in_log_time_order"], true);
     assert!(report["time_broadcasts"].as_u64().unwrap() > 0);
     let topics = report["topics"].as_object().unwrap();
-    let served: BTreeMap<String, u64> = topics
-        .iter()
-        .map(|(t, v)| (t.clone(), v["messages"].as_u64().unwrap()))
-        .collect();
+    let served = served(topics);
     assert_eq!(served, expected, "messages per channel");
     for (topic, v) in topics {
         assert_eq!(v["log_times_sorted"], true, "{topic}");
@@ -157,15 +183,7 @@ fn live_run_serves_every_recorded_message_in_time_order_and_records_the_same_fil
     assert_eq!(topics["/state"]["schema"], "robotstate.RobotState");
     assert_eq!(topics["/signals/v"]["encoding"], "cdr");
     // The client decoded with the advertised schemas what the file holds.
-    let log = itersteer::record::read::read(&std::fs::read(&reference).unwrap()).unwrap();
-    let first = &report["first_state"];
-    assert_eq!(first["v_reference"].as_f64(), Some(log.states[0].v[2]));
-    assert_eq!(first["j_reference"].as_f64(), Some(log.states[0].j[2]));
-    // The recording is unchanged by serving it.
-    assert_eq!(
-        std::fs::read(&live).unwrap(),
-        std::fs::read(&reference).unwrap()
-    );
+    assert_decoded_and_unchanged(&report, &reference, &live);
 }
 
 #[test]
@@ -174,7 +192,6 @@ fn foxglove_ws_protocol_client_connects_under_every_name_of_the_protocol() {
     let reference = reference(&dir);
     let expected = common::message_counts(&reference);
     let total: u64 = expected.values().sum();
-    let log = itersteer::record::read::read(&std::fs::read(&reference).unwrap()).unwrap();
     for subprotocol in ["foxglove.websocket.v1", "foxglove.sdk.v1"] {
         let live = dir.join(format!("{subprotocol}.mcap"));
         let (report, code) = serve_and_watch_with_foxglove_client(&live, subprotocol, total);
@@ -183,22 +200,13 @@ fn foxglove_ws_protocol_client_connects_under_every_name_of_the_protocol() {
         assert_eq!(report["errors"], serde_json::json!([]), "{subprotocol}");
         assert_eq!(report["advertised"], expected.len() as u64, "{subprotocol}");
         let topics = report["topics"].as_object().unwrap();
-        let served: BTreeMap<String, u64> = topics
-            .iter()
-            .map(|(t, v)| (t.clone(), v["messages"].as_u64().unwrap()))
-            .collect();
+        let served = served(topics);
         assert_eq!(served, expected, "{subprotocol}: messages per channel");
         for (topic, v) in topics {
             assert_eq!(v["decoded"], v["messages"], "{subprotocol} {topic}");
         }
         assert!(report["time_broadcasts"].as_u64().unwrap() > 0);
-        let first = &report["first_state"];
-        assert_eq!(first["v_reference"].as_f64(), Some(log.states[0].v[2]));
-        assert_eq!(first["j_reference"].as_f64(), Some(log.states[0].j[2]));
-        assert_eq!(
-            std::fs::read(&live).unwrap(),
-            std::fs::read(&reference).unwrap()
-        );
+        assert_decoded_and_unchanged(&report, &reference, &live);
     }
 }
 
