@@ -1,6 +1,14 @@
 //! The certified search (certificates and the continuous-time lower bound
 //! first, the LP where they leave a gap) finds the same `kf*` as the paper's
 //! LP-only search, on seeded random cases. Any disagreement fails.
+//!
+//! The LP search is given the certified answer as its bracket hint: it
+//! then solves the LPs at the hint and one step below, and only a hint that
+//! is not the LP's `kf*` sends it on to its full search, whose answer no
+//! hint changes (`bracket_hint::wrong_hints_cost_solves_but_not_the_answer`).
+//! So a planned case costs the reference two LPs instead of a search from
+//! the continuous-time guess, and the answer compared is still the LP
+//! search's. A refused case gets the full search.
 
 use crate::common;
 
@@ -28,7 +36,10 @@ fn certified_search_finds_the_lp_kf_star() {
     for index in 0..CASES {
         let request = case(1, index);
         let ours = plan(&request, &certified);
-        let reference = plan(&request, &lp);
+        let reference = match &ours {
+            Ok(p) => plan(&request.with_kf_hint(p.kf_star), &lp),
+            Err(_) => plan(&request, &lp),
+        };
         match (&ours, &reference) {
             (Ok(a), Ok(b)) => {
                 planned += 1;
