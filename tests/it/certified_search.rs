@@ -8,7 +8,12 @@
 //! hint changes (`bracket_hint::wrong_hints_cost_solves_but_not_the_answer`).
 //! So a planned case costs the reference two LPs instead of a search from
 //! the continuous-time guess, and the answer compared is still the LP
-//! search's. A refused case gets the full search.
+//! search's. A refused case gives the reference the largest horizon as its
+//! hint: the LP there decides it, one solve instead of a walk up from the
+//! guess that ends at the same LP. A certified refusal where some horizon
+//! is feasible is still caught, since feasibility only grows with the
+//! horizon (the premise of the LP search's own walk up and bisection): the
+//! largest horizon is then feasible, and the reference plans.
 
 use crate::common;
 
@@ -38,7 +43,7 @@ fn certified_search_finds_the_lp_kf_star() {
         let ours = plan(&request, &certified);
         let reference = match &ours {
             Ok(p) => plan(&request.with_kf_hint(p.kf_star), &lp),
-            Err(_) => plan(&request, &lp),
+            Err(_) => plan(&request.with_kf_hint(MAX_STEPS), &lp),
         };
         match (&ours, &reference) {
             (Ok(a), Ok(b)) => {
