@@ -174,16 +174,20 @@ fn falsify_exits_0_when_the_budget_runs_out_without_a_failure() {
 #[test]
 fn random_search_is_the_baseline_method() {
     let world = World::load(WORLD).unwrap();
+    // 20 runs: the test asserts where the draws fall and the budget, no
+    // statistic over them (60 before; cut for CI's time, issue 28).
     let settings = Settings::default()
-        .with_budget(60)
+        .with_budget(20)
         .with_method(Method::Random)
         .with_seed(3);
     let f = falsify(&world, &settings, &|_, _| {}).unwrap();
     assert_eq!(f.method, Method::Random);
     // Its draws spread over the whole box, unlike a search from nominal.
-    let first = &f.evaluations[1].parameters;
-    assert!(first.iter().all(|p| p.quantile != 0.5));
-    assert!(f.evaluations.len() <= 60);
+    assert!(f.evaluations.len() > 2);
+    for e in &f.evaluations[1..] {
+        assert!(e.parameters.iter().all(|p| p.quantile != 0.5), "{e:?}");
+    }
+    assert!(f.evaluations.len() <= 20);
 }
 
 #[test]
