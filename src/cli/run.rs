@@ -8,6 +8,7 @@ use anyhow::Result;
 use clap::Args;
 
 use itersteer::record::live::{LiveServer, LiveSettings, DEFAULT_ADDRESS};
+use itersteer::record::ros2::Distro;
 use itersteer::record::RecordSettings;
 use itersteer::scenario::{
     self, Event, Outcome, Recorder, ReplanRecord, RunOptions, RunSummary, StepRecord, Verdict,
@@ -37,10 +38,26 @@ pub struct RunArgs {
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
-    /// Record the run to this MCAP file (written under a temporary name and
-    /// renamed when complete; its directory is created).
-    #[arg(long, value_name = "FILE.mcap")]
+    /// Record the run to this MCAP file, or with --ros2 into this bag
+    /// directory (written under temporary names and renamed when complete;
+    /// the directory is created).
+    #[arg(long, value_name = "FILE.mcap|DIR")]
     out: Option<PathBuf>,
+    /// Record a ROS 2 bag instead, for `ros2 bag play`, RViz and
+    /// PlotJuggler: `--out` then names the bag's directory, which gets
+    /// `metadata.yaml` and `<its name>_0.mcap` (standard and
+    /// `itersteer_msgs` types, CDR). `--ros2` writes what Jazzy's rosbag2
+    /// writes, `--ros2=humble` what Humble's does.
+    #[arg(
+        long,
+        value_name = "DISTRO",
+        num_args = 0..=1,
+        require_equals = true,
+        default_missing_value = "jazzy",
+        requires = "out",
+        conflicts_with = "live"
+    )]
+    ros2: Option<Distro>,
     /// Also record the planner's wall-clock solve times (`/planner/timing`):
     /// the file then differs from run to run.
     #[arg(long, requires = "out")]
@@ -273,6 +290,11 @@ pub fn run(args: RunArgs) -> Result<u8> {
     let settings = RecordSettings::default().with_solve_times(args.solve_times);
     let summary = match (&args.out, &live) {
         (None, None) => scenario::run_until(&world, options, &mut progress, &stop),
+        (Some(dir), None) if args.ros2.is_some() => {
+            let distro = args.ros2.unwrap_or_default();
+            let bag = scenario::run_to_bag;
+            bag(&world, options, dir, distro, settings, &mut progress, &stop)?.0
+        }
         (Some(path), None) => {
             scenario::run_to_file(&world, options, path, settings, &mut progress, &stop)?
         }

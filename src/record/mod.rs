@@ -24,6 +24,7 @@ pub mod inspect;
 pub mod live;
 pub mod messages;
 pub mod read;
+pub mod ros2;
 mod scene;
 pub mod well_known;
 
@@ -653,69 +654,26 @@ impl<W: Write + Seek> McapWriter<W> {
     /// `/plan/profile` and `/plan/trajectory` of a plan that starts at `t`
     /// (s), `kf_star` of its steps planned after a recovery.
     pub fn write_plan(&mut self, t: f64, trajectory: &Trajectory, kf_star: usize) {
-        let states = trajectory.states();
-        if states.is_empty() {
+        let Some(profile) = plan_profile(t, trajectory, kf_star) else {
             return;
-        }
-        let (_, stamp) = timestamp(t);
-        let last = states.len() - 1;
-        let picks = |n: usize| -> Vec<usize> {
-            let stride = states.len().div_ceil(n - 1).max(1);
-            let mut k: Vec<usize> = (0..states.len()).step_by(stride).collect();
-            if k.last() != Some(&last) {
-                k.push(last);
-            }
-            k
         };
-        let jerk = trajectory.jerk();
-        let dt = trajectory.ts();
-        let start = trajectory.start();
-        let k = picks(PROFILE_SAMPLES);
-        self.write(
-            Topic::PlanProfile,
-            t,
-            &PlanProfile {
-                t_start: t,
-                kf_star: kf_star as u32,
-                tf: trajectory.duration(),
-                ts: dt,
-                start_s: start.s,
-                start_v: start.v,
-                start_a: start.a,
-                t: k.iter().map(|&i| i as f64 * dt).collect(),
-                s: k.iter().map(|&i| states[i].s).collect(),
-                v: k.iter().map(|&i| states[i].v).collect(),
-                a: k.iter().map(|&i| states[i].a).collect(),
-                j: k.iter()
-                    .map(|&i| jerk.get(i).copied().unwrap_or(0.0))
-                    .collect(),
-            },
-        );
-        // The planned future path: the plan's arc lengths on the fixed path.
-        let poses: Vec<Pose> = picks(TRAJECTORY_POSES)
-            .into_iter()
-            .map(|i| {
-                let p = self.path.point(states[i].s);
-                pose(p.x, p.y, self.path.heading(states[i].s))
-            })
-            .collect();
-        let ahead: Vec<[f64; 2]> = poses
-            .iter()
-            .filter_map(|p| p.position.as_ref().map(|q| [q.x, q.y]))
-            .collect();
+        self.write(Topic::PlanProfile, t, &profile);
+        let (_, stamp) = timestamp(t);
+        let ahead = plan_poses(&self.path, trajectory);
+        let points: Vec<[f64; 2]> = ahead.iter().map(|&[x, y, _]| [x, y]).collect();
         self.write(
             Topic::PlanTrajectory,
             t,
             &PosesInFrame {
                 timestamp: Some(stamp),
                 frame_id: "world".into(),
-                poses,
+                poses: ahead.iter().map(|&[x, y, h]| pose(x, y, h)).collect(),
             },
         );
         self.write_cloud(
             Cloud::Plan,
             t,
-            &well_known::thin(well_known::sample(&ahead, false)),
+            &well_known::thin(well_known::sample(&points, false)),
         );
     }
 
@@ -761,6 +719,63 @@ impl<W: Write + Seek> McapWriter<W> {
         self.writer.finish()?;
         Ok(self.writer.into_inner())
     }
+}
+
+/// At most `n` sample indices of `0 .. len`, evenly strided, the last one
+/// included.
+fn picks(len: usize, n: usize) -> Vec<usize> {
+    let last = len - 1;
+    let stride = len.div_ceil(n - 1).max(1);
+    let mut k: Vec<usize> = (0..len).step_by(stride).collect();
+    if k.last() != Some(&last) {
+        k.push(last);
+    }
+    k
+}
+
+/// `/plan/profile` of a plan that starts at `t` (s): at most
+/// [`PROFILE_SAMPLES`] of its samples; `None` for an empty plan.
+pub fn plan_profile(t: f64, trajectory: &Trajectory, kf_star: usize) -> Option<PlanProfile> {
+    let states = trajectory.states();
+    if states.is_empty() {
+        return None;
+    }
+    let jerk = trajectory.jerk();
+    let dt = trajectory.ts();
+    let start = trajectory.start();
+    let k = picks(states.len(), PROFILE_SAMPLES);
+    Some(PlanProfile {
+        t_start: t,
+        kf_star: kf_star as u32,
+        tf: trajectory.duration(),
+        ts: dt,
+        start_s: start.s,
+        start_v: start.v,
+        start_a: start.a,
+        t: k.iter().map(|&i| i as f64 * dt).collect(),
+        s: k.iter().map(|&i| states[i].s).collect(),
+        v: k.iter().map(|&i| states[i].v).collect(),
+        a: k.iter().map(|&i| states[i].a).collect(),
+        j: k.iter()
+            .map(|&i| jerk.get(i).copied().unwrap_or(0.0))
+            .collect(),
+    })
+}
+
+/// The planned path ahead: at most [`TRAJECTORY_POSES`] of the plan's arc
+/// lengths on `path`, as `x`, `y` (m) and the path's heading (rad).
+pub fn plan_poses(path: &crate::path::Path, trajectory: &Trajectory) -> Vec<[f64; 3]> {
+    let states = trajectory.states();
+    if states.is_empty() {
+        return Vec::new();
+    }
+    picks(states.len(), TRAJECTORY_POSES)
+        .into_iter()
+        .map(|i| {
+            let p = path.point(states[i].s);
+            [p.x, p.y, path.heading(states[i].s)]
+        })
+        .collect()
 }
 
 /// A spec section as JSON, for the metadata.

@@ -44,6 +44,7 @@ mod report;
 mod rerun_viewer;
 mod rest_to_rest_oracle;
 mod road_plans;
+mod ros2_bags;
 mod runs_table;
 mod slurm;
 mod stats_scipy;

@@ -11,8 +11,9 @@ use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
-use super::{McapRecorder, Recorder, Tee};
-use crate::record::atomic::{commit, temporary_path, OutputError};
+use super::{McapRecorder, Recorder, Ros2Recorder, Tee};
+use crate::record::atomic::{commit, temporary_path, write_atomically, OutputError};
+use crate::record::ros2::{BagSummary, Distro};
 use crate::record::{Discard, Mirror, RecordError, RecordSettings};
 use crate::scenario::{run_until, run_with_until, RunOptions, RunSummary};
 use crate::steer::Supervisor;
@@ -157,6 +158,67 @@ fn run_to_file_mirrored(
                 })
             }
         }
+    })();
+    if !matches!(result, Ok(_) | Err(RecordingError::Aborted { .. })) {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// Runs `world` (see [`run_until`]) into the ROS 2 bag directory `dir`
+/// for `distro`: `dir/<name>_0.mcap`, `<name>` the directory's own name,
+/// then `dir/metadata.yaml`, each written under a temporary name and
+/// renamed when complete (the metadata last, so that a directory with it
+/// is a whole bag). Hands everything to `observer` as well.
+pub fn run_to_bag(
+    world: &World,
+    options: RunOptions,
+    dir: &Path,
+    distro: Distro,
+    settings: RecordSettings,
+    observer: &mut dyn Recorder,
+    stop: &dyn Fn() -> bool,
+) -> Result<(RunSummary, BagSummary), RecordingError> {
+    let name = dir
+        .file_name()
+        .ok_or_else(|| OutputError::NoFileName {
+            path: dir.to_path_buf(),
+        })?
+        .to_string_lossy()
+        .to_string();
+    let file = format!("{name}_0.mcap");
+    let path = dir.join(&file);
+    let tmp = temporary_path(&path)?;
+    let sink = std::fs::File::create(&tmp).map_err(|source| OutputError::Write {
+        path: tmp.clone(),
+        source,
+    })?;
+    let result = (|| -> Result<(RunSummary, BagSummary), RecordingError> {
+        let mut bag = Ros2Recorder::new(BufWriter::new(sink), &file, world, distro, settings)?;
+        let ran = catch_unwind(AssertUnwindSafe(|| {
+            run_until(world, options, &mut Tee(observer, &mut bag), stop)
+        }));
+        let (summary, finished) = match ran {
+            Ok(summary) => (Ok(summary), bag.finish()?),
+            Err(payload) => {
+                let reason = panic_message(payload.as_ref());
+                let time = bag.last_time();
+                let aborted = RecordingError::Aborted {
+                    time,
+                    reason: reason.clone(),
+                    path: dir.to_path_buf(),
+                };
+                (Err(aborted), bag.abort(&reason)?)
+            }
+        };
+        let (writer, contents) = finished;
+        close(writer, &tmp)?;
+        commit(&tmp, &path)?;
+        write_atomically(
+            &dir.join("metadata.yaml"),
+            contents.metadata_yaml().as_bytes(),
+        )?;
+        summary.map(|s| (s, contents))
     })();
     if !matches!(result, Ok(_) | Err(RecordingError::Aborted { .. })) {
         let _ = std::fs::remove_file(&tmp);

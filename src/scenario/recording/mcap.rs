@@ -99,65 +99,19 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
         }
         let p = r.truth.pose;
         self.writer.write_robot_pose(r.t, p.x, p.y, p.theta);
-        let state = RobotState {
-            t: r.t,
-            s_measured: r.estimate.s,
-            v_measured: r.estimate.v,
-            a_measured: r.estimate.a,
-            j_measured: r.j_estimated,
-            s_true: r.s_true,
-            v_true: r.truth.v_forward,
-            a_true: r.a_true,
-            j_true: r.j_true,
-            s_reference: r.reference.s,
-            v_reference: r.reference.v,
-            a_reference: r.reference.a,
-            j_reference: r.reference_jerk,
-        };
-        self.writer.write(Topic::State, r.t, &state);
+        let m = StepMessages::of(r, &self.limits);
+        self.writer.write(Topic::State, r.t, &m.state);
         self.writer
-            .write_signals(r.t, &state, r.true_errors.lateral, r.true_errors.heading);
-        let check = |value: f64, limit: f64| LimitCheck {
-            value,
-            limit,
-            ratio: value.abs() / limit,
-            violated: value.abs() > limit,
-        };
-        let l = self.limits;
-        self.writer.write(
-            Topic::Limits,
-            r.t,
-            &LimitChecks {
-                t: r.t,
-                velocity: check(r.truth.v_forward, l.v_max.max(-l.v_min)),
-                acceleration: check(r.a_true, l.a_abs_max()),
-                jerk: check(r.j_true, l.j_max),
-            },
-        );
-        self.writer.write(Topic::Estimate, r.t, &estimator_state(r));
-        self.writer.write(
-            Topic::Tracking,
-            r.t,
-            &TrackingErrors {
-                t: r.t,
-                cross_track: r.true_errors.lateral,
-                heading: r.true_errors.heading,
-                along_track: r.true_errors.along,
-                slip_velocity: r.truth.v_lateral,
-            },
-        );
+            .write_signals(r.t, &m.state, r.true_errors.lateral, r.true_errors.heading);
+        self.writer.write(Topic::Limits, r.t, &m.limits);
+        self.writer.write(Topic::Estimate, r.t, &m.estimate);
+        self.writer.write(Topic::Tracking, r.t, &m.tracking);
     }
 
     fn replan(&mut self, r: &ReplanRecord) {
         let rp = r.replan;
         let search = r.active.as_ref().and_then(|a| a.search);
-        if let Some(text) = replan_log(rp) {
-            let level = match rp.outcome {
-                ReplanOutcome::FinalApproach | ReplanOutcome::OnPlan | ReplanOutcome::Kept => {
-                    LogLevel::Debug
-                }
-                _ => LogLevel::Info,
-            };
+        if let Some((level, text)) = replan_log(rp) {
             self.writer.log(r.t, level, "supervisor", text);
         }
         let stats = planner_stats(r.t, rp, search);
@@ -181,61 +135,119 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
     }
 
     fn event(&mut self, e: &Event) {
-        let (level, name, message) = match e {
-            Event::Recovery {
-                cause,
-                excess_v,
-                excess_a,
-                ..
-            } => (
-                LogLevel::Warning,
-                "planner",
-                format!(
-                    "recovery: the measured state broke {cause}; excess {excess_v:.4} m/s, {excess_a:.4} m/s²"
-                ),
-            ),
-            Event::DegradedPlan {
-                constraint,
-                amount,
-                ..
-            } => (
-                LogLevel::Warning,
-                "planner",
-                format!(
-                    "degraded plan: no horizon meets every limit; the least-violation plan gives up the {} by {amount:.4} {}",
-                    constraint.name(),
-                    constraint.unit()
-                ),
-            ),
-            Event::PlannerFailure { error, .. } => (
-                LogLevel::Error,
-                "planner",
-                format!("planner failure, the previous plan stays: {error}"),
-            ),
-            Event::LimitViolation {
-                quantity,
-                value,
-                limit,
-                bound,
-                ..
-            } => (
-                LogLevel::Warning,
-                "criteria",
-                format!(
-                    "{quantity} limit violated: true {quantity} {value:.4} beyond {bound:.4} (limit {limit} + tolerance)"
-                ),
-            ),
-            Event::Collision { .. } => (LogLevel::Error, "sim", "collision with an obstacle".into()),
-            Event::GoalReached { .. } => (LogLevel::Info, "run", "goal reached".into()),
-            Event::Timeout { .. } => (LogLevel::Error, "run", "time-out".into()),
-            Event::Interrupted { .. } => (LogLevel::Error, "run", "interrupted".into()),
-            Event::SupervisorFailed { reason, .. } => (
-                LogLevel::Error,
-                "supervisor",
-                format!("supervisor failed: {reason}"),
-            ),
-        };
+        let (level, name, message) = event_line(e);
         self.writer.log(e.time(), level, name, message);
+    }
+}
+
+/// The log line of an event: its level, its source (`planner`, `sim`,
+/// ...) and its text; the same in both formats.
+pub(super) fn event_line(e: &Event) -> (LogLevel, &'static str, String) {
+    match e {
+        Event::Recovery {
+            cause,
+            excess_v,
+            excess_a,
+            ..
+        } => (
+            LogLevel::Warning,
+            "planner",
+            format!(
+                "recovery: the measured state broke {cause}; excess {excess_v:.4} m/s, {excess_a:.4} m/s²"
+            ),
+        ),
+        Event::DegradedPlan {
+            constraint,
+            amount,
+            ..
+        } => (
+            LogLevel::Warning,
+            "planner",
+            format!(
+                "degraded plan: no horizon meets every limit; the least-violation plan gives up the {} by {amount:.4} {}",
+                constraint.name(),
+                constraint.unit()
+            ),
+        ),
+        Event::PlannerFailure { error, .. } => (
+            LogLevel::Error,
+            "planner",
+            format!("planner failure, the previous plan stays: {error}"),
+        ),
+        Event::LimitViolation {
+            quantity,
+            value,
+            limit,
+            bound,
+            ..
+        } => (
+            LogLevel::Warning,
+            "criteria",
+            format!(
+                "{quantity} limit violated: true {quantity} {value:.4} beyond {bound:.4} (limit {limit} + tolerance)"
+            ),
+        ),
+        Event::Collision { .. } => (LogLevel::Error, "sim", "collision with an obstacle".into()),
+        Event::GoalReached { .. } => (LogLevel::Info, "run", "goal reached".into()),
+        Event::Timeout { .. } => (LogLevel::Error, "run", "time-out".into()),
+        Event::Interrupted { .. } => (LogLevel::Error, "run", "interrupted".into()),
+        Event::SupervisorFailed { reason, .. } => (
+            LogLevel::Error,
+            "supervisor",
+            format!("supervisor failed: {reason}"),
+        ),
+    }
+}
+
+/// The messages of one sampled step, the same in both formats: `/state`,
+/// `/limits` (the true `v`, `a`, `j` against `limits`), `/estimate` and
+/// `/tracking`.
+pub(super) struct StepMessages {
+    pub state: RobotState,
+    pub limits: LimitChecks,
+    pub estimate: EstimatorState,
+    pub tracking: TrackingErrors,
+}
+
+impl StepMessages {
+    pub(super) fn of(r: &StepRecord, l: &crate::mtc::Limits) -> Self {
+        let check = |value: f64, limit: f64| LimitCheck {
+            value,
+            limit,
+            ratio: value.abs() / limit,
+            violated: value.abs() > limit,
+        };
+        Self {
+            state: RobotState {
+                t: r.t,
+                s_measured: r.estimate.s,
+                v_measured: r.estimate.v,
+                a_measured: r.estimate.a,
+                j_measured: r.j_estimated,
+                s_true: r.s_true,
+                v_true: r.truth.v_forward,
+                a_true: r.a_true,
+                j_true: r.j_true,
+                s_reference: r.reference.s,
+                v_reference: r.reference.v,
+                a_reference: r.reference.a,
+                j_reference: r.reference_jerk,
+            },
+            limits: LimitChecks {
+                t: r.t,
+                velocity: check(r.truth.v_forward, l.v_max.max(-l.v_min)),
+                acceleration: check(r.a_true, l.a_abs_max()),
+                jerk: check(r.j_true, l.j_max),
+            },
+            estimate: estimator_state(r),
+            tracking: TrackingErrors {
+                t: r.t,
+                cross_track: r.true_errors.lateral,
+                heading: r.true_errors.heading,
+                along_track: r.true_errors.along,
+                slip_velocity: r.truth.v_lateral,
+            },
+        }
     }
 }
 
@@ -271,7 +283,7 @@ fn estimator_state(r: &StepRecord) -> EstimatorState {
 /// What decided the plan's `kf*` and `kf* − 1`, into its statistics.
 /// `/planner/stats` of the replan `rp` at `t` (s), with the MTC search
 /// behind its plan when there is one.
-fn planner_stats(t: f64, rp: &Replan, search: Option<&SearchStats>) -> PlannerStats {
+pub(super) fn planner_stats(t: f64, rp: &Replan, search: Option<&SearchStats>) -> PlannerStats {
     let mut stats = PlannerStats {
         t,
         ts: rp.ts,
@@ -329,9 +341,19 @@ fn planner_stats(t: f64, rp: &Replan, search: Option<&SearchStats>) -> PlannerSt
     stats
 }
 
-/// The `/events` line of a replan that planned or was skipped; the other
-/// outcomes have their own events.
-fn replan_log(rp: &Replan) -> Option<String> {
+/// The log line of a replan that planned or was skipped, with its level;
+/// the other outcomes have their own events.
+pub(super) fn replan_log(rp: &Replan) -> Option<(LogLevel, String)> {
+    let level = match rp.outcome {
+        ReplanOutcome::FinalApproach | ReplanOutcome::OnPlan | ReplanOutcome::Kept => {
+            LogLevel::Debug
+        }
+        _ => LogLevel::Info,
+    };
+    replan_text(rp).map(|text| (level, text))
+}
+
+fn replan_text(rp: &Replan) -> Option<String> {
     let m = rp.measured;
     match &rp.outcome {
         ReplanOutcome::Planned {

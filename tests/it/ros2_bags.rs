@@ -1,0 +1,160 @@
+//! ROS 2 bags (`itersteer run --out DIR --ros2[=humble|jazzy]`) read by
+//! readers this project did not write: rosbags' `AnyReader` with the type
+//! store of the bag's distribution, and mcap-ros2-support's decoder on the
+//! `.mcap` file alone (`tests/python/ros2_check.py`, pinned in
+//! `tests/python/requirements.txt`).
+
+use crate::common;
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use common::python::venv_python;
+use common::{fresh_dir, message_counts};
+use itersteer::record::ros2::itersteer::PACKAGE;
+use itersteer::record::ros2::Distro;
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// `itersteer run WORLD` with `args`; panics unless it ran.
+fn run(world: &str, args: &[&str]) {
+    let o = Command::new(env!("CARGO_BIN_EXE_itersteer"))
+        .args(["run", world, "--quiet"])
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        matches!(o.status.code(), Some(0 | 3)),
+        "{world} {args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+/// The readers' report on `bag`, compared with the default recording
+/// `default` (every `every`-th message; 0: all), or their error.
+fn check(bag: &Path, distro: Distro, default: &Path, every: usize) -> serde_json::Value {
+    let o = Command::new(venv_python())
+        .arg(root().join("tests/python/ros2_check.py"))
+        .arg(bag)
+        .arg(distro.name())
+        .arg(root().join("ros2/itersteer_msgs/msg"))
+        .arg(default)
+        .arg(every.to_string())
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{}",
+        String::from_utf8_lossy(&o.stderr).trim()
+    );
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+fn counts(value: &serde_json::Value) -> BTreeMap<String, u64> {
+    value
+        .as_object()
+        .unwrap()
+        .iter()
+        .map(|(k, v)| (k.clone(), v.as_u64().unwrap()))
+        .collect()
+}
+
+/// A recording and a bag of `world`'s default seed, in `dir`.
+fn record_both(world: &str, dir: &Path, distro: Distro) -> (PathBuf, PathBuf) {
+    let default = dir.join("default.mcap");
+    let bag = dir.join(format!("bag_{distro}"));
+    run(world, &["--out", default.to_str().unwrap()]);
+    let flag = format!("--ros2={distro}");
+    run(world, &["--out", bag.to_str().unwrap(), &flag]);
+    (default, bag)
+}
+
+#[test]
+fn ros2_bags_of_both_distributions_hold_the_default_recordings_values() {
+    for distro in Distro::ALL {
+        let dir = fresh_dir(&format!("ros2_bags_{distro}"));
+        let (default, bag) = record_both("worlds/s_curve.toml", &dir, distro);
+        // The bag directory holds its metadata and its one file, nothing
+        // half-written.
+        let mut files: Vec<String> = std::fs::read_dir(&bag)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+            .collect();
+        files.sort();
+        let file = format!("bag_{distro}_0.mcap");
+        assert_eq!(
+            files,
+            [
+                "bag_".to_string() + distro.name() + "_0.mcap",
+                "metadata.yaml".into()
+            ]
+        );
+        let metadata = std::fs::read_to_string(bag.join("metadata.yaml")).unwrap();
+        let version = format!("  version: {}\n", distro.metadata_version());
+        assert!(metadata.contains(&version), "{metadata}");
+        assert!(metadata.contains(&format!("    - {file}\n")), "{metadata}");
+        assert_eq!(
+            metadata.contains("type_description_hash: RIHS01_"),
+            distro == Distro::Jazzy
+        );
+
+        let report = check(&bag, distro, &default, 0);
+        let bag_counts = counts(&report["counts"]);
+        let default_counts = message_counts(&default);
+        // The topics both formats have carry as many messages.
+        for (ros2, ours) in [
+            ("/tf", "/tf"),
+            ("/state", "/state"),
+            ("/limits", "/limits"),
+            ("/tracking", "/tracking"),
+            ("/estimate", "/estimate"),
+            ("/planner/stats", "/planner/stats"),
+            ("/plan/profile", "/plan/profile"),
+            ("/plan/path", "/plan/trajectory"),
+            ("/path", "/path"),
+            ("/markers", "/scene"),
+            ("/rosout", "/events"),
+        ] {
+            assert_eq!(bag_counts[ros2], default_counts[ours], "{distro} {ros2}");
+        }
+        for sampled in ["/clock", "/odom", "/odom/estimate", "/cmd_vel"] {
+            assert_eq!(
+                bag_counts[sampled], default_counts["/tf"],
+                "{distro} {sampled}"
+            );
+        }
+        assert!(report["compared"]["plans"].as_u64().unwrap() > 0);
+    }
+}
+
+#[test]
+fn shipped_msg_files_are_the_definitions_the_bags_carry() {
+    let dir = root().join("ros2/itersteer_msgs");
+    let cmake = std::fs::read_to_string(dir.join("CMakeLists.txt")).unwrap();
+    let mut shipped: Vec<String> = std::fs::read_dir(dir.join("msg"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .collect();
+    shipped.sort();
+    let mut ours: Vec<String> = PACKAGE
+        .iter()
+        .map(|t| format!("{}.msg", t.name.rsplit('/').next().unwrap()))
+        .collect();
+    ours.sort();
+    assert_eq!(shipped, ours);
+    for ty in PACKAGE {
+        let file = format!("{}.msg", ty.name.rsplit('/').next().unwrap());
+        let text = std::fs::read_to_string(dir.join("msg").join(&file)).unwrap();
+        let fields: String = text
+            .lines()
+            .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+            .map(|l| format!("{l}\n"))
+            .collect();
+        assert_eq!(fields, ty.definition(), "{file}");
+        assert!(text.is_ascii(), "{file}");
+        assert!(cmake.contains(&format!("\"msg/{file}\"")), "{file}");
+    }
+}

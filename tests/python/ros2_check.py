@@ -1,0 +1,157 @@
+"""ROS 2 readers itersteer did not write, on a bag it wrote:
+
+- rosbags (Ternaris) opens the bag directory with its AnyReader, with the
+  type store of the bag's distribution and the itersteer_msgs types
+  registered from the shipped .msg files, and deserializes every message;
+- mcap-ros2-support decodes every message of the bag's .mcap file on its
+  own, with the schemas the file carries.
+
+It compares the bag's own type definitions with the type store's (field
+names and types; on Jazzy the RIHS01 hashes too), and the bag's values with
+the default-format recording of the same run: the true pose, the state, the
+planner's statistics and plans, and the log lines.
+
+Usage: ros2_check.py BAG_DIR DISTRO MSG_DIR DEFAULT.mcap [SAMPLE]
+SAMPLE > 0 compares every SAMPLE-th message only (long routes). Prints a
+JSON report; exits 1 with a message on the first problem."""
+
+import json
+import math
+import sys
+from pathlib import Path
+
+from mcap.reader import make_reader
+from mcap_protobuf.decoder import DecoderFactory
+from mcap_ros2.reader import read_ros2_messages
+from rosbags.highlevel import AnyReader
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+
+def fail(message):
+    print(f"ros2_check: {message}", file=sys.stderr)
+    sys.exit(1)
+
+
+def typestore_of(distro, msg_dir):
+    """The distribution's type store with itersteer_msgs registered."""
+    store = get_typestore({"humble": Stores.ROS2_HUMBLE, "jazzy": Stores.ROS2_JAZZY}[distro])
+    types = {}
+    for path in sorted(Path(msg_dir).glob("*.msg")):
+        types.update(get_types_from_msg(path.read_text(), f"itersteer_msgs/msg/{path.stem}"))
+    store.register(types)
+    return store
+
+
+def check_definitions(reader, store, distro):
+    """Each connection's schema parses to the type store's definition."""
+    for conn in reader.connections:
+        parsed = get_types_from_msg(conn.msgdef.data, conn.msgtype)
+        for name, (consts, fields) in parsed.items():
+            if store.fielddefs[name][1] != fields:
+                fail(f"{conn.topic}: {name} in the bag differs from the type store's")
+        if distro == "jazzy":
+            expected = store.hash_rihs01(conn.msgtype)
+            if conn.digest != expected:
+                fail(f"{conn.topic}: type hash {conn.digest}, the type store says {expected}")
+
+
+def yaw(q):
+    return 2.0 * math.atan2(q.z, q.w)
+
+
+def bag_values(reader, every):
+    """Counts per topic and the values compared, deserializing everything."""
+    counts, values = {}, {"pose": [], "state": [], "stats": [], "plans": [], "log": []}
+    for conn, _, raw in reader.messages():
+        i = counts.get(conn.topic, 0)
+        counts[conn.topic] = i + 1
+        msg = reader.deserialize(raw, conn.msgtype)
+        if every and i % every:
+            continue
+        if conn.topic == "/tf":
+            t = msg.transforms[0]
+            if (t.header.frame_id, t.child_frame_id) != ("odom", "base_link"):
+                fail(f"/tf: {t.header.frame_id} -> {t.child_frame_id}")
+            tr = t.transform.translation
+            values["pose"].append([tr.x, tr.y, yaw(t.transform.rotation)])
+        elif conn.topic == "/state":
+            values["state"].append([msg.t, msg.s_true, msg.v_true, msg.v_measured, msg.v_reference])
+        elif conn.topic == "/planner/stats":
+            values["stats"].append([msg.t, msg.outcome, msg.kf_star, msg.lp_solves])
+        elif conn.topic == "/plan/profile":
+            values["plans"].append([msg.t_start, msg.kf_star, list(msg.v)])
+        elif conn.topic == "/rosout":
+            values["log"].append([msg.level, msg.name, msg.msg])
+    return counts, values
+
+
+LEVELS = {1: 10, 2: 20, 3: 30, 4: 40}
+
+
+def default_values(path, every):
+    """The same values from the default-format recording."""
+    counts, values = {}, {"pose": [], "state": [], "stats": [], "plans": [], "log": []}
+    with open(path, "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        topics = {"/tf", "/state", "/planner/stats", "/plan/profile", "/events"}
+        for _, channel, _, m in reader.iter_decoded_messages(topics=topics):
+            i = counts.get(channel.topic, 0)
+            counts[channel.topic] = i + 1
+            if every and i % every:
+                continue
+            if channel.topic == "/tf":
+                t = m.transforms[0]
+                values["pose"].append([t.translation.x, t.translation.y, yaw(t.rotation)])
+            elif channel.topic == "/state":
+                values["state"].append([m.t, m.s_true, m.v_true, m.v_measured, m.v_reference])
+            elif channel.topic == "/planner/stats":
+                values["stats"].append([m.t, m.outcome, m.kf_star, m.lp_solves])
+            elif channel.topic == "/plan/profile":
+                values["plans"].append([m.t_start, m.kf_star, list(m.v)])
+            elif channel.topic == "/events":
+                values["log"].append([LEVELS[m.level], m.name, m.message])
+    return counts, values
+
+
+def close(a, b):
+    if isinstance(a, list):
+        return len(a) == len(b) and all(close(x, y) for x, y in zip(a, b))
+    if isinstance(a, float):
+        return abs(a - b) <= 1e-12 * max(1.0, abs(a))
+    return a == b
+
+
+def main(bag, distro, msg_dir, default, every=0):
+    store = typestore_of(distro, msg_dir)
+    with AnyReader([Path(bag)], default_typestore=store) as reader:
+        check_definitions(reader, store, distro)
+        counts, values = bag_values(reader, every)
+        declared = {c.topic: c.msgcount for c in reader.connections}
+    if counts != {t: n for t, n in declared.items() if n}:
+        fail(f"rosbags counted {counts}, the bag declares {declared}")
+    # mcap-ros2-support on the .mcap file alone.
+    (mcap_file,) = Path(bag).glob("*.mcap")
+    decoded = {}
+    for m in read_ros2_messages(str(mcap_file)):
+        decoded[m.channel.topic] = decoded.get(m.channel.topic, 0) + 1
+    if decoded != counts:
+        fail(f"mcap-ros2-support decoded {decoded}, rosbags {counts}")
+    ref_counts, ref = default_values(default, every)
+    for key, name in [("pose", "/tf"), ("state", "/state"), ("stats", "/planner/stats"),
+                      ("plans", "/plan/profile"), ("log", "/rosout")]:
+        if not close(values[key], ref[key]):
+            first = next((i for i, (a, b) in enumerate(zip(values[key], ref[key]))
+                          if not close(a, b)), min(len(values[key]), len(ref[key])))
+            fail(f"{name}: differs from the default recording at message {first} "
+                 f"({len(values[key])} against {len(ref[key])} compared)")
+    print(json.dumps({
+        "counts": counts,
+        "declared": declared,
+        "default_counts": ref_counts,
+        "compared": {k: len(v) for k, v in values.items()},
+    }, sort_keys=True))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4],
+         int(sys.argv[5]) if len(sys.argv) > 5 else 0)
