@@ -150,7 +150,8 @@ fn channel_table(out: &mut String, i: &Inspection) {
 
 pub fn run(args: InspectArgs) -> Result<()> {
     let name = args.file.display().to_string();
-    let bytes = std::fs::read(&args.file).with_context(|| format!("cannot read {name}"))?;
+    let file = super::recording_file(&args.file)?;
+    let bytes = std::fs::read(&file).with_context(|| format!("cannot read {name}"))?;
     let inspection = inspect(&bytes).with_context(|| name.clone())?;
     if args.verify {
         verify(&bytes, &inspection).with_context(|| name.clone())?;

@@ -91,10 +91,22 @@ pub fn print_out(text: &str) {
         .and_then(|()| stdout.flush());
 }
 
-/// A recorded run read back from `path`; errors name the file.
+/// The MCAP file of the recording `path`: the file itself, or the file of
+/// the ROS 2 bag directory `path`.
+pub fn recording_file(path: &std::path::Path) -> Result<std::path::PathBuf> {
+    if path.is_dir() {
+        Ok(itersteer::record::ros2::bag_file(path)?)
+    } else {
+        Ok(path.to_path_buf())
+    }
+}
+
+/// A recorded run (an MCAP file or a ROS 2 bag) read back from `path`;
+/// errors name it.
 pub fn load_run(path: &std::path::Path) -> Result<itersteer::record::read::RunLog> {
     let name = path.display();
-    let bytes = std::fs::read(path).with_context(|| format!("cannot read {name}"))?;
+    let file = recording_file(path)?;
+    let bytes = std::fs::read(&file).with_context(|| format!("cannot read {name}"))?;
     itersteer::record::read::read(&bytes).with_context(|| name.to_string())
 }
 

@@ -253,7 +253,7 @@ pub fn topics(world: &World, settings: &RecordSettings) -> Vec<Topic> {
 }
 /// The world file as an attachment, then the `run` metadata: what a
 /// reader needs to know before the first message.
-fn write_header<W: Write + Seek>(
+pub(crate) fn write_header<W: Write + Seek>(
     writer: &mut mcap::Writer<W>,
     world: &World,
     seed: u64,
@@ -708,14 +708,7 @@ impl<W: Write + Seek> McapWriter<W> {
         if let Some(e) = self.error.take() {
             return Err(e);
         }
-        let mut meta = entries;
-        meta.insert("stopped".into(), stopped.into());
-        meta.insert("verdict".into(), verdict.into());
-        meta.insert("end_time_s".into(), format!("{:.3}", self.last_time));
-        self.writer.write_metadata(&mcap::records::Metadata {
-            name: "summary".into(),
-            metadata: meta,
-        })?;
+        write_summary(&mut self.writer, stopped, verdict, entries, self.last_time)?;
         self.writer.finish()?;
         Ok(self.writer.into_inner())
     }
@@ -776,6 +769,26 @@ pub fn plan_poses(path: &crate::path::Path, trajectory: &Trajectory) -> Vec<[f64
             [p.x, p.y, path.heading(states[i].s)]
         })
         .collect()
+}
+
+/// The `summary` metadata: `entries` with `stopped`, `verdict` and the
+/// end time `last_time` (s).
+pub(crate) fn write_summary<W: Write + Seek>(
+    writer: &mut mcap::Writer<W>,
+    stopped: &str,
+    verdict: &str,
+    entries: BTreeMap<String, String>,
+    last_time: f64,
+) -> Result<(), RecordError> {
+    let mut meta = entries;
+    meta.insert("stopped".into(), stopped.into());
+    meta.insert("verdict".into(), verdict.into());
+    meta.insert("end_time_s".into(), format!("{last_time:.3}"));
+    writer.write_metadata(&mcap::records::Metadata {
+        name: "summary".into(),
+        metadata: meta,
+    })?;
+    Ok(())
 }
 
 /// A spec section as JSON, for the metadata.

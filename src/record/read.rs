@@ -9,6 +9,9 @@ use thiserror::Error;
 
 use super::inspect::{self, InspectError};
 use super::messages::ReplanKind;
+use super::ros2::decode as cdr;
+use super::ros2::types::MarkerShape;
+use super::ros2::BagTopic;
 use super::scene::SceneId;
 use super::Topic;
 
@@ -145,36 +148,119 @@ impl RunLog {
     }
 }
 
-fn field<'a>(m: &'a DynamicMessage, name: &str) -> Option<std::borrow::Cow<'a, Value>> {
-    m.get_field_by_name(name)
+/// A decoded message of either format: protobuf (prost-reflect) or CDR.
+pub(crate) trait Fields: Sized {
+    /// A number field, 0 when absent.
+    fn f64(&self, name: &str) -> f64;
+    /// A text field, "" when absent.
+    fn text(&self, name: &str) -> String;
+    /// An unsigned field, 0 when absent.
+    fn u32(&self, name: &str) -> u32;
+    /// A boolean field, false when absent.
+    fn bool(&self, name: &str) -> bool;
+    /// A nested message.
+    fn sub(&self, name: &str) -> Option<Self>;
+    /// A list of messages, empty when absent.
+    fn list(&self, name: &str) -> Vec<Self>;
 }
 
-fn f(m: &DynamicMessage, name: &str) -> f64 {
-    field(m, name).and_then(|v| v.as_f64()).unwrap_or(0.0)
-}
-
-fn text(m: &DynamicMessage, name: &str) -> String {
-    field(m, name)
-        .and_then(|v| v.as_str().map(str::to_string))
-        .unwrap_or_default()
-}
-
-fn sub(m: &DynamicMessage, name: &str) -> Option<DynamicMessage> {
-    field(m, name).and_then(|v| v.as_message().cloned())
-}
-
-fn list(m: &DynamicMessage, name: &str) -> Vec<DynamicMessage> {
-    match field(m, name).as_deref() {
-        Some(Value::List(items)) => items
-            .iter()
-            .filter_map(|v| v.as_message().cloned())
-            .collect(),
-        _ => Vec::new(),
+impl Fields for DynamicMessage {
+    fn f64(&self, name: &str) -> f64 {
+        self.get_field_by_name(name)
+            .and_then(|v| v.as_f64())
+            .unwrap_or(0.0)
+    }
+    fn text(&self, name: &str) -> String {
+        self.get_field_by_name(name)
+            .and_then(|v| v.as_str().map(str::to_string))
+            .unwrap_or_default()
+    }
+    fn u32(&self, name: &str) -> u32 {
+        self.get_field_by_name(name)
+            .and_then(|v| v.as_u32())
+            .unwrap_or(0)
+    }
+    fn bool(&self, name: &str) -> bool {
+        self.get_field_by_name(name)
+            .and_then(|v| v.as_bool())
+            .unwrap_or(false)
+    }
+    fn sub(&self, name: &str) -> Option<Self> {
+        self.get_field_by_name(name)
+            .and_then(|v| v.as_message().cloned())
+    }
+    fn list(&self, name: &str) -> Vec<Self> {
+        match self.get_field_by_name(name).as_deref() {
+            Some(Value::List(items)) => items
+                .iter()
+                .filter_map(|v| v.as_message().cloned())
+                .collect(),
+            _ => Vec::new(),
+        }
     }
 }
 
-/// `(x, y, yaw)` of a foxglove Pose.
-fn pose(m: &DynamicMessage) -> (f64, f64, f64) {
+impl Fields for cdr::Message {
+    fn f64(&self, name: &str) -> f64 {
+        match self.get(name) {
+            Some(cdr::Value::Float(v)) => *v,
+            Some(cdr::Value::Int(v)) => *v as f64,
+            _ => 0.0,
+        }
+    }
+    fn text(&self, name: &str) -> String {
+        match self.get(name) {
+            Some(cdr::Value::Text(t)) => t.clone(),
+            _ => String::new(),
+        }
+    }
+    fn u32(&self, name: &str) -> u32 {
+        match self.get(name) {
+            Some(cdr::Value::Int(v)) => u32::try_from(*v).unwrap_or(0),
+            _ => 0,
+        }
+    }
+    fn bool(&self, name: &str) -> bool {
+        matches!(self.get(name), Some(cdr::Value::Bool(true)))
+    }
+    fn sub(&self, name: &str) -> Option<Self> {
+        match self.get(name) {
+            Some(cdr::Value::Message(m)) => Some(m.clone()),
+            _ => None,
+        }
+    }
+    fn list(&self, name: &str) -> Vec<Self> {
+        match self.get(name) {
+            Some(cdr::Value::List(items)) => items
+                .iter()
+                .filter_map(|v| match v {
+                    cdr::Value::Message(m) => Some(m.clone()),
+                    _ => None,
+                })
+                .collect(),
+            _ => Vec::new(),
+        }
+    }
+}
+
+fn f<M: Fields>(m: &M, name: &str) -> f64 {
+    m.f64(name)
+}
+
+fn text<M: Fields>(m: &M, name: &str) -> String {
+    m.text(name)
+}
+
+fn sub<M: Fields>(m: &M, name: &str) -> Option<M> {
+    m.sub(name)
+}
+
+fn list<M: Fields>(m: &M, name: &str) -> Vec<M> {
+    m.list(name)
+}
+
+/// `(x, y, yaw)` of a pose (`position`, `orientation`) of either format.
+fn pose<M: Fields>(m: &M) -> (f64, f64, f64) {
     let p = sub(m, "position");
     let o = sub(m, "orientation");
     let (x, y) = p.map_or((0.0, 0.0), |p| (f(&p, "x"), f(&p, "y")));
@@ -196,7 +282,7 @@ pub(crate) fn rectangle(centre: (f64, f64, f64), length: f64, width: f64) -> Pol
         .collect()
 }
 
-fn points(m: &DynamicMessage) -> Polygon {
+fn points<M: Fields>(m: &M) -> Polygon {
     list(m, "points")
         .iter()
         .map(|p| [f(p, "x"), f(p, "y")])
@@ -269,6 +355,9 @@ pub fn read(bytes: &[u8]) -> Result<RunLog, ReadError> {
 
 fn read_unguarded(bytes: &[u8]) -> Result<RunLog, ReadError> {
     let info = inspect::inspect(bytes)?;
+    if info.profile == "ros2" {
+        return read_bag(bytes, info);
+    }
     let mut log = RunLog {
         metadata: info.metadata,
         ..Default::default()
@@ -293,7 +382,11 @@ fn read_unguarded(bytes: &[u8]) -> Result<RunLog, ReadError> {
         let m = DynamicMessage::decode(descriptor, message.data.as_ref())
             .map_err(|e| decode_error(e.to_string()))?;
         seen_scene |= topic == Topic::Scene;
-        add(&mut log, topic, message.log_time as f64 * 1e-9, &m);
+        if topic == Topic::Scene {
+            log.scene = scene(&m);
+        } else {
+            add(&mut log, topic, message.log_time as f64 * 1e-9, &m);
+        }
     }
     if log.poses.is_empty() {
         return Err(ReadError::Missing(Topic::RobotPose.name()));
@@ -302,6 +395,158 @@ fn read_unguarded(bytes: &[u8]) -> Result<RunLog, ReadError> {
         return Err(ReadError::Missing(Topic::State.name()));
     }
     Ok(log)
+}
+
+/// Reads the MCAP file of a ROS 2 bag of this crate's (see
+/// [`super::ros2`]): the same series from the same messages, the true pose
+/// from `/tf` and the scene from `/markers`.
+fn read_bag(bytes: &[u8], info: inspect::Inspection) -> Result<RunLog, ReadError> {
+    let mut log = RunLog {
+        metadata: info.metadata,
+        ..Default::default()
+    };
+    let mut seen_markers = false;
+    let stream =
+        mcap::MessageStream::new(bytes).map_err(|e| InspectError::Corrupt(e.to_string()))?;
+    for message in stream {
+        let message = message.map_err(|e| InspectError::Corrupt(e.to_string()))?;
+        let name = message.channel.topic.as_str();
+        let Some(topic) = BagTopic::ALL.into_iter().find(|t| t.name() == name) else {
+            continue;
+        };
+        let (t, ty) = (message.log_time as f64 * 1e-9, topic.message_type());
+        let ours = message
+            .channel
+            .schema
+            .as_ref()
+            .is_some_and(|s| s.name == ty.name);
+        let decode_error = |reason: String| ReadError::Decode {
+            topic: name.to_string(),
+            reason,
+        };
+        if !ours {
+            return Err(decode_error(format!("not of type {}", ty.name)));
+        }
+        let decode = || cdr::decode(ty, &message.data).map_err(decode_error);
+        match topic {
+            BagTopic::Tf => {
+                let m = decode()?;
+                let transform = list(&m, "transforms")
+                    .first()
+                    .and_then(|tf| sub(tf, "transform"));
+                let at = transform.and_then(|tf| sub(&tf, "translation"));
+                let (x, y) = at.map_or((0.0, 0.0), |p| (f(&p, "x"), f(&p, "y")));
+                log.poses.push((t, x, y));
+            }
+            BagTopic::Markers if !seen_markers => {
+                seen_markers = true;
+                log.scene = scene_of_markers(&decode()?);
+            }
+            _ => {
+                if let Some(ours) = bag_topic(topic) {
+                    add(&mut log, ours, t, &decode()?);
+                }
+            }
+        }
+    }
+    if log.poses.is_empty() {
+        return Err(ReadError::Missing(BagTopic::Tf.name()));
+    }
+    if log.states.is_empty() {
+        return Err(ReadError::Missing(BagTopic::State.name()));
+    }
+    Ok(log)
+}
+
+/// The default format's topic of a bag's `itersteer_msgs` topic.
+fn bag_topic(topic: BagTopic) -> Option<Topic> {
+    Some(match topic {
+        BagTopic::State => Topic::State,
+        BagTopic::Limits => Topic::Limits,
+        BagTopic::Tracking => Topic::Tracking,
+        BagTopic::Estimate => Topic::Estimate,
+        BagTopic::PlannerStats => Topic::PlannerStats,
+        BagTopic::PlannerTiming => Topic::PlannerTiming,
+        _ => return None,
+    })
+}
+
+/// The scene of a bag's `/markers`: each marker back in its `/scene`
+/// entity (namespace `obstacle`, id `3 × 100 + k` → `obstacle/3`), as
+/// [`scene`] reads the entities.
+fn scene_of_markers(array: &cdr::Message) -> Scene {
+    let mut scene = Scene::default();
+    let markers = list(array, "markers");
+    let entity_of = |m: &cdr::Message| -> Option<SceneId> {
+        let ns = text(m, "ns");
+        let index = m.f64("id") as usize / 100;
+        let id = if matches!(ns.as_str(), "path" | "goal") {
+            ns
+        } else {
+            format!("{ns}/{index}")
+        };
+        id.parse().ok()
+    };
+    let shape = |m: &cdr::Message| m.f64("type") as i32;
+    let mut entities: Vec<(SceneId, Vec<&cdr::Message>)> = Vec::new();
+    for m in &markers {
+        let Some(id) = entity_of(m) else { continue };
+        match entities.last_mut() {
+            Some((last, group)) if *last == id => group.push(m),
+            _ => entities.push((id, vec![m])),
+        }
+    }
+    for (id, group) in entities {
+        let of = |kind: MarkerShape| group.iter().filter(move |m| shape(m) == kind as i32);
+        let label = of(MarkerShape::Text)
+            .next()
+            .map(|m| text(*m, "text"))
+            .unwrap_or_default();
+        let filled = of(MarkerShape::Triangles).next().is_some();
+        // A loop is written as a strip back to its first point.
+        let lines: Vec<Polygon> = of(MarkerShape::LineStrip)
+            .chain(of(MarkerShape::LineList))
+            .map(|m| {
+                let mut p = points(*m);
+                if filled && p.len() > 1 && p.first() == p.last() {
+                    p.pop();
+                }
+                p
+            })
+            .collect();
+        let centre = |m: &cdr::Message| sub(m, "pose").map_or((0.0, 0.0, 0.0), |p| pose(&p));
+        let scale = |m: &cdr::Message, axis: &str| sub(m, "scale").map_or(0.0, |s| f(&s, axis));
+        match id {
+            SceneId::Obstacle(_) => {
+                for m in of(MarkerShape::Cube) {
+                    let (l, w) = (scale(m, "x"), scale(m, "y"));
+                    scene.obstacles.push(rectangle(centre(m), l, w));
+                }
+                for m in of(MarkerShape::Cylinder) {
+                    let (x, y, _) = centre(m);
+                    scene.discs.push(([x, y], scale(m, "x") / 2.0));
+                }
+            }
+            SceneId::FrictionZone(_) => {
+                scene
+                    .zones
+                    .push((lines.first().cloned().unwrap_or_default(), label));
+            }
+            SceneId::SpeedZone(_) => scene.speed_zones.push(SpeedZoneShape {
+                label,
+                area: filled.then(|| lines.first().cloned().unwrap_or_default()),
+                bands: if filled { Vec::new() } else { lines },
+            }),
+            SceneId::Path => scene.path = lines.first().cloned().unwrap_or_default(),
+            SceneId::Goal => {
+                scene.goal = of(MarkerShape::Sphere).next().map(|m| {
+                    let (x, y, _) = centre(m);
+                    [x, y]
+                });
+            }
+        }
+    }
+    scene
 }
 
 /// The channels a [`RunLog`] is read from.
@@ -335,11 +580,8 @@ fn descriptor(
 }
 
 /// Adds the message `m` of `topic`, logged at `t` (s), to `log`.
-fn add(log: &mut RunLog, topic: Topic, t: f64, m: &DynamicMessage) {
+fn add<M: Fields>(log: &mut RunLog, topic: Topic, t: f64, m: &M) {
     match topic {
-        Topic::Scene => {
-            log.scene = scene(m);
-        }
         Topic::RobotPose => {
             let (x, y, _) = sub(m, "pose").map_or((0.0, 0.0, 0.0), |p| pose(&p));
             log.poses.push((t, x, y));
@@ -363,15 +605,12 @@ fn add(log: &mut RunLog, topic: Topic, t: f64, m: &DynamicMessage) {
             t,
             error: [f(m, "error_s"), f(m, "error_v"), f(m, "error_a")],
             std: [f(m, "std_s"), f(m, "std_v"), f(m, "std_a")],
-            fix_innovation: field(m, "pose_fix")
-                .and_then(|v| v.as_bool())
-                .filter(|&fix| fix)
-                .map(|_| f(m, "innovation_s")),
+            fix_innovation: m.bool("pose_fix").then(|| f(m, "innovation_s")),
         }),
         Topic::PlannerStats => log.replans.push(ReplanSample {
             t,
             outcome: text(m, "outcome").parse().ok(),
-            kf_star: field(m, "kf_star").and_then(|v| v.as_u32()).unwrap_or(0),
+            kf_star: m.u32("kf_star"),
             tf: f(m, "tf"),
             recovery: !text(m, "recovery").is_empty(),
         }),

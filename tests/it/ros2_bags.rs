@@ -158,3 +158,103 @@ fn shipped_msg_files_are_the_definitions_the_bags_carry() {
         assert!(cmake.contains(&format!("\"msg/{file}\"")), "{file}");
     }
 }
+
+#[test]
+fn inspect_report_and_diff_read_a_bag_as_the_default_recording() {
+    let dir = fresh_dir("ros2_bags_read");
+    let (default, bag) = record_both("worlds/push_recovery.toml", &dir, Distro::Jazzy);
+    let report = |input: &Path, name: &str| {
+        let svg = dir.join(name);
+        let o = common::itersteer(&[
+            "report",
+            input.to_str().unwrap(),
+            "--out",
+            svg.to_str().unwrap(),
+        ]);
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        std::fs::read(svg).unwrap()
+    };
+    // The same series from the same messages: the same picture.
+    assert!(report(&bag, "bag.svg") == report(&default, "default.svg"));
+    let o = common::itersteer(&["diff", default.to_str().unwrap(), bag.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&o.stdout).ends_with("verdict: SAME\n"));
+    let o = common::itersteer(&["inspect", bag.to_str().unwrap(), "--json"]);
+    assert_eq!(o.status.code(), Some(0));
+    let inspection: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(inspection["profile"], "ros2");
+    let metadata = std::fs::read_to_string(bag.join("metadata.yaml")).unwrap();
+    for channel in inspection["channels"].as_array().unwrap() {
+        let topic = channel["topic"].as_str().unwrap();
+        let entry = format!("        name: {topic}\n");
+        let at = metadata.find(&entry).unwrap_or_else(|| panic!("{topic}"));
+        let count = format!("      message_count: {}\n", channel["messages"]);
+        let next = metadata[at..].find("      message_count: ").unwrap() + at;
+        assert!(metadata[next..].starts_with(&count), "{topic}");
+    }
+}
+
+#[test]
+fn directories_that_are_not_bags_of_one_mcap_file_are_refused_by_name() {
+    let dir = fresh_dir("ros2_bags_refused");
+    let (_, bag) = record_both("worlds/s_curve.toml", &dir, Distro::Humble);
+    let metadata = std::fs::read_to_string(bag.join("metadata.yaml")).unwrap();
+    let variant = |name: &str, from: &str, to: &str| {
+        let d = dir.join(name);
+        std::fs::create_dir_all(&d).unwrap();
+        std::fs::write(d.join("metadata.yaml"), metadata.replace(from, to)).unwrap();
+        d
+    };
+    let empty = dir.join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    let sqlite = variant(
+        "sqlite",
+        "storage_identifier: mcap",
+        "storage_identifier: sqlite3",
+    );
+    let split = variant(
+        "split",
+        "relative_file_paths:\n    - bag_humble_0.mcap\n",
+        "relative_file_paths:\n    - a_0.mcap\n    - a_1.mcap\n",
+    );
+    let cases = [
+        (&empty, format!("error: {}: not a rosbag2 bag (no metadata.yaml)\n", empty.display())),
+        (
+            &sqlite,
+            format!(
+                "error: {}/metadata.yaml: storage_identifier = sqlite3: only mcap bags are read (ros2 bag convert writes one)\n",
+                sqlite.display()
+            ),
+        ),
+        (
+            &split,
+            format!(
+                "error: {}/metadata.yaml: relative_file_paths lists 2 files: only a bag of one file is read\n",
+                split.display()
+            ),
+        ),
+    ];
+    for (path, message) in cases {
+        for command in ["inspect", "report"] {
+            let o = common::itersteer(&[command, path.to_str().unwrap()]);
+            assert_eq!(o.status.code(), Some(1), "{command} {}", path.display());
+            assert_eq!(String::from_utf8_lossy(&o.stderr), message);
+        }
+    }
+    let o = common::itersteer(&[
+        "run",
+        "--ros2=kinetic",
+        "--out",
+        dir.join("k").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).starts_with(
+        "error: invalid value 'kinetic' for '--ros2[=<DISTRO>]': \"kinetic\" is not a supported ROS 2 distribution (humble, jazzy)\n"
+    ));
+    assert!(!dir.join("k").exists());
+}

@@ -24,7 +24,8 @@ use std::io::{Seek, Write};
 use super::itersteer as msgs;
 use super::schema::MessageType;
 use super::types::{self, RosMessage};
-use crate::record::RecordError;
+use crate::record::{write_header, write_summary, RecordError, RecordSettings};
+use crate::world::World;
 
 /// The ROS 2 distribution whose rosbag2 a bag is written for.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -326,11 +327,15 @@ pub struct BagWriter<W: Write + Seek> {
 impl<W: Write + Seek> BagWriter<W> {
     /// Starts the bag's MCAP file `file` (its name in the bag) in `sink`,
     /// with a channel for each of `topics`.
+    /// The file also carries the default format's world attachment and
+    /// `run` metadata (and, at the end, its `summary`), which rosbag2
+    /// readers pass over and `inspect`, `report` and `diff` read.
     pub fn new(
         sink: W,
         file: &str,
         distro: Distro,
         topics: &[BagTopic],
+        (world, seed, settings): (&World, u64, &RecordSettings),
     ) -> Result<Self, RecordError> {
         let mut writer = mcap::WriteOptions::new()
             .profile("ros2")
@@ -338,6 +343,7 @@ impl<W: Write + Seek> BagWriter<W> {
             .chunk_size(Some(4 << 20))
             .compression_threads(0)
             .create(sink)?;
+        write_header(&mut writer, world, seed, settings)?;
         let mut schemas = BTreeMap::new();
         let mut channels = BTreeMap::new();
         for &topic in topics {
@@ -417,13 +423,22 @@ impl<W: Write + Seek> BagWriter<W> {
         }
     }
 
-    /// Writes the `rosbag2` metadata record, the summary and indexes, and
-    /// hands back the sink and what `metadata.yaml` says.
-    pub fn finish(mut self) -> Result<(W, BagSummary), RecordError> {
+    /// Writes the `summary` metadata (`stopped`, `verdict` and `entries`,
+    /// as the default format's), the `rosbag2` metadata record, the summary
+    /// section and indexes, and hands back the sink and what
+    /// `metadata.yaml` says.
+    pub fn finish(
+        mut self,
+        stopped: &str,
+        verdict: &str,
+        entries: BTreeMap<String, String>,
+    ) -> Result<(W, BagSummary), RecordError> {
         if let Some(e) = self.error.take() {
             return Err(e);
         }
         let summary = self.summary();
+        let end = summary.span.1 as f64 * 1e-9;
+        write_summary(&mut self.writer, stopped, verdict, entries, end)?;
         let metadata = match self.distro {
             Distro::Humble => ("ROS_DISTRO", "humble".to_string()),
             // The metadata itself, without `metadata.yaml`'s top key.
@@ -443,5 +458,62 @@ impl<W: Write + Seek> BagWriter<W> {
         })?;
         self.writer.finish()?;
         Ok((self.writer.into_inner(), summary))
+    }
+}
+
+/// Why a directory is not a bag this crate reads.
+#[derive(Debug, thiserror::Error, PartialEq, Eq)]
+pub enum BagError {
+    /// No `metadata.yaml`.
+    #[error("{dir}: not a rosbag2 bag (no metadata.yaml)")]
+    NoMetadata {
+        /// The directory.
+        dir: String,
+    },
+    /// Another storage than MCAP.
+    #[error("{dir}/metadata.yaml: storage_identifier = {storage}: only mcap bags are read (ros2 bag convert writes one)")]
+    Storage {
+        /// The directory.
+        dir: String,
+        /// The storage named.
+        storage: String,
+    },
+    /// Not exactly one file.
+    #[error("{dir}/metadata.yaml: relative_file_paths lists {files} files: only a bag of one file is read")]
+    Files {
+        /// The directory.
+        dir: String,
+        /// How many it lists.
+        files: usize,
+    },
+}
+
+/// The MCAP file of the bag directory `dir`, from its `metadata.yaml`
+/// (`storage_identifier` and `relative_file_paths`, read line by line as
+/// rosbag2 writes them).
+pub fn bag_file(dir: &std::path::Path) -> Result<std::path::PathBuf, BagError> {
+    let name = dir.display().to_string();
+    let yaml = std::fs::read_to_string(dir.join("metadata.yaml"))
+        .map_err(|_| BagError::NoMetadata { dir: name.clone() })?;
+    let value = |key: &str| {
+        yaml.lines()
+            .find_map(|l| l.trim().strip_prefix(key).map(|v| v.trim().to_string()))
+    };
+    let storage = value("storage_identifier:").unwrap_or_default();
+    if storage != "mcap" {
+        return Err(BagError::Storage { dir: name, storage });
+    }
+    let files: Vec<&str> = yaml
+        .lines()
+        .skip_while(|l| l.trim() != "relative_file_paths:")
+        .skip(1)
+        .map_while(|l| l.trim().strip_prefix("- "))
+        .collect();
+    match files.as_slice() {
+        [file] => Ok(dir.join(file.trim_matches('"'))),
+        _ => Err(BagError::Files {
+            dir: name,
+            files: files.len(),
+        }),
     }
 }

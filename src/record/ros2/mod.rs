@@ -20,9 +20,10 @@
 
 pub mod bag;
 pub mod cdr;
+pub mod decode;
 pub mod itersteer;
 pub mod markers;
 pub mod schema;
 pub mod types;
 
-pub use bag::{BagSummary, BagTopic, BagWriter, Distro};
+pub use bag::{bag_file, BagError, BagSummary, BagTopic, BagWriter, Distro};

@@ -194,12 +194,17 @@ pub fn run_to_bag(
         source,
     })?;
     let result = (|| -> Result<(RunSummary, BagSummary), RecordingError> {
-        let mut bag = Ros2Recorder::new(BufWriter::new(sink), &file, world, distro, settings)?;
+        let seed = options.seed.unwrap_or(world.spec.sim.seed);
+        let sink = BufWriter::new(sink);
+        let mut bag = Ros2Recorder::new(sink, &file, (world, seed), distro, settings)?;
         let ran = catch_unwind(AssertUnwindSafe(|| {
             run_until(world, options, &mut Tee(observer, &mut bag), stop)
         }));
         let (summary, finished) = match ran {
-            Ok(summary) => (Ok(summary), bag.finish()?),
+            Ok(summary) => {
+                let finished = bag.finish(&summary)?;
+                (Ok(summary), finished)
+            }
             Err(payload) => {
                 let reason = panic_message(payload.as_ref());
                 let time = bag.last_time();

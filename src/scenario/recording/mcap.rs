@@ -64,17 +64,9 @@ impl<W: Write + Seek> McapRecorder<W> {
     /// Finishes the file of a run that ended: its summary, verdict and why
     /// it stopped go into the `summary` metadata.
     pub fn finish(self, summary: &RunSummary) -> Result<W, RecordError> {
-        let stopped = summary.outcome.reason();
-        let mut entries = BTreeMap::new();
-        entries.insert(
-            "summary".into(),
-            serde_json::to_string(summary).unwrap_or_default(),
-        );
-        if self.writer.settings().solve_times {
-            entries.insert("timing".into(), summary.timing.to_json().to_string());
-        }
+        let entries = summary_entries(summary, &self.writer.settings());
         self.writer
-            .finish(stopped, summary.verdict().name(), entries)
+            .finish(summary.outcome.reason(), summary.verdict().name(), entries)
     }
 
     /// Finishes the file of a run that failed part-way with `reason`: what
@@ -138,6 +130,23 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
         let (level, name, message) = event_line(e);
         self.writer.log(e.time(), level, name, message);
     }
+}
+
+/// The `summary` metadata's entries of a run that ended, the same in both
+/// formats: the summary as JSON and, when recorded, the solve times.
+pub(super) fn summary_entries(
+    summary: &RunSummary,
+    settings: &RecordSettings,
+) -> BTreeMap<String, String> {
+    let mut entries = BTreeMap::new();
+    entries.insert(
+        "summary".into(),
+        serde_json::to_string(summary).unwrap_or_default(),
+    );
+    if settings.solve_times {
+        entries.insert("timing".into(), summary.timing.to_json().to_string());
+    }
+    entries
 }
 
 /// The log line of an event: its level, its source (`planner`, `sim`,

@@ -5,7 +5,7 @@
 
 use std::io::{Seek, Write};
 
-use super::mcap::{event_line, planner_stats, replan_log, StepMessages};
+use super::mcap::{event_line, planner_stats, replan_log, summary_entries, StepMessages};
 use super::{Event, Recorder, ReplanRecord, StepRecord};
 use crate::record::messages::PlannerTiming;
 use crate::record::ros2::markers::markers;
@@ -17,6 +17,7 @@ use crate::record::{
     plan_poses, plan_profile, scene, timestamp, well_known, LogLevel, RecordError, RecordSettings,
     PATH_POSE_SPACING,
 };
+use crate::scenario::{RunSummary, Verdict};
 use crate::steer::ReplanOutcome;
 use crate::world::World;
 
@@ -34,6 +35,7 @@ pub struct Ros2Recorder<W: Write + Seek> {
     sample_steps: u64,
     scene_steps: u64,
     limits: crate::mtc::Limits,
+    settings: RecordSettings,
     path: crate::path::Path,
     path_poses: Vec<Pose>,
     markers: crate::record::ros2::types::MarkerArray,
@@ -56,7 +58,7 @@ impl<W: Write + Seek> Ros2Recorder<W> {
     pub fn new(
         sink: W,
         file: &str,
-        world: &World,
+        (world, seed): (&World, u64),
         distro: Distro,
         settings: RecordSettings,
     ) -> Result<Self, RecordError> {
@@ -75,7 +77,14 @@ impl<W: Write + Seek> Ros2Recorder<W> {
         let mut all = markers(&scene(world), &Header::new(0, "map"));
         all.0.push(footprint(world));
         Ok(Self {
-            bag: BagWriter::new(sink, file, distro, &bag_topics(&settings))?,
+            bag: BagWriter::new(
+                sink,
+                file,
+                distro,
+                &bag_topics(&settings),
+                (world, seed, &settings),
+            )?,
+            settings,
             sample_steps: steps(settings.sample_period),
             scene_steps: steps(settings.scene_period),
             limits: world.limits(),
@@ -98,15 +107,19 @@ impl<W: Write + Seek> Ros2Recorder<W> {
 
     /// Finishes the file; hands back the sink and the bag's summary for
     /// `metadata.yaml`.
-    pub fn finish(self) -> Result<(W, BagSummary), RecordError> {
-        self.bag.finish()
+    pub fn finish(self, summary: &RunSummary) -> Result<(W, BagSummary), RecordError> {
+        let entries = summary_entries(summary, &self.settings);
+        let verdict = summary.verdict().name();
+        self.bag.finish(summary.outcome.reason(), verdict, entries)
     }
 
     /// Finishes the file of a run that failed part-way with `reason`.
     pub fn abort(mut self, reason: &str) -> Result<(W, BagSummary), RecordError> {
         let ns = self.last_ns;
         self.log(ns, LogLevel::Error, "run", format!("run aborted: {reason}"));
-        self.bag.finish()
+        let stopped = format!("error: {reason}");
+        let verdict = Verdict::Error.name();
+        self.bag.finish(&stopped, verdict, Default::default())
     }
 
     fn log(&mut self, ns: u64, level: LogLevel, name: &str, msg: String) {
