@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use itersteer::scenario::sweep::{run_case, world_files, RecordPolicy, Sweep};
+use itersteer::scenario::sweep::{run_case, world_files, Format, RecordPolicy, Sweep};
 use rayon::prelude::*;
 
 fn sweep(c: &mut Criterion) {
@@ -34,7 +34,7 @@ fn sweep(c: &mut Criterion) {
                             run_case(
                                 &sweep.worlds[case.variant],
                                 case,
-                                RecordPolicy::None,
+                                (RecordPolicy::None, Format::Mcap),
                                 &out,
                                 &|| false,
                             )

@@ -12,8 +12,8 @@ use itersteer::record::atomic::write_atomically;
 use itersteer::scenario::results::{SweepResults, FORMAT};
 use itersteer::scenario::store::{columns, to_parquet, Provenance, Values};
 use itersteer::scenario::sweep::{
-    parse_seeds, parse_set, run_case_with, run_cases, world_files, Case, CaseResult, RecordPolicy,
-    Sweep,
+    parse_seeds, parse_set, run_case_with, run_cases, world_files, Case, CaseResult, Format,
+    RecordPolicy, Sweep,
 };
 use itersteer::steer::Supervisor;
 use itersteer::world::World as LibWorld;
@@ -200,7 +200,8 @@ fn in_parallel(
     std::thread::scope(|scope| {
         let worker = scope.spawn(|| {
             let stop = || stop.load(Ordering::SeqCst);
-            let results = pool.install(|| run_cases(sweep, cases, policy, out, &stop, &|_| {}));
+            let results = pool
+                .install(|| run_cases(sweep, cases, (policy, Format::Mcap), out, &stop, &|_| {}));
             done.store(true, Ordering::SeqCst);
             results
         });
@@ -242,7 +243,14 @@ fn one_by_one(
         };
         let stop = || interrupted.load(Ordering::SeqCst);
         let world = &sweep.worlds[case.variant];
-        results.push(run_case_with(world, case, policy, out, &stop, &mut make));
+        results.push(run_case_with(
+            world,
+            case,
+            (policy, Format::Mcap),
+            out,
+            &stop,
+            &mut make,
+        ));
     }
     Ok(results)
 }

@@ -9,10 +9,11 @@ use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use itersteer::record::atomic::write_atomically;
+use itersteer::record::ros2::Distro;
 use itersteer::scenario::results::{SweepResults, FORMAT};
 use itersteer::scenario::store::{to_parquet, Provenance};
 use itersteer::scenario::sweep::{
-    parse_seeds, parse_set, world_files, Case, CaseResult, RecordPolicy, Shard, Sweep,
+    parse_seeds, parse_set, world_files, Case, CaseResult, Format, RecordPolicy, Shard, Sweep,
 };
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -59,9 +60,19 @@ pub struct SweepArgs {
     /// Also write the JSON results here (they always go to OUT/results.json).
     #[arg(long, value_name = "FILE.json")]
     json: Option<PathBuf>,
-    /// Which runs keep their MCAP file in OUT.
+    /// Which runs keep their recording in OUT.
     #[arg(long, value_enum, default_value = "failed")]
     record: Record,
+    /// Record each kept run as a ROS 2 bag directory OUT/<id>/ instead of
+    /// OUT/<id>.mcap (`--ros2` Jazzy, `--ros2=humble` Humble; see `run`).
+    #[arg(
+        long,
+        value_name = "DISTRO",
+        num_args = 0..=1,
+        require_equals = true,
+        default_missing_value = "jazzy"
+    )]
+    ros2: Option<Distro>,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -137,7 +148,8 @@ pub fn run(args: SweepArgs) -> Result<u8> {
     let interrupted = super::interrupt_flag()?;
     let stop = || interrupted.load(Ordering::SeqCst);
     let started = Instant::now();
-    let results = pool.install(|| run_cases(&sweep, &cases, policy, &args.out, &stop, &bar));
+    let record = (policy, args.ros2.map_or(Format::Mcap, Format::Ros2));
+    let results = pool.install(|| run_cases(&sweep, &cases, record, &args.out, &stop, &bar));
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
     let report = SweepResults {
@@ -202,7 +214,7 @@ fn gate(base: &(String, SweepResults), report: &SweepResults, out: &std::path::P
 fn run_cases(
     sweep: &Sweep,
     cases: &[&Case],
-    policy: RecordPolicy,
+    record: (RecordPolicy, Format),
     out: &std::path::Path,
     stop: &(dyn Fn() -> bool + Sync),
     bar: &ProgressBar,
@@ -218,7 +230,7 @@ fn run_cases(
         ));
         bar.inc(1);
     };
-    itersteer::scenario::sweep::run_cases(sweep, cases, policy, out, stop, &done)
+    itersteer::scenario::sweep::run_cases(sweep, cases, record, out, stop, &done)
 }
 
 /// The sweep the arguments describe, and the shard of it to run.

@@ -13,9 +13,10 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use super::{
-    run_to_file, run_to_file_with, CheckResult, NullRecorder, Outcome, RunOptions, RunSummary,
-    Verdict,
+    run_to_bag, run_to_bag_with, run_to_file, run_to_file_with, CheckResult, NullRecorder, Outcome,
+    RunOptions, RunSummary, Verdict,
 };
+use crate::record::ros2::Distro;
 use crate::record::RecordSettings;
 use crate::steer::Supervisor;
 use crate::world::{Check, Override, World, WorldError};
@@ -285,6 +286,16 @@ pub enum RecordPolicy {
     All,
 }
 
+/// The format of a sweep's recordings.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Format {
+    /// The default MCAP file, `<id>.mcap`.
+    #[default]
+    Mcap,
+    /// A ROS 2 bag directory `<id>/` for the distribution.
+    Ros2(Distro),
+}
+
 /// The worst figures of one run, for the sweep's table.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct CaseMetrics {
@@ -425,7 +436,8 @@ pub struct CaseResult {
     pub metrics: CaseMetrics,
     /// The error, for `ERROR`.
     pub error: Option<String>,
-    /// The MCAP file kept for it, if any.
+    /// The recording kept for it, if any: its MCAP file, or its ROS 2
+    /// bag's directory.
     pub mcap: Option<String>,
     /// The values its seed drew for the world's distributions.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -479,7 +491,7 @@ pub fn sha256_hex(text: &str) -> String {
 pub fn run_cases(
     sweep: &Sweep,
     cases: &[&Case],
-    policy: RecordPolicy,
+    (policy, format): (RecordPolicy, Format),
     out_dir: &Path,
     stop: &(dyn Fn() -> bool + Sync),
     done: &(dyn Fn(&CaseResult) + Sync),
@@ -489,7 +501,8 @@ pub fn run_cases(
         .par_iter()
         .filter(|_| !stop())
         .map(|case| {
-            let r = run_case(&sweep.worlds[case.variant], case, policy, out_dir, stop);
+            let world = &sweep.worlds[case.variant];
+            let r = run_case(world, case, (policy, format), out_dir, stop);
             done(&r);
             r
         })
@@ -497,15 +510,16 @@ pub fn run_cases(
 }
 
 /// Runs one case; with a recording policy other than `None`, into
-/// `out_dir/<id>.mcap`, kept as the policy says.
+/// `out_dir/<id>.mcap` (or the bag `out_dir/<id>/`), kept as the policy
+/// says.
 pub fn run_case(
     world: &World,
     case: &Case,
-    policy: RecordPolicy,
+    record: (RecordPolicy, Format),
     out_dir: &Path,
     stop: &dyn Fn() -> bool,
 ) -> CaseResult {
-    run_case_by(world, case, policy, out_dir, stop, None)
+    run_case_by(world, case, record, out_dir, stop, None)
 }
 
 /// Makes the supervisor of one case, for the world its seed drew.
@@ -516,18 +530,18 @@ pub type SupervisorFactory<'a> = dyn FnMut(&World) -> Box<dyn Supervisor> + 'a;
 pub fn run_case_with(
     world: &World,
     case: &Case,
-    policy: RecordPolicy,
+    record: (RecordPolicy, Format),
     out_dir: &Path,
     stop: &dyn Fn() -> bool,
     make: &mut SupervisorFactory<'_>,
 ) -> CaseResult {
-    run_case_by(world, case, policy, out_dir, stop, Some(make))
+    run_case_by(world, case, record, out_dir, stop, Some(make))
 }
 
 fn run_case_by(
     world: &World,
     case: &Case,
-    policy: RecordPolicy,
+    (policy, format): (RecordPolicy, Format),
     out_dir: &Path,
     stop: &dyn Fn() -> bool,
     make: Option<&mut SupervisorFactory<'_>>,
@@ -550,7 +564,10 @@ fn run_case_by(
     let options = RunOptions {
         seed: Some(case.seed),
     };
-    let file = out_dir.join(format!("{}.mcap", case.id));
+    let file = match format {
+        Format::Mcap => out_dir.join(format!("{}.mcap", case.id)),
+        Format::Ros2(_) => out_dir.join(&case.id),
+    };
     let mut supervisor = make.map(|make| make(world));
     let result = match (policy, supervisor.as_deref_mut()) {
         // A panic in the loop is this run's error, not the sweep's end (with
@@ -565,16 +582,7 @@ fn run_case_by(
                 format!("the run failed: {reason}")
             })
         }
-        (_, supervisor) => {
-            let settings = RecordSettings::default();
-            match supervisor {
-                Some(s) => {
-                    run_to_file_with(world, options, s, &file, settings, &mut NullRecorder, stop)
-                }
-                None => run_to_file(world, options, &file, settings, &mut NullRecorder, stop),
-            }
-            .map_err(|e| e.to_string())
-        }
+        (_, supervisor) => record_case(world, options, (&file, format), supervisor, stop),
     };
     let mut r = CaseResult::blank(case, world);
     r.world_sha256 = Some(world_sha256);
@@ -596,9 +604,34 @@ fn run_case_by(
     if policy != RecordPolicy::None && file.exists() {
         if policy == RecordPolicy::All || !r.ok {
             r.mcap = Some(file.display().to_string());
-        } else {
+        } else if format == Format::Mcap {
             let _ = std::fs::remove_file(&file);
+        } else {
+            let _ = std::fs::remove_dir_all(&file);
         }
     }
     r
+}
+
+/// One case's run into its recording `path` in `format`.
+fn record_case(
+    world: &World,
+    options: RunOptions,
+    (path, format): (&Path, Format),
+    supervisor: Option<&mut (dyn Supervisor + 'static)>,
+    stop: &dyn Fn() -> bool,
+) -> Result<RunSummary, String> {
+    let settings = RecordSettings::default();
+    let null = &mut NullRecorder;
+    let result = match (format, supervisor) {
+        (Format::Mcap, Some(s)) => run_to_file_with(world, options, s, path, settings, null, stop),
+        (Format::Mcap, None) => run_to_file(world, options, path, settings, null, stop),
+        (Format::Ros2(d), Some(s)) => {
+            run_to_bag_with(world, options, s, path, d, settings, null, stop).map(|(r, _)| r)
+        }
+        (Format::Ros2(d), None) => {
+            run_to_bag(world, options, path, d, settings, null, stop).map(|(r, _)| r)
+        }
+    };
+    result.map_err(|e| e.to_string())
 }

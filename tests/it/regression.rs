@@ -11,7 +11,7 @@ use itersteer::scenario::{Outcome, Verdict};
 use itersteer::world::Check;
 
 use itersteer::scenario::sweep::{
-    parse_seeds, parse_set, run_case, world_files, CaseResult, RecordPolicy, Sweep,
+    parse_seeds, parse_set, run_case, world_files, CaseResult, Format, RecordPolicy, Sweep,
 };
 
 fn run_sweep(files: &[PathBuf], sets: &[&str], seeds: Option<&str>) -> Vec<CaseResult> {
@@ -26,7 +26,7 @@ fn run_sweep(files: &[PathBuf], sets: &[&str], seeds: Option<&str>) -> Vec<CaseR
             run_case(
                 &sweep.worlds[c.variant],
                 c,
-                RecordPolicy::None,
+                (RecordPolicy::None, Format::Mcap),
                 &out,
                 &|| false,
             )

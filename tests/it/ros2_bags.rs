@@ -258,3 +258,86 @@ fn directories_that_are_not_bags_of_one_mcap_file_are_refused_by_name() {
     ));
     assert!(!dir.join("k").exists());
 }
+
+/// Worlds of the sweep test: two short runs, decoded whole, and two long
+/// routes (61 000 and 175 000 messages), counted from their metadata and
+/// statistics and decoded in a window. Every shipped world, the long route's
+/// 740 000 messages included, is read by both readers outside CI (the
+/// book's command).
+const SWEPT: [&str; 4] = [
+    "worlds/wall_across_path.toml",
+    "worlds/paper_example_2.toml",
+    "worlds/figure_eight.toml",
+    "worlds/zigzag_route.toml",
+];
+
+#[test]
+fn bags_of_a_sweep_are_read_by_both_readers_whole_or_in_a_window() {
+    let out = fresh_dir("ros2_bags_sweep");
+    let mut args = vec!["sweep"];
+    args.extend(SWEPT);
+    args.extend([
+        "--seeds", "1", "--record", "all", "--ros2", "--quiet", "--out",
+    ]);
+    args.push(out.to_str().unwrap());
+    let o = common::itersteer(&args);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let results: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("results.json")).unwrap()).unwrap();
+    // The results name each run's bag directory.
+    let bags: Vec<PathBuf> = results["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| PathBuf::from(c["mcap"].as_str().unwrap()))
+        .collect();
+    assert_eq!(bags.len(), SWEPT.len());
+    for bag in &bags {
+        assert!(bag.join("metadata.yaml").is_file(), "{}", bag.display());
+    }
+    let o = Command::new(venv_python())
+        .arg(root().join("tests/python/ros2_check.py"))
+        .args(["--bags", "jazzy"])
+        .arg(root().join("ros2/itersteer_msgs/msg"))
+        .arg(WHOLE.to_string())
+        .args(&bags)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{}",
+        String::from_utf8_lossy(&o.stderr).trim()
+    );
+    let read: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let mut whole = 0;
+    for bag in &bags {
+        let name = bag.file_name().unwrap().to_str().unwrap();
+        let counts = counts(&read[name]["counts"]);
+        let all: u64 = counts.values().sum();
+        assert!(
+            counts["/state"] > 0 && counts["/state"] == counts["/tf"],
+            "{name}"
+        );
+        assert_eq!(counts["/tf_static"], counts["/markers"], "{name}");
+        let decoded = read[name]["rosbags_decoded"].as_u64().unwrap();
+        if all <= WHOLE {
+            assert_eq!(decoded, all, "{name}");
+            whole += 1;
+        } else {
+            assert!(decoded > 0 && decoded < all, "{name}");
+        }
+        assert!(
+            read[name]["mcap_ros2_decoded"].as_u64().unwrap() > 0,
+            "{name}"
+        );
+    }
+    assert_eq!(whole, 2, "the short runs decoded whole");
+}
+
+/// Bags of at most this many messages are deserialized whole.
+const WHOLE: u64 = 20_000;

@@ -13,7 +13,12 @@ planner's statistics and plans, and the log lines.
 
 Usage: ros2_check.py BAG_DIR DISTRO MSG_DIR DEFAULT.mcap [SAMPLE]
 SAMPLE > 0 compares every SAMPLE-th message only (long routes). Prints a
-JSON report; exits 1 with a message on the first problem."""
+JSON report; exits 1 with a message on the first problem.
+
+       ros2_check.py --bags DISTRO MSG_DIR LIMIT BAG_DIR...
+reads each bag with both readers, without a recording to compare with
+(see read_bags). Prints {bag: {counts, rosbags_decoded,
+mcap_ros2_decoded}}."""
 
 import json
 import math
@@ -22,6 +27,7 @@ from pathlib import Path
 
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
+from mcap_ros2.decoder import DecoderFactory as Ros2DecoderFactory
 from mcap_ros2.reader import read_ros2_messages
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
@@ -152,6 +158,65 @@ def main(bag, distro, msg_dir, default, every=0):
     }, sort_keys=True))
 
 
+def windows(start, end, width):
+    """A time window of `width` ns in the middle of the bag."""
+    mid = (start + end) // 2
+    return [(mid, mid + width)]
+
+
+def read_bags(distro, msg_dir, limit, bags, mcap_limit=0):
+    """Each bag with both readers: rosbags deserializes every message of a
+    bag of at most `limit` messages, and the messages of a 0.25 s window in
+    the middle of a larger one (counted from its metadata); mcap-ros2-support
+    decodes the window's messages from the .mcap file, counted from its
+    statistics, or all of them in a bag of at most `mcap_limit` (the
+    environment's ROS2_CHECK_MCAP_LIMIT, 0 unless set)."""
+    store = typestore_of(distro, msg_dir)
+    decoder = Ros2DecoderFactory()
+    out = {}
+    for bag in bags:
+        with AnyReader([Path(bag)], default_typestore=store) as reader:
+            check_definitions(reader, store, distro)
+            declared = {c.topic: c.msgcount for c in reader.connections if c.msgcount}
+            span = windows(reader.start_time, reader.end_time, 250_000_000)
+            whole = sum(declared.values()) <= limit
+            whole_mcap = sum(declared.values()) <= mcap_limit
+            ranges = [(None, None)] if whole else span
+            ours = {}
+            for a, b in ranges:
+                for conn, _, raw in reader.messages(start=a, stop=b):
+                    ours[conn.topic] = ours.get(conn.topic, 0) + 1
+                    reader.deserialize(raw, conn.msgtype)
+        if whole and ours != declared:
+            fail(f"{bag}: rosbags counted {ours}, the bag declares {declared}")
+        (mcap_file,) = Path(bag).glob("*.mcap")
+        theirs = {}
+        with open(mcap_file, "rb") as f:
+            mcap = make_reader(f)
+            summary = mcap.get_summary()
+            counts = {summary.channels[i].topic: n
+                      for i, n in summary.statistics.channel_message_counts.items() if n}
+            if counts != declared:
+                fail(f"{bag}: the .mcap counts {counts}, metadata.yaml {declared}")
+            decoders = {}
+            for a, b in (ranges if whole_mcap else span):
+                for schema, channel, message in mcap.iter_messages(starting_at=a, ending_before=b):
+                    if schema.id not in decoders:
+                        decoders[schema.id] = decoder.decoder_for(channel.message_encoding, schema)
+                    decoders[schema.id](message.data)
+                    theirs[channel.topic] = theirs.get(channel.topic, 0) + 1
+        if not theirs:
+            fail(f"{bag}: mcap-ros2-support decoded nothing")
+        out[Path(bag).name] = {"counts": declared, "rosbags_decoded": sum(ours.values()),
+                               "mcap_ros2_decoded": sum(theirs.values())}
+    print(json.dumps(out, sort_keys=True))
+
+
 if __name__ == "__main__":
+    if sys.argv[1] == "--bags":
+        import os
+        mcap_limit = int(os.environ.get("ROS2_CHECK_MCAP_LIMIT", "0"))
+        read_bags(sys.argv[2], sys.argv[3], int(sys.argv[4]), sys.argv[5:], mcap_limit)
+        sys.exit(0)
     main(sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4],
          int(sys.argv[5]) if len(sys.argv) > 5 else 0)

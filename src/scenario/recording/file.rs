@@ -179,6 +179,37 @@ pub fn run_to_bag(
     observer: &mut dyn Recorder,
     stop: &dyn Fn() -> bool,
 ) -> Result<(RunSummary, BagSummary), RecordingError> {
+    let run = |recorder: &mut dyn Recorder| run_until(world, options, recorder, stop);
+    run_to_bag_by(world, options, (dir, distro), settings, observer, run)
+}
+
+/// [`run_to_bag`] with `supervisor` in the loop instead of the one the
+/// world selects.
+#[allow(clippy::too_many_arguments)]
+pub fn run_to_bag_with(
+    world: &World,
+    options: RunOptions,
+    supervisor: &mut dyn Supervisor,
+    dir: &Path,
+    distro: Distro,
+    settings: RecordSettings,
+    observer: &mut dyn Recorder,
+    stop: &dyn Fn() -> bool,
+) -> Result<(RunSummary, BagSummary), RecordingError> {
+    let run =
+        |recorder: &mut dyn Recorder| run_with_until(world, options, supervisor, recorder, stop);
+    run_to_bag_by(world, options, (dir, distro), settings, observer, run)
+}
+
+/// Runs `world` with `run` (the loop, given its recorder) into a bag.
+fn run_to_bag_by(
+    world: &World,
+    options: RunOptions,
+    (dir, distro): (&Path, Distro),
+    settings: RecordSettings,
+    observer: &mut dyn Recorder,
+    run: impl FnOnce(&mut dyn Recorder) -> RunSummary,
+) -> Result<(RunSummary, BagSummary), RecordingError> {
     let name = dir
         .file_name()
         .ok_or_else(|| OutputError::NoFileName {
@@ -197,9 +228,7 @@ pub fn run_to_bag(
         let seed = options.seed.unwrap_or(world.spec.sim.seed);
         let sink = BufWriter::new(sink);
         let mut bag = Ros2Recorder::new(sink, &file, (world, seed), distro, settings)?;
-        let ran = catch_unwind(AssertUnwindSafe(|| {
-            run_until(world, options, &mut Tee(observer, &mut bag), stop)
-        }));
+        let ran = catch_unwind(AssertUnwindSafe(|| run(&mut Tee(observer, &mut bag))));
         let (summary, finished) = match ran {
             Ok(summary) => {
                 let finished = bag.finish(&summary)?;
