@@ -95,6 +95,22 @@ pub struct PlanProfile {
     pub j: Vec<f64>,
 }
 
+/// `/cmd_vel`: the controller's command, as a body twist and as the wheel
+/// speeds it turns into.
+#[derive(Encode)]
+pub struct VelocityCommand {
+    /// Simulated time, s.
+    pub t: f64,
+    /// Forward velocity, m/s.
+    pub v: f64,
+    /// Yaw rate, rad/s.
+    pub omega: f64,
+    /// Left wheel speed, rad/s.
+    pub left_wheel: f64,
+    /// Right wheel speed, rad/s.
+    pub right_wheel: f64,
+}
+
 /// `/tracking`: errors of the true pose against the path and the plan.
 #[derive(Encode)]
 pub struct TrackingErrors {

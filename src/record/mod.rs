@@ -44,7 +44,7 @@ use crate::mtc::Trajectory;
 use crate::world::World;
 use messages::{
     EstimatorState, LimitChecks, PlanProfile, PlannerStats, PlannerTiming, RobotState,
-    TrackingErrors,
+    TrackingErrors, VelocityCommand,
 };
 use well_known::{Cloud, Signal, Track};
 
@@ -154,6 +154,8 @@ pub enum Topic {
     PlannerTiming,
     /// Log lines, foxglove.Log.
     Events,
+    /// The controller's command, [`VelocityCommand`].
+    CmdVel,
     /// A point cloud for viewers that map only well-known schemas.
     Cloud(Cloud),
     /// A scalar series for viewers that map only well-known schemas.
@@ -170,7 +172,7 @@ impl Topic {
     }
 
     /// The topics of itersteer's own and Foxglove's protobuf messages.
-    const PROTOBUF: [Topic; 13] = [
+    const PROTOBUF: [Topic; 14] = [
         Topic::Tf,
         Topic::RobotPose,
         Topic::Path,
@@ -184,6 +186,7 @@ impl Topic {
         Topic::PlannerStats,
         Topic::PlannerTiming,
         Topic::Events,
+        Topic::CmdVel,
     ];
 
     /// The channel's topic name.
@@ -202,6 +205,7 @@ impl Topic {
             Topic::PlannerStats => "/planner/stats",
             Topic::PlannerTiming => "/planner/timing",
             Topic::Events => "/events",
+            Topic::CmdVel => "/cmd_vel",
             Topic::Cloud(c) => c.name(),
             Topic::Signal(s) => s.name(),
         }
@@ -241,6 +245,7 @@ impl Topic {
             Topic::PlannerStats => PlannerStats::get_schema(),
             Topic::PlannerTiming => PlannerTiming::get_schema(),
             Topic::Events => Log::get_schema(),
+            Topic::CmdVel => VelocityCommand::get_schema(),
         }
     }
 }

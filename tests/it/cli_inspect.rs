@@ -90,10 +90,10 @@ fn inspect_json_matches_the_statistics() {
     assert_eq!(doc["bytes"], bytes.len());
     assert_eq!(doc["compression"], "zstd");
     assert_eq!(doc["metadata"]["summary"]["verdict"], "PASS");
-    // 12 protobuf channels (no /planner/timing), the clouds of the path,
+    // 13 protobuf channels (no /planner/timing), the clouds of the path,
     // the goal, the footprint, the track and the plan (no obstacles or
     // zones in this world), and four signals.
-    assert_eq!(doc["channels"].as_array().unwrap().len(), 12 + 5 + 4);
+    assert_eq!(doc["channels"].as_array().unwrap().len(), 13 + 5 + 4);
 }
 
 #[test]

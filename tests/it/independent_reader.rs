@@ -64,9 +64,9 @@ fn independent_reader_decodes_every_message_of_a_recorded_run() {
     );
     let report = read(&path).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(their_counts(&report), common::message_counts(&path));
-    // 13 protobuf channels (with /planner/timing), the clouds of the path,
+    // 14 protobuf channels (with /planner/timing), the clouds of the path,
     // the goal, the footprint, the track and the plan, and four signals.
-    assert_eq!(report["channels"].as_object().unwrap().len(), 13 + 5 + 4);
+    assert_eq!(report["channels"].as_object().unwrap().len(), 14 + 5 + 4);
     assert_eq!(
         report["channels"]["/signals/v"]["schema"],
         "std_msgs/msg/Float64MultiArray"

@@ -117,16 +117,18 @@ fn ros2_bags_of_both_distributions_hold_the_default_recordings_values() {
             ("/path", "/path"),
             ("/markers", "/scene"),
             ("/rosout", "/events"),
+            ("/cmd_vel", "/cmd_vel"),
         ] {
             assert_eq!(bag_counts[ros2], default_counts[ours], "{distro} {ros2}");
         }
-        for sampled in ["/clock", "/odom", "/odom/estimate", "/cmd_vel"] {
+        for sampled in ["/clock", "/odom", "/odom/estimate"] {
             assert_eq!(
                 bag_counts[sampled], default_counts["/tf"],
                 "{distro} {sampled}"
             );
         }
         assert!(report["compared"]["plans"].as_u64().unwrap() > 0);
+        assert_eq!(report["compared"]["cmd"], bag_counts["/cmd_vel"]);
     }
 }
 

@@ -9,7 +9,7 @@
 It compares the bag's own type definitions with the type store's (field
 names and types; on Jazzy the RIHS01 hashes too), and the bag's values with
 the default-format recording of the same run: the true pose, the state, the
-planner's statistics and plans, and the log lines.
+command, the planner's statistics and plans, and the log lines.
 
 Usage: ros2_check.py BAG_DIR DISTRO MSG_DIR DEFAULT.mcap [SAMPLE]
 SAMPLE > 0 compares every SAMPLE-th message only (long routes). Prints a
@@ -67,7 +67,7 @@ def yaw(q):
 
 def bag_values(reader, every):
     """Counts per topic and the values compared, deserializing everything."""
-    counts, values = {}, {"pose": [], "state": [], "stats": [], "plans": [], "log": []}
+    counts, values = {}, {"pose": [], "state": [], "stats": [], "plans": [], "log": [], "cmd": []}
     for conn, _, raw in reader.messages():
         i = counts.get(conn.topic, 0)
         counts[conn.topic] = i + 1
@@ -80,6 +80,8 @@ def bag_values(reader, every):
                 fail(f"/tf: {t.header.frame_id} -> {t.child_frame_id}")
             tr = t.transform.translation
             values["pose"].append([tr.x, tr.y, yaw(t.transform.rotation)])
+        elif conn.topic == "/cmd_vel":
+            values["cmd"].append([msg.twist.linear.x, msg.twist.angular.z])
         elif conn.topic == "/state":
             values["state"].append([msg.t, msg.s_true, msg.v_true, msg.v_measured, msg.v_reference])
         elif conn.topic == "/planner/stats":
@@ -96,10 +98,10 @@ LEVELS = {1: 10, 2: 20, 3: 30, 4: 40}
 
 def default_values(path, every):
     """The same values from the default-format recording."""
-    counts, values = {}, {"pose": [], "state": [], "stats": [], "plans": [], "log": []}
+    counts, values = {}, {"pose": [], "state": [], "stats": [], "plans": [], "log": [], "cmd": []}
     with open(path, "rb") as f:
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
-        topics = {"/tf", "/state", "/planner/stats", "/plan/profile", "/events"}
+        topics = {"/tf", "/state", "/planner/stats", "/plan/profile", "/events", "/cmd_vel"}
         for _, channel, _, m in reader.iter_decoded_messages(topics=topics):
             i = counts.get(channel.topic, 0)
             counts[channel.topic] = i + 1
@@ -108,6 +110,8 @@ def default_values(path, every):
             if channel.topic == "/tf":
                 t = m.transforms[0]
                 values["pose"].append([t.translation.x, t.translation.y, yaw(t.rotation)])
+            elif channel.topic == "/cmd_vel":
+                values["cmd"].append([m.v, m.omega])
             elif channel.topic == "/state":
                 values["state"].append([m.t, m.s_true, m.v_true, m.v_measured, m.v_reference])
             elif channel.topic == "/planner/stats":
@@ -144,7 +148,7 @@ def main(bag, distro, msg_dir, default, every=0):
         fail(f"mcap-ros2-support decoded {decoded}, rosbags {counts}")
     ref_counts, ref = default_values(default, every)
     for key, name in [("pose", "/tf"), ("state", "/state"), ("stats", "/planner/stats"),
-                      ("plans", "/plan/profile"), ("log", "/rosout")]:
+                      ("plans", "/plan/profile"), ("log", "/rosout"), ("cmd", "/cmd_vel")]:
         if not close(values[key], ref[key]):
             first = next((i for i, (a, b) in enumerate(zip(values[key], ref[key]))
                           if not close(a, b)), min(len(values[key]), len(ref[key])))

@@ -8,7 +8,7 @@ use super::{Event, Recorder, ReplanRecord, StepRecord};
 use crate::mtc::SearchStats;
 use crate::record::messages::{
     EstimatorState, LimitCheck, LimitChecks, PlannerStats, PlannerTiming, ReplanKind, RobotState,
-    TrackingErrors,
+    TrackingErrors, VelocityCommand,
 };
 use crate::record::{LogLevel, McapWriter, Mirror, RecordError, RecordSettings, Topic};
 use crate::scenario::{RunSummary, Verdict};
@@ -98,6 +98,7 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
         self.writer.write(Topic::Limits, r.t, &m.limits);
         self.writer.write(Topic::Estimate, r.t, &m.estimate);
         self.writer.write(Topic::Tracking, r.t, &m.tracking);
+        self.writer.write(Topic::CmdVel, r.t, &m.command);
     }
 
     fn replan(&mut self, r: &ReplanRecord) {
@@ -208,10 +209,11 @@ pub(super) fn event_line(e: &Event) -> (LogLevel, &'static str, String) {
     }
 }
 
-/// The messages of one sampled step, the same in both formats: `/state`,
-/// `/limits` (the true `v`, `a`, `j` against `limits`), `/estimate` and
-/// `/tracking`.
+/// The messages of one sampled step, the same in both formats: `/cmd_vel`,
+/// `/state`, `/limits` (the true `v`, `a`, `j` against `limits`),
+/// `/estimate` and `/tracking`.
 pub(super) struct StepMessages {
+    pub command: VelocityCommand,
     pub state: RobotState,
     pub limits: LimitChecks,
     pub estimate: EstimatorState,
@@ -227,6 +229,13 @@ impl StepMessages {
             violated: value.abs() > limit,
         };
         Self {
+            command: VelocityCommand {
+                t: r.t,
+                v: r.command.v,
+                omega: r.command.omega,
+                left_wheel: r.command.wheels.left,
+                right_wheel: r.command.wheels.right,
+            },
             state: RobotState {
                 t: r.t,
                 s_measured: r.estimate.s,

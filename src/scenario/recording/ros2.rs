@@ -225,15 +225,15 @@ impl<W: Write + Seek> Recorder for Ros2Recorder<W> {
                 twist_variance: [std_v * std_v, 0.0, 0.0, 0.0, 0.0, 0.0],
             },
         );
+        let m = StepMessages::of(r, &self.limits);
         self.bag.write(
             BagTopic::CmdVel,
             ns,
             &TwistStamped {
                 header: Header::new(ns, "base_link"),
-                twist: [r.command.v, 0.0, r.command.omega],
+                twist: [m.command.v, 0.0, m.command.omega],
             },
         );
-        let m = StepMessages::of(r, &self.limits);
         self.bag.write(BagTopic::State, ns, &m.state);
         self.bag.write(BagTopic::Limits, ns, &m.limits);
         self.bag.write(BagTopic::Estimate, ns, &m.estimate);
