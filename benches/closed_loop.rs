@@ -5,8 +5,9 @@ use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use itersteer::record::live::{LiveServer, LiveSettings};
+use itersteer::record::ros2::Distro;
 use itersteer::record::RecordSettings;
-use itersteer::scenario::{run, McapRecorder, NullRecorder, RunOptions};
+use itersteer::scenario::{run, McapRecorder, NullRecorder, Ros2Recorder, RunOptions};
 use itersteer::world::World;
 
 /// One run's speed, printed beside criterion's timing.
@@ -68,6 +69,27 @@ fn closed_loop(c: &mut Criterion) {
             mcap.finish(&summary).unwrap().into_inner().len()
         })
     });
+    // The same run recorded as a ROS 2 bag's file (Jazzy) in memory: the
+    // target is at least 0.9 times the speed of the default recording.
+    let bag = |w: &World| {
+        let sink = std::io::Cursor::new(Vec::with_capacity(1 << 20));
+        let settings = RecordSettings::default();
+        let mut bag = Ros2Recorder::new(sink, "b_0.mcap", (w, 1), Distro::Jazzy, settings).unwrap();
+        let summary = run(w, RunOptions::default(), &mut bag);
+        let (sink, contents) = bag.finish(&summary).unwrap();
+        (sink.into_inner().len(), contents.metadata_yaml().len())
+    };
+    let mcap_bytes = {
+        let sink = std::io::Cursor::new(Vec::new());
+        let mut mcap = McapRecorder::new(sink, &world, 1, RecordSettings::default()).unwrap();
+        let summary = run(&world, RunOptions::default(), &mut mcap);
+        mcap.finish(&summary).unwrap().into_inner().len()
+    };
+    let (bag_bytes, yaml_bytes) = bag(&world);
+    println!(
+        "s_curve: default recording {mcap_bytes} bytes; ROS 2 bag {bag_bytes} bytes + metadata.yaml {yaml_bytes} bytes"
+    );
+    group.bench_function("run_bag/s_curve", |b| b.iter(|| bag(&world).0));
     // Served live as well (`run --live`), unpaced and with no viewer: the
     // cost of handing every message to the WebSocket server.
     let settings = LiveSettings::default()

@@ -56,7 +56,8 @@ pub use crate::world::Verdict;
 pub use judge::{Differ, Judge, Sample};
 pub use recording::{
     run_mirrored, run_to_bag, run_to_bag_with, run_to_file, run_to_file_with, Event, McapRecorder,
-    MemoryRecorder, NullRecorder, Recorder, RecordingError, ReplanRecord, StepRecord, Tee,
+    MemoryRecorder, NullRecorder, Recorder, RecordingError, ReplanRecord, Ros2Recorder, StepRecord,
+    Tee,
 };
 pub use summary::{
     nees2, CheckResult, EstimationStats, LimitStat, Outcome, RunSummary, Timing, PUSH_EXCLUSION,
