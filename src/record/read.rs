@@ -476,77 +476,86 @@ fn bag_topic(topic: BagTopic) -> Option<Topic> {
 /// [`scene`] reads the entities.
 fn scene_of_markers(array: &cdr::Message) -> Scene {
     let mut scene = Scene::default();
-    let markers = list(array, "markers");
-    let entity_of = |m: &cdr::Message| -> Option<SceneId> {
-        let ns = text(m, "ns");
+    for (id, group) in marker_entities(array) {
+        add_marker_entity(&mut scene, id, &group);
+    }
+    scene
+}
+
+/// The markers of `array` grouped by the scene entity they draw, in order.
+fn marker_entities(array: &cdr::Message) -> Vec<(SceneId, Vec<cdr::Message>)> {
+    let mut entities: Vec<(SceneId, Vec<cdr::Message>)> = Vec::new();
+    for m in list(array, "markers") {
+        let ns = text(&m, "ns");
         let index = m.f64("id") as usize / 100;
-        let id = if matches!(ns.as_str(), "path" | "goal") {
+        let name = if matches!(ns.as_str(), "path" | "goal") {
             ns
         } else {
             format!("{ns}/{index}")
         };
-        id.parse().ok()
-    };
-    let shape = |m: &cdr::Message| m.f64("type") as i32;
-    let mut entities: Vec<(SceneId, Vec<&cdr::Message>)> = Vec::new();
-    for m in &markers {
-        let Some(id) = entity_of(m) else { continue };
+        // The footprint and markers of another tool's are no entity.
+        let Ok(id) = name.parse::<SceneId>() else {
+            continue;
+        };
         match entities.last_mut() {
             Some((last, group)) if *last == id => group.push(m),
             _ => entities.push((id, vec![m])),
         }
     }
-    for (id, group) in entities {
-        let of = |kind: MarkerShape| group.iter().filter(move |m| shape(m) == kind as i32);
-        let label = of(MarkerShape::Text)
-            .next()
-            .map(|m| text(*m, "text"))
-            .unwrap_or_default();
-        let filled = of(MarkerShape::Triangles).next().is_some();
-        // A loop is written as a strip back to its first point.
-        let lines: Vec<Polygon> = of(MarkerShape::LineStrip)
-            .chain(of(MarkerShape::LineList))
-            .map(|m| {
-                let mut p = points(*m);
-                if filled && p.len() > 1 && p.first() == p.last() {
-                    p.pop();
-                }
-                p
-            })
-            .collect();
-        let centre = |m: &cdr::Message| sub(m, "pose").map_or((0.0, 0.0, 0.0), |p| pose(&p));
-        let scale = |m: &cdr::Message, axis: &str| sub(m, "scale").map_or(0.0, |s| f(&s, axis));
-        match id {
-            SceneId::Obstacle(_) => {
-                for m in of(MarkerShape::Cube) {
-                    let (l, w) = (scale(m, "x"), scale(m, "y"));
-                    scene.obstacles.push(rectangle(centre(m), l, w));
-                }
-                for m in of(MarkerShape::Cylinder) {
-                    let (x, y, _) = centre(m);
-                    scene.discs.push(([x, y], scale(m, "x") / 2.0));
-                }
+    entities
+}
+
+/// Adds the entity `id` drawn by the markers `group` to `scene`.
+fn add_marker_entity(scene: &mut Scene, id: SceneId, group: &[cdr::Message]) {
+    let of = |kind: MarkerShape| {
+        group
+            .iter()
+            .filter(move |m| m.f64("type") as i32 == kind as i32)
+    };
+    let label = of(MarkerShape::Text)
+        .next()
+        .map(|m| text(m, "text"))
+        .unwrap_or_default();
+    let filled = of(MarkerShape::Triangles).next().is_some();
+    // A loop is written as a strip back to its first point.
+    let lines: Vec<Polygon> = of(MarkerShape::LineStrip)
+        .chain(of(MarkerShape::LineList))
+        .map(|m| {
+            let mut p = points(m);
+            if filled && p.len() > 1 && p.first() == p.last() {
+                p.pop();
             }
-            SceneId::FrictionZone(_) => {
-                scene
-                    .zones
-                    .push((lines.first().cloned().unwrap_or_default(), label));
+            p
+        })
+        .collect();
+    let centre = |m: &cdr::Message| sub(m, "pose").map_or((0.0, 0.0, 0.0), |p| pose(&p));
+    let scale = |m: &cdr::Message, axis: &str| sub(m, "scale").map_or(0.0, |s| f(&s, axis));
+    let first_line = || lines.first().cloned().unwrap_or_default();
+    match id {
+        SceneId::Obstacle(_) => {
+            for m in of(MarkerShape::Cube) {
+                let (l, w) = (scale(m, "x"), scale(m, "y"));
+                scene.obstacles.push(rectangle(centre(m), l, w));
             }
-            SceneId::SpeedZone(_) => scene.speed_zones.push(SpeedZoneShape {
-                label,
-                area: filled.then(|| lines.first().cloned().unwrap_or_default()),
-                bands: if filled { Vec::new() } else { lines },
-            }),
-            SceneId::Path => scene.path = lines.first().cloned().unwrap_or_default(),
-            SceneId::Goal => {
-                scene.goal = of(MarkerShape::Sphere).next().map(|m| {
-                    let (x, y, _) = centre(m);
-                    [x, y]
-                });
+            for m in of(MarkerShape::Cylinder) {
+                let (x, y, _) = centre(m);
+                scene.discs.push(([x, y], scale(m, "x") / 2.0));
             }
         }
+        SceneId::FrictionZone(_) => scene.zones.push((first_line(), label)),
+        SceneId::SpeedZone(_) => scene.speed_zones.push(SpeedZoneShape {
+            label,
+            area: filled.then(first_line),
+            bands: if filled { Vec::new() } else { lines.clone() },
+        }),
+        SceneId::Path => scene.path = first_line(),
+        SceneId::Goal => {
+            scene.goal = of(MarkerShape::Sphere).next().map(|m| {
+                let (x, y, _) = centre(m);
+                [x, y]
+            });
+        }
     }
-    scene
 }
 
 /// The channels a [`RunLog`] is read from.

@@ -163,8 +163,16 @@ fn shipped_msg_files_are_the_definitions_the_bags_carry() {
 
 #[test]
 fn inspect_report_and_diff_read_a_bag_as_the_default_recording() {
-    let dir = fresh_dir("ros2_bags_read");
-    let (default, bag) = record_both("worlds/push_recovery.toml", &dir, Distro::Jazzy);
+    // A push, and obstacles and a friction zone in the scene.
+    for world in ["worlds/push_recovery.toml", "worlds/corridor.toml"] {
+        let name = Path::new(world).file_stem().unwrap().to_str().unwrap();
+        read_back(world, &fresh_dir(&format!("ros2_bags_read_{name}")));
+    }
+}
+
+/// `inspect`, `report` and `diff` on a bag and a recording of `world`.
+fn read_back(world: &str, dir: &Path) {
+    let (default, bag) = record_both(world, dir, Distro::Jazzy);
     let report = |input: &Path, name: &str| {
         let svg = dir.join(name);
         let o = common::itersteer(&[
