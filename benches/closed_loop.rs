@@ -4,7 +4,7 @@
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use itersteer::record::live::{LiveServer, LiveSettings};
+use itersteer::record::live::{LiveChannel, LiveServer, LiveSettings};
 use itersteer::record::ros2::Distro;
 use itersteer::record::RecordSettings;
 use itersteer::scenario::{run, McapRecorder, NullRecorder, Ros2Recorder, RunOptions};
@@ -96,7 +96,7 @@ fn closed_loop(c: &mut Criterion) {
         .with_address("127.0.0.1:0")
         .with_rate(1e9);
     let topics = itersteer::record::topics(&world, &RecordSettings::default());
-    let server = LiveServer::start(&settings, &topics).unwrap();
+    let server = LiveServer::start(&settings, &LiveChannel::of_topics(&topics)).unwrap();
     group.bench_function("run_served/s_curve", |b| {
         b.iter(|| {
             let sink = std::io::Cursor::new(Vec::with_capacity(1 << 20));

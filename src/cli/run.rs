@@ -7,7 +7,7 @@ use std::sync::atomic::Ordering;
 use anyhow::Result;
 use clap::Args;
 
-use itersteer::record::live::{LiveServer, LiveSettings, DEFAULT_ADDRESS};
+use itersteer::record::live::{LiveChannel, LiveServer, LiveSettings, DEFAULT_ADDRESS};
 use itersteer::record::ros2::Distro;
 use itersteer::record::RecordSettings;
 use itersteer::scenario::{
@@ -47,15 +47,15 @@ pub struct RunArgs {
     /// PlotJuggler: `--out` then names the bag's directory, which gets
     /// `metadata.yaml` and `<its name>_0.mcap` (standard and
     /// `itersteer_msgs` types, CDR). `--ros2` writes what Jazzy's rosbag2
-    /// writes, `--ros2=humble` what Humble's does.
+    /// writes, `--ros2=humble` what Humble's does. With `--live`, the
+    /// server advertises the bag's channels instead of the default ones.
+    /// Without `--out` or `--live` it is refused.
     #[arg(
         long,
         value_name = "DISTRO",
         num_args = 0..=1,
         require_equals = true,
-        default_missing_value = "jazzy",
-        requires = "out",
-        conflicts_with = "live"
+        default_missing_value = "jazzy"
     )]
     ros2: Option<Distro>,
     /// Also record the planner's wall-clock solve times (`/planner/timing`):
@@ -259,6 +259,9 @@ fn check_lines(out: &mut String, s: &RunSummary) {
 }
 
 pub fn run(args: RunArgs) -> Result<u8> {
+    if let (Some(distro), None, None) = (args.ros2, &args.out, &args.live) {
+        anyhow::bail!("--ros2={distro}: records a bag into --out DIR or serves it with --live; neither was given");
+    }
     let loaded = match &args.world {
         Some(path) => World::load_with(path, &args.set)?,
         None if args.set.is_empty() => World::default_world(),
@@ -298,6 +301,16 @@ pub fn run(args: RunArgs) -> Result<u8> {
         (Some(path), None) => {
             scenario::run_to_file(&world, options, path, settings, &mut progress, &stop)?
         }
+        (dir, Some(server)) if args.ros2.is_some() => scenario::run_mirrored_bag(
+            &world,
+            options,
+            dir.as_deref(),
+            args.ros2.unwrap_or_default(),
+            settings,
+            server.publisher(),
+            &mut progress,
+            &stop,
+        )?,
         (path, Some(server)) => scenario::run_mirrored(
             &world,
             options,
@@ -348,8 +361,11 @@ fn start_live(args: &RunArgs, world: &World) -> Result<Option<LiveServer>> {
         .with_address(address.as_str())
         .with_rate(args.rate);
     let record = RecordSettings::default().with_solve_times(args.solve_times);
-    let topics = itersteer::record::topics(world, &record);
-    let server = LiveServer::start(&settings, &topics)?;
+    let channels = match args.ros2 {
+        Some(_) => LiveChannel::of_bag(&itersteer::scenario::recording::bag_topics(&record)),
+        None => LiveChannel::of_topics(&itersteer::record::topics(world, &record)),
+    };
+    let server = LiveServer::start(&settings, &channels)?;
     eprintln!(
         "serving live at ws://{} (Foxglove or Lichtblick: open a connection, Foxglove WebSocket), {}x real time",
         server.address(),

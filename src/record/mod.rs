@@ -346,7 +346,7 @@ fn channel_topics(clouds: &[(Cloud, Vec<[f64; 2]>)], settings: &RecordSettings) 
 pub trait Mirror: Send {
     /// `data`, encoded as in the file, on `topic` at `ns` nanoseconds of
     /// simulated time.
-    fn message(&mut self, topic: Topic, ns: u64, data: &[u8]);
+    fn message(&mut self, topic: &'static str, ns: u64, data: &[u8]);
 }
 
 /// A sink that keeps nothing: the file of a live run that records none.
@@ -557,7 +557,7 @@ impl<W: Write + Seek> McapWriter<W> {
             self.error = Some(e.into());
         }
         if let Some(mirror) = &mut self.mirror {
-            mirror.message(topic, ns, data);
+            mirror.message(topic.name(), ns, data);
         }
     }
 

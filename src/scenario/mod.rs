@@ -55,9 +55,9 @@ use std::time::{Duration, Instant};
 pub use crate::world::Verdict;
 pub use judge::{Differ, Judge, Sample};
 pub use recording::{
-    run_mirrored, run_to_bag, run_to_bag_with, run_to_file, run_to_file_with, Event, McapRecorder,
-    MemoryRecorder, NullRecorder, Recorder, RecordingError, ReplanRecord, Ros2Recorder, StepRecord,
-    Tee,
+    run_mirrored, run_mirrored_bag, run_to_bag, run_to_bag_with, run_to_file, run_to_file_with,
+    Event, McapRecorder, MemoryRecorder, NullRecorder, Recorder, RecordingError, ReplanRecord,
+    Ros2Recorder, StepRecord, Tee,
 };
 pub use summary::{
     nees2, CheckResult, EstimationStats, LimitStat, Outcome, RunSummary, Timing, PUSH_EXCLUSION,

@@ -31,6 +31,11 @@ fn world() -> String {
 type Serving = (std::process::Child, BufReader<std::process::ChildStderr>);
 
 fn serve(out: &Path, rate: &str) -> (Serving, String) {
+    serve_with(out, rate, &[])
+}
+
+/// [`serve`] with more arguments to `run`.
+fn serve_with(out: &Path, rate: &str, more: &[&str]) -> (Serving, String) {
     let mut run = Command::new(env!("CARGO_BIN_EXE_itersteer"))
         .args([
             "run",
@@ -41,6 +46,7 @@ fn serve(out: &Path, rate: &str) -> (Serving, String) {
             rate,
         ])
         .args(["--quiet", "--out", out.to_str().unwrap()])
+        .args(more)
         .stderr(Stdio::piped())
         .stdout(Stdio::null())
         .spawn()
@@ -115,8 +121,16 @@ fn serve_and_watch_with_foxglove_client(
     subprotocol: &str,
     expected: u64,
 ) -> (Value, Option<i32>) {
+    watch_with_foxglove_client(serve(out, "8"), subprotocol, expected)
+}
+
+/// Foxglove's client on the served run `served`.
+fn watch_with_foxglove_client(
+    (run, url): (Serving, String),
+    subprotocol: &str,
+    expected: u64,
+) -> (Value, Option<i32>) {
     let modules = node_modules();
-    let (run, url) = serve(out, "8");
     let client = Command::new("node")
         .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/node/live_client.js"))
         .args([url.as_str(), subprotocol, &expected.to_string(), "60"])
@@ -208,6 +222,38 @@ fn foxglove_ws_protocol_client_connects_under_every_name_of_the_protocol() {
         assert!(report["time_broadcasts"].as_u64().unwrap() > 0);
         assert_decoded_and_unchanged(&report, &reference, &live);
     }
+}
+
+#[test]
+fn live_ros2_serves_the_bags_channels_in_cdr_to_foxglove_client() {
+    let dir = common::fresh_dir("live_ros2");
+    // Bags of the same directory name, so that their files compare.
+    let (reference, live) = (dir.join("a/bag"), dir.join("b/bag"));
+    let o = common::itersteer(&[
+        "run",
+        &world(),
+        "--quiet",
+        "--ros2",
+        "--out",
+        reference.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0));
+    let file = |bag: &Path| bag.join("bag_0.mcap");
+    let expected = common::message_counts(&file(&reference));
+    let total: u64 = expected.values().sum();
+    let served = serve_with(&live, "8", &["--ros2"]);
+    let (report, code) = watch_with_foxglove_client(served, "foxglove.websocket.v1", total);
+    assert_eq!(code, Some(0));
+    assert_eq!(report["errors"], serde_json::json!([]));
+    assert_eq!(report["advertised"], expected.len() as u64);
+    let topics = report["topics"].as_object().unwrap();
+    assert_eq!(self::served(topics), expected, "messages per channel");
+    for (topic, v) in topics {
+        assert_eq!(v["encoding"], "cdr", "{topic}");
+        assert_eq!(v["decoded"], v["messages"], "{topic}");
+    }
+    assert_eq!(topics["/odom"]["schema"], "nav_msgs/msg/Odometry");
+    assert_decoded_and_unchanged(&report, &file(&reference), &file(&live));
 }
 
 #[test]

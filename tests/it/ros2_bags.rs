@@ -267,6 +267,12 @@ fn directories_that_are_not_bags_of_one_mcap_file_are_refused_by_name() {
         "error: invalid value 'kinetic' for '--ros2[=<DISTRO>]': \"kinetic\" is not a supported ROS 2 distribution (humble, jazzy)\n"
     ));
     assert!(!dir.join("k").exists());
+    let o = common::itersteer(&["run", "--ros2=humble"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(
+        String::from_utf8_lossy(&o.stderr),
+        "error: --ros2=humble: records a bag into --out DIR or serves it with --live; neither was given\n"
+    );
 }
 
 /// Worlds of the sweep test: two short runs, decoded whole, and two long

@@ -20,6 +20,7 @@ use foxglove::websocket::{Capability, ChannelView, Client, ServerListener};
 use foxglove::{ChannelBuilder, Context, PartialMetadata, RawChannel, WebSocketServer};
 use thiserror::Error;
 
+use super::ros2::BagTopic;
 use super::{Mirror, Topic};
 
 pub mod gate;
@@ -116,33 +117,79 @@ pub struct LiveServer {
     handle: Arc<foxglove::WebSocketServerHandle>,
     address: SocketAddr,
     subscriptions: Arc<Subscriptions>,
-    channels: Arc<BTreeMap<Topic, Arc<RawChannel>>>,
+    channels: Arc<BTreeMap<&'static str, Arc<RawChannel>>>,
     rate: f64,
     /// The public listener, relaying to the server on loopback; dropped
     /// last.
     _gate: Gate,
 }
 
+/// A channel the server advertises: a recording's topic, its schema and
+/// its message encoding.
+#[derive(Clone, Debug)]
+pub struct LiveChannel {
+    /// The topic.
+    pub topic: &'static str,
+    /// Its schema.
+    pub schema: foxglove::Schema,
+    /// `protobuf` or `cdr`.
+    pub message_encoding: &'static str,
+}
+
+impl LiveChannel {
+    /// The channels of a default-format recording of `topics` (a
+    /// recording's [`super::topics`]).
+    pub fn of_topics(topics: &[Topic]) -> Vec<LiveChannel> {
+        topics
+            .iter()
+            .filter_map(|&t| {
+                Some(LiveChannel {
+                    topic: t.name(),
+                    schema: t.schema()?,
+                    message_encoding: t.message_encoding(),
+                })
+            })
+            .collect()
+    }
+
+    /// The channels of a ROS 2 bag of `topics`, with their `ros2msg`
+    /// schemas and CDR messages.
+    pub fn of_bag(topics: &[BagTopic]) -> Vec<LiveChannel> {
+        topics
+            .iter()
+            .map(|&t| {
+                let ty = t.message_type();
+                LiveChannel {
+                    topic: t.name(),
+                    schema: foxglove::Schema::new(
+                        ty.name,
+                        "ros2msg",
+                        ty.schema_text().into_bytes(),
+                    ),
+                    message_encoding: "cdr",
+                }
+            })
+            .collect()
+    }
+}
+
 /// One raw channel per topic, with the recording's schema and encoding.
 fn channels(
     context: &Arc<Context>,
-    topics: &[Topic],
-) -> Result<BTreeMap<Topic, Arc<RawChannel>>, LiveError> {
+    wanted: &[LiveChannel],
+) -> Result<BTreeMap<&'static str, Arc<RawChannel>>, LiveError> {
     let mut channels = BTreeMap::new();
-    for &topic in topics {
-        let Some(schema) = topic.schema() else {
-            continue;
-        };
-        let channel = ChannelBuilder::new(topic.name())
-            .message_encoding(topic.message_encoding())
-            .schema(schema)
+    for c in wanted {
+        let channel = ChannelBuilder::new(c.topic)
+            .message_encoding(c.message_encoding)
+            .schema(c.schema.clone())
             .context(context)
             .build_raw()
             .map_err(|e| LiveError::Channel {
-                topic: topic.name(),
+                topic: c.topic,
                 reason: e.to_string(),
             })?;
-        channels.insert(topic, channel);
+        channels.insert(c.topic, channel);
     }
     Ok(channels)
 }
@@ -156,9 +203,9 @@ fn resolve(address: &str) -> Result<SocketAddr, LiveError> {
 }
 
 impl LiveServer {
-    /// Binds the address and advertises `topics` (a recording's
-    /// [`super::topics`]).
-    pub fn start(settings: &LiveSettings, topics: &[Topic]) -> Result<Self, LiveError> {
+    /// Binds the address and advertises `channels` (a recording's, see
+    /// [`LiveChannel`]).
+    pub fn start(settings: &LiveSettings, topics: &[LiveChannel]) -> Result<Self, LiveError> {
         if !(settings.rate.is_finite() && settings.rate > 0.0) {
             return Err(LiveError::Rate(settings.rate));
         }
@@ -250,7 +297,7 @@ impl LiveServer {
 
 /// Hands each recorded message to its channel at its time.
 struct Publisher {
-    channels: Arc<BTreeMap<Topic, Arc<RawChannel>>>,
+    channels: Arc<BTreeMap<&'static str, Arc<RawChannel>>>,
     /// Broadcasts the simulated time to every client.
     server: Arc<foxglove::WebSocketServerHandle>,
     rate: f64,
@@ -259,8 +306,8 @@ struct Publisher {
 }
 
 impl Mirror for Publisher {
-    fn message(&mut self, topic: Topic, ns: u64, data: &[u8]) {
-        let Some(channel) = self.channels.get(&topic) else {
+    fn message(&mut self, topic: &'static str, ns: u64, data: &[u8]) {
+        let Some(channel) = self.channels.get(topic) else {
             return;
         };
         let start = *self.start.get_or_insert_with(Instant::now);

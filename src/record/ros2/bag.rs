@@ -24,7 +24,7 @@ use std::io::{Seek, Write};
 use super::itersteer as msgs;
 use super::schema::MessageType;
 use super::types::{self, RosMessage};
-use crate::record::{write_header, write_summary, RecordError, RecordSettings};
+use crate::record::{write_header, write_summary, Mirror, RecordError, RecordSettings};
 use crate::world::World;
 
 /// The ROS 2 distribution whose rosbag2 a bag is written for.
@@ -322,6 +322,7 @@ pub struct BagWriter<W: Write + Seek> {
     channels: BTreeMap<BagTopic, Channel>,
     span: Option<(u64, u64)>,
     error: Option<RecordError>,
+    mirror: Option<Box<dyn Mirror>>,
 }
 
 impl<W: Write + Seek> BagWriter<W> {
@@ -382,6 +383,7 @@ impl<W: Write + Seek> BagWriter<W> {
             channels,
             span: None,
             error: None,
+            mirror: None,
         })
     }
 
@@ -405,12 +407,19 @@ impl<W: Write + Seek> BagWriter<W> {
         channel.sequence += 1;
         channel.count += 1;
         self.span = Some(self.span.map_or((ns, ns), |(a, b)| (a.min(ns), b.max(ns))));
-        if let Err(e) = self
-            .writer
-            .write_to_known_channel(&header, &message.to_cdr())
-        {
+        let data = message.to_cdr();
+        if let Err(e) = self.writer.write_to_known_channel(&header, &data) {
             self.error = Some(e.into());
         }
+        if let Some(mirror) = &mut self.mirror {
+            mirror.message(topic.name(), ns, &data);
+        }
+    }
+
+    /// Hands every message written from now on to `mirror` as well (the
+    /// live server of `run --live --ros2`).
+    pub fn set_mirror(&mut self, mirror: Box<dyn Mirror>) {
+        self.mirror = Some(mirror);
     }
 
     /// What the bag holds so far.

@@ -180,7 +180,14 @@ pub fn run_to_bag(
     stop: &dyn Fn() -> bool,
 ) -> Result<(RunSummary, BagSummary), RecordingError> {
     let run = |recorder: &mut dyn Recorder| run_until(world, options, recorder, stop);
-    run_to_bag_by(world, options, (dir, distro), settings, observer, run)
+    run_to_bag_by(
+        world,
+        options,
+        (dir, distro),
+        (settings, None),
+        observer,
+        run,
+    )
 }
 
 /// [`run_to_bag`] with `supervisor` in the loop instead of the one the
@@ -198,7 +205,42 @@ pub fn run_to_bag_with(
 ) -> Result<(RunSummary, BagSummary), RecordingError> {
     let run =
         |recorder: &mut dyn Recorder| run_with_until(world, options, supervisor, recorder, stop);
-    run_to_bag_by(world, options, (dir, distro), settings, observer, run)
+    run_to_bag_by(
+        world,
+        options,
+        (dir, distro),
+        (settings, None),
+        observer,
+        run,
+    )
+}
+
+/// Runs `world` as a ROS 2 bag for `distro` with its messages handed to
+/// `mirror` (the live server of `run --live --ros2`) as they are written,
+/// and into the bag directory `dir` when there is one (as [`run_to_bag`]).
+#[allow(clippy::too_many_arguments)]
+pub fn run_mirrored_bag(
+    world: &World,
+    options: RunOptions,
+    dir: Option<&Path>,
+    distro: Distro,
+    settings: RecordSettings,
+    mirror: Box<dyn Mirror>,
+    observer: &mut dyn Recorder,
+    stop: &dyn Fn() -> bool,
+) -> Result<RunSummary, RecordingError> {
+    let run = |recorder: &mut dyn Recorder| run_until(world, options, recorder, stop);
+    let Some(dir) = dir else {
+        let seed = options.seed.unwrap_or(world.spec.sim.seed);
+        let sink = Discard::default();
+        let mut bag = Ros2Recorder::new(sink, "live_0.mcap", (world, seed), distro, settings)?
+            .with_mirror(mirror);
+        let summary = run(&mut Tee(observer, &mut bag));
+        bag.finish(&summary)?;
+        return Ok(summary);
+    };
+    let mirrored = (settings, Some(mirror));
+    run_to_bag_by(world, options, (dir, distro), mirrored, observer, run).map(|(s, _)| s)
 }
 
 /// Runs `world` with `run` (the loop, given its recorder) into a bag.
@@ -206,7 +248,7 @@ fn run_to_bag_by(
     world: &World,
     options: RunOptions,
     (dir, distro): (&Path, Distro),
-    settings: RecordSettings,
+    (settings, mirror): (RecordSettings, Option<Box<dyn Mirror>>),
     observer: &mut dyn Recorder,
     run: impl FnOnce(&mut dyn Recorder) -> RunSummary,
 ) -> Result<(RunSummary, BagSummary), RecordingError> {
@@ -228,6 +270,9 @@ fn run_to_bag_by(
         let seed = options.seed.unwrap_or(world.spec.sim.seed);
         let sink = BufWriter::new(sink);
         let mut bag = Ros2Recorder::new(sink, &file, (world, seed), distro, settings)?;
+        if let Some(mirror) = mirror {
+            bag = bag.with_mirror(mirror);
+        }
         let ran = catch_unwind(AssertUnwindSafe(|| run(&mut Tee(observer, &mut bag))));
         let (summary, finished) = match ran {
             Ok(summary) => {

@@ -14,7 +14,8 @@ mod ros2;
 
 pub(crate) use file::panic_message;
 pub use file::{
-    run_mirrored, run_to_bag, run_to_bag_with, run_to_file, run_to_file_with, RecordingError,
+    run_mirrored, run_mirrored_bag, run_to_bag, run_to_bag_with, run_to_file, run_to_file_with,
+    RecordingError,
 };
 pub use mcap::McapRecorder;
 pub use ros2::{bag_topics, Ros2Recorder};

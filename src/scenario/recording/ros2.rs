@@ -14,8 +14,8 @@ use crate::record::ros2::types::{
 };
 use crate::record::ros2::{BagSummary, BagTopic, BagWriter, Distro};
 use crate::record::{
-    plan_poses, plan_profile, scene, timestamp, well_known, LogLevel, RecordError, RecordSettings,
-    PATH_POSE_SPACING,
+    plan_poses, plan_profile, scene, timestamp, well_known, LogLevel, Mirror, RecordError,
+    RecordSettings, PATH_POSE_SPACING,
 };
 use crate::scenario::{RunSummary, Verdict};
 use crate::steer::ReplanOutcome;
@@ -93,6 +93,13 @@ impl<W: Write + Seek> Ros2Recorder<W> {
             markers: all,
             last_ns: 0,
         })
+    }
+
+    /// Hands every message from now on to `mirror` as well (the live
+    /// server), with the bytes the file gets.
+    pub fn with_mirror(mut self, mirror: Box<dyn Mirror>) -> Self {
+        self.bag.set_mirror(mirror);
+        self
     }
 
     /// Simulated time of the latest message, s.
