@@ -211,6 +211,8 @@ def read_bags(distro, msg_dir, limit, bags, mcap_limit=0):
                     theirs[channel.topic] = theirs.get(channel.topic, 0) + 1
         if not theirs:
             fail(f"{bag}: mcap-ros2-support decoded nothing")
+        print(f"{Path(bag).name}: {sum(declared.values())} messages, rosbags decoded "
+              f"{sum(ours.values())}, mcap-ros2-support {sum(theirs.values())}", file=sys.stderr)
         out[Path(bag).name] = {"counts": declared, "rosbags_decoded": sum(ours.values()),
                                "mcap_ros2_decoded": sum(theirs.values())}
     print(json.dumps(out, sort_keys=True))
