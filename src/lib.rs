@@ -8,6 +8,26 @@
 //! Every run is judged against the world's criteria and can be recorded to
 //! MCAP.
 //!
+//! ## Start here
+//! [`prelude`] holds what most users start from, and the crate root
+//! re-exports it:
+//! - a world and its verdict: [`World`], [`Verdict`], [`Check`];
+//! - a run: [`run`] with its [`RunOptions`] and [`RunSummary`], into a
+//!   recording with [`run_to_file`] or a ROS 2 bag with [`run_to_bag`]
+//!   ([`Distro`]);
+//! - what a run hands out: the [`Recorder`] trait, [`MemoryRecorder`],
+//!   [`McapRecorder`], [`NullRecorder`];
+//! - your own replanning: the [`Supervisor`] and [`Planner`] traits and
+//!   [`PeriodicSupervisor`];
+//! - the planner: [`plan`] a [`PlanRequest`] of [`State`]s under
+//!   [`Limits`] with [`PlannerSettings`], into a [`Plan`] or a
+//!   [`PlanError`];
+//! - a recording read back: [`RunLog`] ([`record::read::read`]).
+//!
+//! Everything else stays reachable by its module, one per stage of the
+//! pipeline: [`world`], [`path`], [`sim`], [`estimate`], [`steer`],
+//! [`scenario`], [`record`], [`report`], [`stats`] and the planner [`mtc`].
+//!
 //! ## The loop
 //! One physics step is these stages in order (see [`scenario`]):
 //! sense ([`sim::Sensors`]) → estimate ([`estimate::Estimator`]) →
@@ -80,6 +100,7 @@ pub mod estimate;
 pub use itersteer_mtc as mtc;
 pub mod path;
 pub mod prelude;
+pub use prelude::*;
 pub mod record;
 pub mod report;
 pub mod scenario;

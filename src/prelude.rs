@@ -23,8 +23,11 @@
 //! Everything else stays reachable by its module.
 
 pub use crate::mtc::{plan, Limits, Plan, PlanError, PlanRequest, PlannerSettings, State};
+pub use crate::record::read::RunLog;
+pub use crate::record::ros2::Distro;
 pub use crate::scenario::{
-    run, run_to_file, McapRecorder, MemoryRecorder, NullRecorder, Recorder, RunOptions, RunSummary,
+    run, run_to_bag, run_to_file, McapRecorder, MemoryRecorder, NullRecorder, Recorder, RunOptions,
+    RunSummary,
 };
 pub use crate::steer::{PeriodicSupervisor, Planner, Supervisor};
 pub use crate::world::{Check, Override, Verdict, World, WorldError};
