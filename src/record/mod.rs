@@ -256,6 +256,23 @@ impl Topic {
 pub fn topics(world: &World, settings: &RecordSettings) -> Vec<Topic> {
     channel_topics(&well_known::scene_clouds(&scene(world)), settings)
 }
+/// An MCAP writer of `profile` into `sink`, as both formats write: zstd
+/// chunks compressed on the writing thread (so the same run gives the same
+/// bytes), 4 MiB each (the crate's default is 768 KiB): zstd finds more to
+/// share across the many small per-step messages, 6 % smaller on the
+/// figure-eight, and a seek still decompresses one chunk.
+pub(crate) fn create_writer<W: Write + Seek>(
+    sink: W,
+    profile: &str,
+) -> Result<mcap::Writer<W>, RecordError> {
+    Ok(mcap::WriteOptions::new()
+        .profile(profile)
+        .compression(Some(mcap::Compression::Zstd))
+        .chunk_size(Some(4 << 20))
+        .compression_threads(0)
+        .create(sink)?)
+}
+
 /// The world file as an attachment, then the `run` metadata: what a
 /// reader needs to know before the first message.
 pub(crate) fn write_header<W: Write + Seek>(
@@ -460,15 +477,7 @@ impl<W: Write + Seek> McapWriter<W> {
         seed: u64,
         settings: RecordSettings,
     ) -> Result<Self, RecordError> {
-        let mut writer = mcap::WriteOptions::new()
-            .profile("itersteer")
-            .compression(Some(mcap::Compression::Zstd))
-            // 4 MiB chunks (the crate's default is 768 KiB): zstd finds more
-            // to share across the many small per-step messages, 6 % smaller
-            // on the figure-eight, and a seek still decompresses one chunk.
-            .chunk_size(Some(4 << 20))
-            .compression_threads(0)
-            .create(sink)?;
+        let mut writer = create_writer(sink, "itersteer")?;
         write_header(&mut writer, world, seed, &settings)?;
         // Channels after the attachment and metadata, so that their records
         // share the first chunk with the first messages.

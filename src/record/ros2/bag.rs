@@ -24,7 +24,9 @@ use std::io::{Seek, Write};
 use super::itersteer as msgs;
 use super::schema::MessageType;
 use super::types::{self, RosMessage};
-use crate::record::{write_header, write_summary, Mirror, RecordError, RecordSettings};
+use crate::record::{
+    create_writer, write_header, write_summary, Mirror, RecordError, RecordSettings,
+};
 use crate::world::World;
 
 /// The ROS 2 distribution whose rosbag2 a bag is written for.
@@ -338,12 +340,7 @@ impl<W: Write + Seek> BagWriter<W> {
         topics: &[BagTopic],
         (world, seed, settings): (&World, u64, &RecordSettings),
     ) -> Result<Self, RecordError> {
-        let mut writer = mcap::WriteOptions::new()
-            .profile("ros2")
-            .compression(Some(mcap::Compression::Zstd))
-            .chunk_size(Some(4 << 20))
-            .compression_threads(0)
-            .create(sink)?;
+        let mut writer = create_writer(sink, "ros2")?;
         write_header(&mut writer, world, seed, settings)?;
         let mut schemas = BTreeMap::new();
         let mut channels = BTreeMap::new();
