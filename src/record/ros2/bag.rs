@@ -419,6 +419,11 @@ impl<W: Write + Seek> BagWriter<W> {
         self.mirror = Some(mirror);
     }
 
+    /// Simulated time of the latest message, ns (0 before the first).
+    pub fn last_ns(&self) -> u64 {
+        self.span.map_or(0, |(_, end)| end)
+    }
+
     /// What the bag holds so far.
     pub fn summary(&self) -> BagSummary {
         BagSummary {

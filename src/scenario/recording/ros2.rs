@@ -39,7 +39,6 @@ pub struct Ros2Recorder<W: Write + Seek> {
     path: crate::path::Path,
     path_poses: Vec<Pose>,
     markers: crate::record::ros2::types::MarkerArray,
-    last_ns: u64,
 }
 
 /// `rcl_interfaces/Log`'s level of a log line.
@@ -91,7 +90,6 @@ impl<W: Write + Seek> Ros2Recorder<W> {
             path: world.path.clone(),
             path_poses,
             markers: all,
-            last_ns: 0,
         })
     }
 
@@ -104,12 +102,7 @@ impl<W: Write + Seek> Ros2Recorder<W> {
 
     /// Simulated time of the latest message, s.
     pub fn last_time(&self) -> f64 {
-        self.last_ns as f64 * 1e-9
-    }
-
-    /// What the bag holds so far.
-    pub fn summary(&self) -> BagSummary {
-        self.bag.summary()
+        self.bag.last_ns() as f64 * 1e-9
     }
 
     /// Finishes the file; hands back the sink and the bag's summary for
@@ -122,7 +115,7 @@ impl<W: Write + Seek> Ros2Recorder<W> {
 
     /// Finishes the file of a run that failed part-way with `reason`.
     pub fn abort(mut self, reason: &str) -> Result<(W, BagSummary), RecordError> {
-        let ns = self.last_ns;
+        let ns = self.bag.last_ns();
         self.log(ns, LogLevel::Error, "run", format!("run aborted: {reason}"));
         let stopped = format!("error: {reason}");
         let verdict = Verdict::Error.name();
@@ -179,7 +172,6 @@ fn footprint(world: &World) -> Marker {
 impl<W: Write + Seek> Recorder for Ros2Recorder<W> {
     fn step(&mut self, r: &StepRecord) {
         let (ns, _) = timestamp(r.t);
-        self.last_ns = self.last_ns.max(ns);
         if r.step % self.scene_steps == 0 {
             self.write_world(ns);
         }
@@ -249,7 +241,6 @@ impl<W: Write + Seek> Recorder for Ros2Recorder<W> {
 
     fn replan(&mut self, r: &ReplanRecord) {
         let (ns, _) = timestamp(r.t);
-        self.last_ns = self.last_ns.max(ns);
         let rp = r.replan;
         if let Some((level, text)) = replan_log(rp) {
             self.log(ns, level, "supervisor", text);
@@ -283,7 +274,6 @@ impl<W: Write + Seek> Recorder for Ros2Recorder<W> {
 
     fn event(&mut self, e: &Event) {
         let (ns, _) = timestamp(e.time());
-        self.last_ns = self.last_ns.max(ns);
         let (level, name, message) = event_line(e);
         self.log(ns, level, name, message);
     }
