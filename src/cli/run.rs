@@ -7,7 +7,9 @@ use std::sync::atomic::Ordering;
 use anyhow::Result;
 use clap::Args;
 
-use itersteer::record::live::{LiveChannel, LiveServer, LiveSettings, DEFAULT_ADDRESS};
+use itersteer::record::live::{
+    Delivery, LiveChannel, LiveServer, LiveSettings, DEFAULT_ADDRESS, DEFAULT_SEND_BUFFER_LIMIT,
+};
 use itersteer::record::ros2::Distro;
 use itersteer::record::RecordSettings;
 use itersteer::scenario::{
@@ -86,6 +88,11 @@ pub struct RunArgs {
     /// With --live: start the run only once a viewer has subscribed.
     #[arg(long, requires = "live")]
     wait: bool,
+    /// With --live: bytes of messages queued for one viewer before its
+    /// oldest are dropped, so that a slow viewer neither holds memory nor
+    /// the run. The summary counts each viewer's drops.
+    #[arg(long, requires = "live", value_name = "BYTES", default_value_t = DEFAULT_SEND_BUFFER_LIMIT)]
+    send_buffer_limit: usize,
 }
 
 /// Prints a line every 10 s of simulated time.
@@ -324,23 +331,62 @@ pub fn run(args: RunArgs) -> Result<u8> {
     if let (Some(path), false) = (&args.out, args.quiet) {
         eprintln!("wrote {}", path.display());
     }
+    let deliveries = live.map(|server| finish_live(server, summary.verdict(), &stop));
+    print_summary(&args, &world.file, &summary, deliveries.as_deref())?;
+    Ok(exit_code(summary.verdict()))
+}
+
+/// Serves the finished run until its viewers disconnect; what each was
+/// sent.
+fn finish_live(server: LiveServer, verdict: Verdict, stop: &dyn Fn() -> bool) -> Vec<Delivery> {
+    if server.clients() > 0 {
+        eprintln!(
+            "run finished: {verdict}; serving until the viewers disconnect (Ctrl-C stops)"
+        );
+    }
+    server.finish(stop)
+}
+
+/// The run's summary on standard output, as `--json`, `--quiet` or text
+/// ask, with what each live viewer was sent.
+fn print_summary(
+    args: &RunArgs,
+    file: &str,
+    summary: &RunSummary,
+    deliveries: Option<&[Delivery]>,
+) -> Result<()> {
     if args.json {
-        let mut value = serde_json::to_value(&summary)?;
+        let mut value = serde_json::to_value(summary)?;
         // Wall-clock figures, kept out of the deterministic summary.
         value["timing"] = summary.timing.to_json();
+        if let Some(d) = deliveries {
+            value["live"] = serde_json::json!({ "clients": d });
+        }
         super::print_out(&(serde_json::to_string_pretty(&value)? + "\n"));
     } else if args.quiet {
-        super::print_out(&format!("{}: {}\n", world.file, summary.verdict()));
+        super::print_out(&format!("{file}: {}\n", summary.verdict()));
     } else {
-        super::print_out(&summary_text(&world.file, &summary));
-    }
-    if let Some(server) = live {
-        if server.clients() > 0 {
-            eprintln!("run finished; serving until the viewers disconnect (Ctrl-C stops)");
+        let mut text = summary_text(file, summary);
+        if let (Some(d), Some(at)) = (deliveries, text.rfind("verdict: ")) {
+            // Before the verdict, which stays the last line.
+            text.insert_str(at, &deliveries_text(d));
         }
-        server.finish(&stop);
+        super::print_out(&text);
     }
-    Ok(exit_code(summary.verdict()))
+    Ok(())
+}
+
+/// One line per live viewer: messages sent and dropped.
+pub fn deliveries_text(deliveries: &[Delivery]) -> String {
+    let mut out = format!("  live viewers       {}\n", deliveries.len());
+    for d in deliveries {
+        let _ = writeln!(
+            out,
+            "    {:<16} {} messages sent, {} dropped (queue peak {} B)",
+            d.client, d.delivered, d.dropped, d.peak_queued_bytes
+        );
+    }
+    out
 }
 
 /// The exit code of a verdict (see [`RunArgs`]).
@@ -359,7 +405,8 @@ fn start_live(args: &RunArgs, world: &World) -> Result<Option<LiveServer>> {
     };
     let settings = LiveSettings::default()
         .with_address(address.as_str())
-        .with_rate(args.rate);
+        .with_rate(args.rate)
+        .with_send_buffer_limit(args.send_buffer_limit);
     let record = RecordSettings::default().with_solve_times(args.solve_times);
     let channels = match args.ros2 {
         Some(_) => LiveChannel::of_bag(&itersteer::scenario::recording::bag_topics(&record)),

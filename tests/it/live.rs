@@ -18,7 +18,7 @@ use serde_json::Value;
 
 const WORLD: &str = "worlds/paper_example_2.toml";
 
-fn world() -> String {
+pub(crate) fn world() -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join(WORLD)
         .to_string_lossy()
@@ -169,7 +169,7 @@ fn assert_decoded_and_unchanged(report: &Value, reference: &Path, live: &Path) {
     );
 }
 
-fn reference(dir: &Path) -> PathBuf {
+pub(crate) fn reference(dir: &Path) -> PathBuf {
     let path = dir.join("reference.mcap");
     let o = common::itersteer(&["run", &world(), "--quiet", "--out", path.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0));

@@ -28,6 +28,7 @@ mod golden_recordings;
 mod independent_reader;
 mod jerk_structure;
 mod live;
+mod live_clients;
 mod loop_stability;
 mod mcap_recording;
 mod obstacle_geometry;

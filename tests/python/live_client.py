@@ -4,7 +4,11 @@ of the server: the `websockets` package for the transport, and Foxglove's
 Python MCAP decoders (mcap-protobuf-support, mcap-ros2-support) for the
 messages, built from the schemas the server advertises.
 
-Usage: live_client.py ws://HOST:PORT EXPECTED_MESSAGES TIMEOUT_S
+Usage: live_client.py ws://HOST:PORT EXPECTED_MESSAGES TIMEOUT_S [go]
+
+With `go`, it prints "ready" on standard error once its imports are done
+and connects when a line arrives on standard input, so that a test can
+start several clients at one moment.
 
 Subscribes to every advertised channel in one request, decodes every message
 it receives with its channel's advertised schema, and stops after
@@ -121,6 +125,9 @@ async def run(url: str, expected: int, timeout: float) -> dict:
 
 def main() -> None:
     url, expected, timeout = sys.argv[1], int(sys.argv[2]), float(sys.argv[3])
+    if sys.argv[4:] == ["go"]:
+        print("ready", file=sys.stderr, flush=True)
+        sys.stdin.readline()
     print(json.dumps(asyncio.run(run(url, expected, timeout)), indent=1, sort_keys=True))
 
 

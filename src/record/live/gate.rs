@@ -13,14 +13,19 @@
 //! bytes both ways: the frames do not carry the name.
 //!
 //! A relay rather than a server of our own keeps the crate's channel
-//! advertisements, subscriptions, time broadcasts and per-client queues,
-//! and costs one loopback hop per message.
+//! advertisements, subscriptions, status errors and time broadcasts, and
+//! costs one loopback hop per message. On the way to the client, the
+//! frames go through a queue of bounded size ([`super::delivery`]), which
+//! drops messages for a client that does not keep up and counts them: the
+//! crate's own queue drops without telling.
 
 use std::io::{self, Read, Write};
 use std::net::{Shutdown, SocketAddr, TcpListener, TcpStream};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
+
+use super::delivery::{self, Delivery, Queue, Tally};
 
 /// The protocol's published name, which the crate does not negotiate.
 pub const WEBSOCKET_V1: &str = "foxglove.websocket.v1";
@@ -31,19 +36,25 @@ const SDK: [&str; 2] = [SDK_V1, "foxglove.sdk.v1.1"];
 /// Longest handshake head read, bytes: a browser's is under 2 KiB.
 const MAX_HEAD: usize = 16 * 1024;
 
+/// The clients that completed a handshake, in the order they came.
+type Tallies = Arc<Mutex<Vec<Arc<Tally>>>>;
+
 /// Relays connections from a public listener to the server.
 pub struct Gate {
     address: SocketAddr,
     closing: Arc<AtomicBool>,
     accept: Option<JoinHandle<()>>,
+    tallies: Tallies,
 }
 
 impl Gate {
-    /// Relays every connection `listener` accepts to `server`.
-    pub fn start(listener: TcpListener, server: SocketAddr) -> io::Result<Gate> {
+    /// Relays every connection `listener` accepts to `server`, queueing
+    /// at most `limit` bytes of messages for each client.
+    pub fn start(listener: TcpListener, server: SocketAddr, limit: usize) -> io::Result<Gate> {
         let address = listener.local_addr()?;
         let closing = Arc::new(AtomicBool::new(false));
-        let flag = closing.clone();
+        let tallies = Tallies::default();
+        let (flag, clients) = (closing.clone(), tallies.clone());
         let accept = std::thread::Builder::new()
             .name("live-gate".into())
             .spawn(move || {
@@ -52,9 +63,10 @@ impl Gate {
                         break;
                     }
                     if let Ok(client) = client {
+                        let clients = clients.clone();
                         let _ = std::thread::Builder::new()
                             .name("live-relay".into())
-                            .spawn(move || relay(client, server));
+                            .spawn(move || relay(client, server, limit, &clients));
                     }
                 }
             })?;
@@ -62,12 +74,20 @@ impl Gate {
             address,
             closing,
             accept: Some(accept),
+            tallies,
         })
     }
 
     /// The public address.
     pub fn address(&self) -> SocketAddr {
         self.address
+    }
+
+    /// What each client that connected was sent so far, in the order they
+    /// came.
+    pub fn deliveries(&self) -> Vec<Delivery> {
+        let tallies = self.tallies.lock().unwrap_or_else(|e| e.into_inner());
+        tallies.iter().map(|t| t.delivery()).collect()
     }
 }
 
@@ -82,9 +102,10 @@ impl Drop for Gate {
     }
 }
 
-/// One connection: the handshake, renamed where needed, then bytes both
-/// ways until either side closes.
-fn relay(client: TcpStream, server: SocketAddr) {
+/// One connection: the handshake, renamed where needed, then the client's
+/// bytes to the server and the server's frames through a bounded queue to
+/// the client, until either side closes.
+fn relay(client: TcpStream, server: SocketAddr, limit: usize, tallies: &Tallies) {
     let _ = client.set_nodelay(true);
     let Ok(upstream) = TcpStream::connect(server) else {
         return;
@@ -109,13 +130,30 @@ fn relay(client: TcpStream, server: SocketAddr) {
     } else {
         response
     };
-    if write_all(&client, &[response.as_bytes(), &rest]).is_err() {
+    if write_all(&client, &[response.as_bytes()]).is_err() {
         return;
     }
-    let (client_out, upstream_out) = (client, upstream);
-    let down = std::thread::spawn(move || pipe(upstream_in, client_out));
-    pipe(client_in, upstream_out);
+    let Ok(peer) = client.peer_addr() else {
+        return;
+    };
+    let tally = Arc::new(Tally::new(peer));
+    tallies
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .push(tally.clone());
+    let queue = Arc::new(Queue::new(limit, tally));
+    let (Ok(client_out), Ok(upstream_down)) = (client.try_clone(), upstream.try_clone()) else {
+        return;
+    };
+    let sending = queue.clone();
+    let send = std::thread::spawn(move || sending.send(&client_out));
+    let from_server = io::Cursor::new(rest).chain(upstream_in);
+    let down = std::thread::spawn(move || {
+        delivery::receive(from_server, &queue, &upstream_down, &client)
+    });
+    pipe(client_in, upstream);
     let _ = down.join();
+    let _ = send.join();
 }
 
 fn write_all(mut to: &TcpStream, parts: &[&[u8]]) -> io::Result<()> {
@@ -170,8 +208,11 @@ fn header<'a>(line: &'a str, name: &str) -> Option<&'a str> {
 }
 
 /// The request, offering `foxglove.sdk.v1` where the client offers only
-/// `foxglove.websocket.v1` of the protocol's names; and whether it did.
+/// `foxglove.websocket.v1` of the protocol's names, and no extensions (the
+/// queue reads the frames, so they are not to be compressed); and whether
+/// it renamed the protocol.
 pub fn offer_sdk(request: &str) -> (String, bool) {
+    let request = without_extensions(request);
     let offered: Vec<&str> = request
         .lines()
         .filter_map(|l| header(l, "sec-websocket-protocol"))
@@ -180,7 +221,7 @@ pub fn offer_sdk(request: &str) -> (String, bool) {
         .collect();
     let legacy = offered.contains(&WEBSOCKET_V1) && !offered.iter().any(|o| SDK.contains(o));
     if !legacy {
-        return (request.to_string(), false);
+        return (request, false);
     }
     let lines: Vec<String> = request
         .split("\r\n")
@@ -190,6 +231,15 @@ pub fn offer_sdk(request: &str) -> (String, bool) {
         })
         .collect();
     (lines.join("\r\n"), true)
+}
+
+/// The request without its `Sec-WebSocket-Extensions` headers.
+fn without_extensions(request: &str) -> String {
+    request
+        .split("\r\n")
+        .filter(|l| header(l, "sec-websocket-extensions").is_none())
+        .collect::<Vec<_>>()
+        .join("\r\n")
 }
 
 /// The server's answer with the client's name for the protocol.
@@ -230,5 +280,17 @@ mod tests {
         assert_eq!(offer_sdk(&both), (both.clone(), false));
         let other = REQUEST.replace(WEBSOCKET_V1, "chat");
         assert_eq!(offer_sdk(&other), (other.clone(), false));
+    }
+
+    #[test]
+    fn a_client_offering_compression_is_not_offered_it() {
+        let deflate = REQUEST.replace(
+            "Host: x\r\n",
+            "Host: x\r\nSec-WebSocket-Extensions: permessage-deflate; client_max_window_bits\r\n",
+        );
+        let (request, renamed) = offer_sdk(&deflate);
+        assert!(renamed);
+        assert!(!request.to_ascii_lowercase().contains("extensions"), "{request}");
+        assert!(request.ends_with("\r\n\r\n"));
     }
 }

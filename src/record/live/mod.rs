@@ -23,7 +23,9 @@ use thiserror::Error;
 use super::ros2::BagTopic;
 use super::{Mirror, Topic};
 
+pub mod delivery;
 pub mod gate;
+pub use delivery::Delivery;
 use gate::Gate;
 
 /// The address `--live` binds without one: loopback only.
@@ -31,8 +33,12 @@ pub const DEFAULT_ADDRESS: &str = "127.0.0.1:8765";
 /// How long the subscriptions must stay unchanged before a waiting run
 /// starts, s: a viewer subscribes to its panels' topics in a burst.
 const SETTLE: Duration = Duration::from_millis(500);
-/// Messages queued per client before the oldest are dropped.
+/// Messages the crate's server queues for the gate, which reads them on
+/// loopback as fast as they come: room for bursts, not a limit that is
+/// reached.
 const BACKLOG: usize = 1 << 20;
+/// The default of [`LiveSettings::send_buffer_limit`], bytes (4 MiB).
+pub const DEFAULT_SEND_BUFFER_LIMIT: usize = 4 << 20;
 
 /// Why the live server could not start.
 #[derive(Debug, Error, PartialEq)]
@@ -68,6 +74,10 @@ pub struct LiveSettings {
     pub address: String,
     /// Simulated seconds per wall-clock second. Default 1.0 (real time).
     pub rate: f64,
+    /// Messages queued for one client before its oldest are dropped,
+    /// bytes. Default [`DEFAULT_SEND_BUFFER_LIMIT`] (4 MiB), as
+    /// foxglove_bridge's `send_buffer_limit` of the same meaning.
+    pub send_buffer_limit: usize,
 }
 
 impl Default for LiveSettings {
@@ -75,6 +85,7 @@ impl Default for LiveSettings {
         Self {
             address: DEFAULT_ADDRESS.into(),
             rate: 1.0,
+            send_buffer_limit: DEFAULT_SEND_BUFFER_LIMIT,
         }
     }
 }
@@ -88,6 +99,11 @@ impl LiveSettings {
     /// Sets [`Self::rate`].
     pub fn with_rate(mut self, rate: f64) -> Self {
         self.rate = rate;
+        self
+    }
+    /// Sets [`Self::send_buffer_limit`].
+    pub fn with_send_buffer_limit(mut self, bytes: usize) -> Self {
+        self.send_buffer_limit = bytes;
         self
     }
 }
@@ -121,7 +137,7 @@ pub struct LiveServer {
     rate: f64,
     /// The public listener, relaying to the server on loopback; dropped
     /// last.
-    _gate: Gate,
+    gate: Gate,
 }
 
 /// A channel the server advertises: a recording's topic, its schema and
@@ -231,7 +247,8 @@ impl LiveServer {
             .start_blocking()
             .map_err(|e| bind_error(e.to_string()))?;
         let server = SocketAddr::from(([127, 0, 0, 1], handle.port()));
-        let gate = Gate::start(listener, server).map_err(|e| bind_error(e.to_string()))?;
+        let gate = Gate::start(listener, server, settings.send_buffer_limit)
+            .map_err(|e| bind_error(e.to_string()))?;
         Ok(Self {
             _context: context,
             handle: Arc::new(handle),
@@ -239,7 +256,7 @@ impl LiveServer {
             subscriptions,
             channels: Arc::new(channels),
             rate: settings.rate,
-            _gate: gate,
+            gate,
         })
     }
 
@@ -277,8 +294,9 @@ impl LiveServer {
     }
 
     /// After the run: serves until every client has disconnected or `stop`
-    /// says so, then shuts the server down.
-    pub fn finish(self, stop: &dyn Fn() -> bool) {
+    /// says so, then shuts the server down and returns what each client
+    /// was sent, in the order they came.
+    pub fn finish(self, stop: &dyn Fn() -> bool) -> Vec<Delivery> {
         while self.handle.client_count() > 0 && !stop() {
             std::thread::sleep(Duration::from_millis(50));
         }
@@ -287,6 +305,7 @@ impl LiveServer {
         if let Ok(handle) = Arc::try_unwrap(self.handle) {
             handle.stop().wait_blocking();
         }
+        self.gate.deliveries()
     }
 
     /// Clients connected now.
