@@ -85,9 +85,18 @@ pub struct RunArgs {
     /// With --live: simulated seconds per wall-clock second (1 = real time).
     #[arg(long, requires = "live", default_value_t = 1.0)]
     rate: f64,
-    /// With --live: start the run only once a viewer has subscribed.
-    #[arg(long, requires = "live")]
-    wait: bool,
+    /// With --live: start the run only once a viewer (or N viewers, as
+    /// `--wait=N`) has subscribed.
+    #[arg(
+        long,
+        requires = "live",
+        value_name = "N",
+        num_args = 0..=1,
+        require_equals = true,
+        default_missing_value = "1",
+        value_parser = clap::value_parser!(u32).range(1..)
+    )]
+    wait: Option<u32>,
     /// With --live: bytes of messages queued for one viewer before its
     /// oldest are dropped, so that a slow viewer neither holds memory nor
     /// the run. The summary counts each viewer's drops.
@@ -293,9 +302,12 @@ pub fn run(args: RunArgs) -> Result<u8> {
     let options = RunOptions { seed: Some(seed) };
     let interrupted = super::interrupt_flag()?;
     let stop = || interrupted.load(Ordering::SeqCst);
-    if let (Some(server), true) = (&live, args.wait) {
-        eprintln!("waiting for a viewer to subscribe (Ctrl-C stops)");
-        server.wait_for_viewer(&stop);
+    if let (Some(server), Some(viewers)) = (&live, args.wait) {
+        match viewers {
+            1 => eprintln!("waiting for a viewer to subscribe (Ctrl-C stops)"),
+            n => eprintln!("waiting for {n} viewers to subscribe (Ctrl-C stops)"),
+        }
+        server.wait_for_viewers(viewers as usize, &stop);
     }
     let settings = RecordSettings::default().with_solve_times(args.solve_times);
     let summary = match (&args.out, &live) {
@@ -340,9 +352,7 @@ pub fn run(args: RunArgs) -> Result<u8> {
 /// sent.
 fn finish_live(server: LiveServer, verdict: Verdict, stop: &dyn Fn() -> bool) -> Vec<Delivery> {
     if server.clients() > 0 {
-        eprintln!(
-            "run finished: {verdict}; serving until the viewers disconnect (Ctrl-C stops)"
-        );
+        eprintln!("run finished: {verdict}; serving until the viewers disconnect (Ctrl-C stops)");
     }
     server.finish(stop)
 }

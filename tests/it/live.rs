@@ -372,3 +372,14 @@ fn live_refuses_a_rate_that_is_not_a_positive_factor() {
         );
     }
 }
+
+#[test]
+fn live_refuses_to_wait_for_no_viewer() {
+    let (code, stderr) = refusal(&["run", &world(), "--live=127.0.0.1:0", "--wait=0"]);
+    assert_eq!(code, Some(2));
+    assert_eq!(
+        stderr,
+        "error: invalid value '0' for '--wait[=<N>]': 0 is not in 1..=4294967295\n\n\
+         For more information, try '--help'.\n"
+    );
+}

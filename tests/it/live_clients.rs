@@ -14,7 +14,7 @@ use std::process::{Child, ChildStderr, Command, Stdio};
 use common::python::venv_python;
 use serde_json::Value;
 
-/// A `run --live --wait --json` recording to `out`, its standard error
+/// A `run --live --wait=N --json` recording to `out`, its standard error
 /// read up to the address line, and the address.
 struct Served {
     run: Child,
@@ -23,11 +23,17 @@ struct Served {
 }
 
 impl Served {
-    fn start(out: &Path, rate: &str, more: &[&str]) -> Served {
+    /// One viewer on the test's world.
+    fn start(out: &Path, rate: &str) -> Served {
+        Self::start_world(&world(), out, rate, 1)
+    }
+
+    /// The run starts once `viewers` clients have subscribed.
+    fn start_world(world: &str, out: &Path, rate: &str, viewers: u32) -> Served {
         let mut run = Command::new(env!("CARGO_BIN_EXE_itersteer"))
-            .args(["run", &world(), "--live=127.0.0.1:0", "--wait", "--json"])
+            .args(["run", world, "--live=127.0.0.1:0", "--json"])
+            .arg(format!("--wait={viewers}"))
             .args(["--rate", rate, "--out", out.to_str().unwrap()])
-            .args(more)
             .stderr(Stdio::piped())
             .stdout(Stdio::piped())
             .spawn()
@@ -57,7 +63,10 @@ fn read_until(stderr: &mut BufReader<ChildStderr>, text: &str) -> String {
     let mut line = String::new();
     loop {
         line.clear();
-        assert!(stderr.read_line(&mut line).unwrap() > 0, "no line with {text:?}");
+        assert!(
+            stderr.read_line(&mut line).unwrap() > 0,
+            "no line with {text:?}"
+        );
         if line.contains(text) {
             return line;
         }
@@ -112,7 +121,13 @@ fn deliveries(summary: &Value) -> Vec<(u64, u64, u64)> {
     let field = |c: &Value, f: &str| c[f].as_u64().unwrap();
     clients
         .iter()
-        .map(|c| (field(c, "delivered"), field(c, "dropped"), field(c, "peak_queued_bytes")))
+        .map(|c| {
+            (
+                field(c, "delivered"),
+                field(c, "dropped"),
+                field(c, "peak_queued_bytes"),
+            )
+        })
         .collect()
 }
 
@@ -123,7 +138,7 @@ fn live_answers_bad_requests_with_status_errors_and_the_run_goes_on() {
     let expected = common::message_counts(&reference);
     let total: u64 = expected.values().sum();
     let live = dir.join("live.mcap");
-    let served = Served::start(&live, "16", &[]);
+    let served = Served::start(&live, "16");
     let mut bad = client("bad", &served.url, Some(total));
     go(&mut bad);
     let report = report(bad);
@@ -139,8 +154,18 @@ fn live_answers_bad_requests_with_status_errors_and_the_run_goes_on() {
     assert_eq!(
         statuses,
         vec![
-            (2, "Invalid message: key must be a string at line 1 column 2"),
-            (2, "Invalid message: unknown variant `frobnicate`"),
+            (
+                2,
+                "Invalid message: key must be a string at line 1 column 2"
+            ),
+            (
+                2,
+                "Invalid message: unknown variant `frobnicate`, expected one of `subscribe`, \
+                 `unsubscribe`, `advertise`, `unadvertise`, `getParameters`, `setParameters`, \
+                 `subscribeParameterUpdates`, `unsubscribeParameterUpdates`, \
+                 `subscribeConnectionGraph`, `unsubscribeConnectionGraph`, `fetchAsset` at line 1 \
+                 column 19"
+            ),
             (2, format!("Unknown channel ID: {unknown}").as_str()),
         ]
     );
@@ -150,19 +175,34 @@ fn live_answers_bad_requests_with_status_errors_and_the_run_goes_on() {
         panic!("{summary}");
     };
     assert_eq!((sent, dropped), (total, 0));
-    assert_eq!(std::fs::read(live).unwrap(), std::fs::read(reference).unwrap());
+    assert_eq!(
+        std::fs::read(live).unwrap(),
+        std::fs::read(reference).unwrap()
+    );
 }
 
 #[test]
 fn live_client_that_never_reads_loses_messages_not_the_run_and_one_beside_it_gets_them_all() {
+    // 75 000 messages, 13 MB: far more than the queue and the kernel's
+    // socket buffers hold.
+    let world = Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/figure_eight.toml");
+    let world = world.to_str().unwrap();
     let dir = common::fresh_dir("live_never_reads");
-    let reference = reference(&dir);
+    let reference = dir.join("reference.mcap");
+    let o = common::itersteer(&[
+        "run",
+        world,
+        "--quiet",
+        "--out",
+        reference.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0));
     let expected = common::message_counts(&reference);
     let total: u64 = expected.values().sum();
-    let live = dir.join("live.mcap");
-    const LIMIT: u64 = 64 << 10;
-    let limit = LIMIT.to_string();
-    let mut served = Served::start(&live, "20", &["--send-buffer-limit", &limit]);
+    let recorded = dir.join("live.mcap");
+    // The default limit, at which the run keeps the one that reads.
+    const LIMIT: u64 = 4 << 20;
+    let mut served = Served::start_world(world, &recorded, "20", 2);
     let mut stalled = client("stall", &served.url, None);
     let mut reader = client("read", &served.url, Some(total));
     go(&mut stalled);
@@ -171,22 +211,27 @@ fn live_client_that_never_reads_loses_messages_not_the_run_and_one_beside_it_get
     // its subscription.
     served.wait_for("run finished: PASS; serving until the viewers disconnect");
     go(&mut stalled);
-    assert_eq!(report(stalled)["subscribed"], expected.len() as u64);
-    assert_eq!(counts(&report(reader)["topics"]), expected);
+    let (stalled, reader) = (report(stalled), report(reader));
     let (code, summary) = served.finish();
     assert_eq!(code, Some(0));
+    assert_eq!(stalled["subscribed"], expected.len() as u64);
+    let live = &summary["live"];
+    assert_eq!(counts(&reader["topics"]), expected, "{live}");
     let mut clients = deliveries(&summary);
     clients.sort_by_key(|&(_, dropped, _)| dropped);
     let [(sent, 0, _), (stalled_sent, stalled_dropped, peak)] = clients[..] else {
         panic!("{clients:?}: one client that lost nothing, one that did");
     };
     assert_eq!(sent, total);
-    assert!(stalled_dropped > total / 2, "{stalled_dropped} of {total}");
+    assert!(stalled_dropped > total / 4, "{stalled_dropped} of {total}");
     assert!(stalled_sent + stalled_dropped <= total);
     // The queue held up to its limit of messages, and no more.
     assert!(peak <= LIMIT && peak > LIMIT / 2, "{peak}");
     // The recording is as without --live.
-    assert_eq!(std::fs::read(live).unwrap(), std::fs::read(reference).unwrap());
+    assert_eq!(
+        std::fs::read(recorded).unwrap(),
+        std::fs::read(reference).unwrap()
+    );
 }
 
 #[test]
@@ -195,7 +240,7 @@ fn live_client_that_leaves_mid_run_leaves_the_recording_complete_and_unchanged()
     let reference = reference(&dir);
     let total: u64 = common::message_counts(&reference).values().sum();
     let live = dir.join("live.mcap");
-    let served = Served::start(&live, "8", &[]);
+    let served = Served::start(&live, "8");
     let mut leaver = client("leave", &served.url, Some(100));
     go(&mut leaver);
     assert_eq!(report(leaver)["received"], 100);
@@ -206,5 +251,8 @@ fn live_client_that_leaves_mid_run_leaves_the_recording_complete_and_unchanged()
     };
     assert!((100..total).contains(&sent), "{sent} of {total}");
     assert_eq!(dropped, 0);
-    assert_eq!(std::fs::read(live).unwrap(), std::fs::read(reference).unwrap());
+    assert_eq!(
+        std::fs::read(live).unwrap(),
+        std::fs::read(reference).unwrap()
+    );
 }

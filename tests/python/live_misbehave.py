@@ -15,16 +15,22 @@ several clients at one moment. It prints a JSON report on standard output.
   line arrives on standard input, through a receive buffer of 4 KiB, and
   then drops the connection. Reports the channels it subscribed to.
 - read EXPECTED: subscribes to every channel and counts EXPECTED messages
-  (or until 60 s pass) without decoding them, as fast as it can. Reports
-  the messages per topic.
+  (or until 60 s pass) without decoding them, as fast as it can: on a
+  plain socket, parsing the frames itself (the protocol's framing is
+  RFC 6455's), a few microseconds a message where the library takes tens.
+  Reports the messages per topic.
 - leave COUNT: subscribes to every channel, receives COUNT messages and
   closes the connection. Reports what it received.
 """
 
 import asyncio
+import base64
 import json
+import os
 import socket
+import struct
 import sys
+import time
 from urllib.parse import urlparse
 
 import websockets
@@ -112,10 +118,94 @@ async def stall(url: str) -> dict:
     return {"subscribed": len(topics)}
 
 
-async def read(url: str, expected: int) -> dict:
-    async with websockets.connect(url, subprotocols=[PROTOCOL], max_size=None) as ws:
-        topics = await subscribe(ws, await advertised(ws))
-        return {"topics": await count(ws, topics, expected, 60)}
+def upgrade(url: str) -> socket.socket:
+    """A plain socket after the WebSocket handshake."""
+    where = urlparse(url)
+    sock = socket.create_connection((where.hostname, where.port))
+    key = base64.b64encode(os.urandom(16)).decode()
+    sock.sendall(
+        (
+            f"GET / HTTP/1.1\r\nHost: {where.netloc}\r\nUpgrade: websocket\r\n"
+            f"Connection: Upgrade\r\nSec-WebSocket-Key: {key}\r\n"
+            f"Sec-WebSocket-Version: 13\r\nSec-WebSocket-Protocol: {PROTOCOL}\r\n\r\n"
+        ).encode()
+    )
+    head = b""
+    while b"\r\n\r\n" not in head:
+        head += sock.recv(1)
+    if not head.startswith(b"HTTP/1.1 101"):
+        raise SystemExit(f"handshake refused: {head!r}")
+    return sock
+
+
+def send_text(sock: socket.socket, text: str) -> None:
+    """A masked text frame, as a client sends."""
+    payload = text.encode()
+    mask = os.urandom(4)
+    n = len(payload)
+    head = bytes([0x81]) + (
+        bytes([0x80 | n]) if n < 126 else bytes([0x80 | 126]) + struct.pack(">H", n)
+        if n < 65536 else bytes([0x80 | 127]) + struct.pack(">Q", n)
+    )
+    sock.sendall(head + mask + bytes(b ^ mask[i % 4] for i, b in enumerate(payload)))
+
+
+def frames(sock: socket.socket, deadline: float):
+    """(opcode, payload) of each server frame until the deadline."""
+    buf = bytearray()
+    at = 0
+    while time.monotonic() < deadline:
+        sock.settimeout(max(deadline - time.monotonic(), 0.001))
+        try:
+            chunk = sock.recv(1 << 20)
+        except socket.timeout:
+            return
+        if not chunk:
+            return
+        buf += chunk
+        while True:
+            if len(buf) - at < 2:
+                break
+            n = buf[at + 1] & 0x7F
+            start = at + 2
+            if n == 126:
+                if len(buf) - at < 4:
+                    break
+                (n,) = struct.unpack_from(">H", buf, at + 2)
+                start = at + 4
+            elif n == 127:
+                if len(buf) - at < 10:
+                    break
+                (n,) = struct.unpack_from(">Q", buf, at + 2)
+                start = at + 10
+            if len(buf) < start + n:
+                break
+            yield buf[at] & 0x0F, bytes(buf[start:start + n])
+            at = start + n
+        del buf[:at]
+        at = 0
+
+
+def read_plain(url: str, expected: int) -> dict:
+    sock = upgrade(url)
+    deadline = time.monotonic() + 60
+    topics, counts, received = None, {}, 0
+    for opcode, payload in frames(sock, deadline):
+        if opcode == 1 and topics is None:
+            op = json.loads(payload)
+            if op["op"] == "advertise":
+                subs = {i + 1: c for i, c in enumerate(op["channels"])}
+                request = [{"id": i, "channelId": c["id"]} for i, c in subs.items()]
+                send_text(sock, json.dumps({"op": "subscribe", "subscriptions": request}))
+                topics = {i: c["topic"] for i, c in subs.items()}
+        elif opcode == 2 and payload[0] == 1:
+            topic = topics[int.from_bytes(payload[1:5], "little")]
+            counts[topic] = counts.get(topic, 0) + 1
+            received += 1
+            if received == expected:
+                break
+    sock.close()
+    return {"topics": counts}
 
 
 async def leave(url: str, n: int) -> dict:
@@ -134,7 +224,7 @@ async def main() -> None:
     elif mode == "stall":
         report = await stall(url)
     elif mode == "read":
-        report = await read(url, int(sys.argv[3]))
+        report = read_plain(url, int(sys.argv[3]))
     elif mode == "leave":
         report = await leave(url, int(sys.argv[3]))
     else:

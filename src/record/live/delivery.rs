@@ -337,7 +337,13 @@ mod tests {
         let read = frames(&stream);
         let lens: Vec<usize> = read.iter().map(|f| f.bytes.len()).collect();
         assert_eq!(lens, vec![13, 305, 70_011, 4]);
-        assert_eq!(read.iter().map(|f| f.bytes.clone()).collect::<Vec<_>>().concat(), stream);
+        assert_eq!(
+            read.iter()
+                .map(|f| f.bytes.clone())
+                .collect::<Vec<_>>()
+                .concat(),
+            stream
+        );
         let ops: Vec<Option<u8>> = read.iter().map(|f| f.binary_op).collect();
         assert_eq!(ops, vec![Some(1), Some(2), Some(1), None]);
     }
@@ -369,7 +375,10 @@ mod tests {
             .map(|f| (f.binary_op, f.bytes[3]))
             .collect();
         // The advertisement, the newest two messages, the control frame.
-        assert_eq!(sent, vec![(None, b'"'), (Some(1), 8), (Some(1), 9), (None, b'x')]);
+        assert_eq!(
+            sent,
+            vec![(None, b'"'), (Some(1), 8), (Some(1), 9), (None, b'x')]
+        );
     }
 
     #[test]

@@ -148,9 +148,8 @@ fn relay(client: TcpStream, server: SocketAddr, limit: usize, tallies: &Tallies)
     let sending = queue.clone();
     let send = std::thread::spawn(move || sending.send(&client_out));
     let from_server = io::Cursor::new(rest).chain(upstream_in);
-    let down = std::thread::spawn(move || {
-        delivery::receive(from_server, &queue, &upstream_down, &client)
-    });
+    let down =
+        std::thread::spawn(move || delivery::receive(from_server, &queue, &upstream_down, &client));
     pipe(client_in, upstream);
     let _ = down.join();
     let _ = send.join();
@@ -290,7 +289,10 @@ mod tests {
         );
         let (request, renamed) = offer_sdk(&deflate);
         assert!(renamed);
-        assert!(!request.to_ascii_lowercase().contains("extensions"), "{request}");
+        assert!(
+            !request.to_ascii_lowercase().contains("extensions"),
+            "{request}"
+        );
         assert!(request.ends_with("\r\n\r\n"));
     }
 }

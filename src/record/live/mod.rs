@@ -108,21 +108,41 @@ impl LiveSettings {
     }
 }
 
-/// Counts subscriptions, so that a run can wait for its first viewer.
+/// Counts subscriptions per client, so that a run can wait for its
+/// viewers.
 #[derive(Default)]
 struct Subscriptions {
-    count: AtomicUsize,
+    /// Subscriptions of each client that has one, by the crate's id.
+    by_client: std::sync::Mutex<BTreeMap<u32, usize>>,
     changes: AtomicUsize,
 }
 
-impl ServerListener for Subscriptions {
-    fn on_subscribe(&self, _client: Client, _channel: ChannelView) {
-        self.count.fetch_add(1, Ordering::SeqCst);
+impl Subscriptions {
+    fn change(&self, client: &Client, by: isize) {
+        let mut by_client = self.by_client.lock().unwrap_or_else(|e| e.into_inner());
+        let n = by_client.entry(client.id().into()).or_default();
+        *n = n.saturating_add_signed(by);
+        if *n == 0 {
+            by_client.remove(&client.id().into());
+        }
         self.changes.fetch_add(1, Ordering::SeqCst);
     }
-    fn on_unsubscribe(&self, _client: Client, _channel: ChannelView) {
-        self.count.fetch_sub(1, Ordering::SeqCst);
-        self.changes.fetch_add(1, Ordering::SeqCst);
+
+    /// Clients with at least one subscription.
+    fn viewers(&self) -> usize {
+        self.by_client
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .len()
+    }
+}
+
+impl ServerListener for Subscriptions {
+    fn on_subscribe(&self, client: Client, _channel: ChannelView) {
+        self.change(&client, 1);
+    }
+    fn on_unsubscribe(&self, client: Client, _channel: ChannelView) {
+        self.change(&client, -1);
     }
 }
 
@@ -265,11 +285,11 @@ impl LiveServer {
         self.address
     }
 
-    /// Blocks until a client has subscribed and its subscriptions have
-    /// settled, or `stop` says so.
-    pub fn wait_for_viewer(&self, stop: &dyn Fn() -> bool) {
+    /// Blocks until `viewers` clients have subscribed and the
+    /// subscriptions have settled, or `stop` says so.
+    pub fn wait_for_viewers(&self, viewers: usize, stop: &dyn Fn() -> bool) {
         let s = &self.subscriptions;
-        while s.count.load(Ordering::SeqCst) == 0 && !stop() {
+        while s.viewers() < viewers.max(1) && !stop() {
             std::thread::sleep(Duration::from_millis(10));
         }
         let mut seen = s.changes.load(Ordering::SeqCst);
