@@ -8,12 +8,18 @@
 //! hint changes (`bracket_hint::wrong_hints_cost_solves_but_not_the_answer`).
 //! So a planned case costs the reference two LPs instead of a search from
 //! the continuous-time guess, and the answer compared is still the LP
-//! search's. A refused case gives the reference the largest horizon as its
-//! hint: the LP there decides it, one solve instead of a walk up from the
-//! guess that ends at the same LP. A certified refusal where some horizon
-//! is feasible is still caught, since feasibility only grows with the
-//! horizon (the premise of the LP search's own walk up and bisection): the
-//! largest horizon is then feasible, and the reference plans.
+//! search's.
+//!
+//! A refused case is decided by the LP at the largest horizon: feasibility
+//! only grows with the horizon (the premise of the LP search's own walk up
+//! and bisection), so a certified refusal where some horizon is feasible
+//! would show there. The certified search reaches `NoFeasibleHorizon` only
+//! through that very LP, found infeasible (a feasible one is
+//! `BoundContradicted`, which this test counts as a disagreement), and the
+//! error carries its violation: the test checks it against the tolerance
+//! rather than solving the same LP a second time. Any other refusal
+//! (`HorizonTooShort`, where no LP was solved) gets the reference's LP at
+//! the largest horizon.
 
 use crate::common;
 
@@ -43,6 +49,14 @@ fn certified_search_finds_the_lp_kf_star() {
         let ours = plan(&request, &certified);
         let reference = match &ours {
             Ok(p) => plan(&request.with_kf_hint(p.kf_star), &lp),
+            Err(e @ PlanError::NoFeasibleHorizon { violation, .. }) => {
+                if *violation <= certified.tolerance {
+                    disagreements.push(format!(
+                        "case {index}: refused at a violation {violation} within the tolerance: {request:?}"
+                    ));
+                }
+                Err(e.clone())
+            }
             Err(_) => plan(&request.with_kf_hint(MAX_STEPS), &lp),
         };
         match (&ours, &reference) {
