@@ -105,7 +105,9 @@ fn vec2(x: f64, y: f64) -> Vector {
 
 impl Sim {
     /// The obstacles' colliders read back as solids (f32 precision), in
-    /// the order they were built: what the robot can hit.
+    /// the order they were built: what the robot can hit. For tests of the
+    /// world's geometry against the physics.
+    #[doc(hidden)]
     pub fn obstacle_solids(&self) -> Vec<Solid> {
         let f = |v: f32| v as f64;
         self.physics

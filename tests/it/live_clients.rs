@@ -256,3 +256,42 @@ fn live_client_that_leaves_mid_run_leaves_the_recording_complete_and_unchanged()
         std::fs::read(reference).unwrap()
     );
 }
+
+#[test]
+fn live_refuses_a_client_of_another_protocol_in_its_handshake_and_counts_no_viewer() {
+    use std::io::Read;
+    let dir = common::fresh_dir("live_other_protocol");
+    let mut run = Command::new(env!("CARGO_BIN_EXE_itersteer"))
+        .args([
+            "run",
+            &world(),
+            "--live=127.0.0.1:0",
+            "--json",
+            "--rate",
+            "4",
+        ])
+        .stderr(Stdio::piped())
+        .stdout(Stdio::piped())
+        .current_dir(&dir)
+        .spawn()
+        .unwrap();
+    let mut stderr = BufReader::new(run.stderr.take().unwrap());
+    let line = read_until(&mut stderr, "serving live at ws://");
+    let address = line.split("ws://").nth(1).unwrap();
+    let address = address.split_whitespace().next().unwrap();
+    let mut socket = std::net::TcpStream::connect(address).unwrap();
+    let request = format!(
+        "GET / HTTP/1.1\r\nHost: {address}\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n\
+         Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n\
+         Sec-WebSocket-Protocol: chat\r\n\r\n"
+    );
+    socket.write_all(request.as_bytes()).unwrap();
+    let mut answer = String::new();
+    socket.read_to_string(&mut answer).unwrap();
+    assert!(answer.starts_with("HTTP/1.1 400 "), "{answer}");
+    drop(stderr);
+    let o = run.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(0));
+    let summary: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(summary["live"]["clients"], serde_json::json!([]));
+}

@@ -48,7 +48,7 @@ pub struct Delivery {
 
 /// One client's counts, shared by its relay threads and the gate.
 #[derive(Debug)]
-pub struct Tally {
+pub(crate) struct Tally {
     client: SocketAddr,
     delivered: AtomicU64,
     dropped: AtomicU64,
@@ -79,7 +79,7 @@ impl Tally {
 
 /// One WebSocket frame as it came, header and all.
 #[derive(Debug, PartialEq)]
-pub struct Frame {
+pub(crate) struct Frame {
     bytes: Vec<u8>,
     /// The protocol's binary opcode of a whole, unmasked binary frame.
     binary_op: Option<u8>,
@@ -95,7 +95,7 @@ impl Frame {
 }
 
 /// The next frame, or `None` at the end of the stream.
-pub fn read_frame(from: &mut impl Read) -> io::Result<Option<Frame>> {
+pub(crate) fn read_frame(from: &mut impl Read) -> io::Result<Option<Frame>> {
     let mut head = [0u8; 2];
     if !read_exact_or_end(from, &mut head)? {
         return Ok(None);
@@ -151,7 +151,7 @@ struct Queued {
 }
 
 /// The frames waiting for one client.
-pub struct Queue {
+pub(crate) struct Queue {
     queued: Mutex<Queued>,
     ready: Condvar,
     limit: usize,
@@ -269,7 +269,12 @@ impl Queue {
 /// `upstream`) into `queue` until the server closes, which lets the queue
 /// empty to the client, or until the client is gone or disconnected,
 /// which closes both connections.
-pub fn receive(mut server: impl Read, queue: &Queue, upstream: &TcpStream, client: &TcpStream) {
+pub(crate) fn receive(
+    mut server: impl Read,
+    queue: &Queue,
+    upstream: &TcpStream,
+    client: &TcpStream,
+) {
     let mut gone = false;
     while let Ok(Some(frame)) = read_frame(&mut server) {
         if !queue.push(frame) {

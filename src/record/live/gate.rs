@@ -130,6 +130,12 @@ fn relay(client: TcpStream, server: SocketAddr, limit: usize, tallies: &Tallies)
     } else {
         response
     };
+    if !response.starts_with("HTTP/1.1 101") {
+        // A refusal (say, of a protocol neither side names): the server
+        // has said why and closes; nothing to queue or count.
+        let _ = write_all(&client, &[response.as_bytes(), &rest]);
+        return;
+    }
     if write_all(&client, &[response.as_bytes()]).is_err() {
         return;
     }

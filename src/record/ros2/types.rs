@@ -597,3 +597,28 @@ impl RosMessage for MarkerArray {
         self.0.iter().for_each(|m| m.encode(w));
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::record::ros2::itersteer::PACKAGE;
+    use crate::record::ros2::BagTopic;
+
+    #[test]
+    fn every_type_a_bag_uses_is_a_standard_one_or_the_packages_and_each_is_listed_once() {
+        let listed: Vec<&str> = STANDARD.iter().chain(&PACKAGE).map(|m| m.name).collect();
+        let mut unique = listed.clone();
+        unique.sort_unstable();
+        unique.dedup();
+        assert_eq!(unique.len(), listed.len(), "{listed:?}");
+        for topic in BagTopic::ALL {
+            let ty = topic.message_type();
+            for m in std::iter::once(ty).chain(ty.dependencies()) {
+                assert!(listed.contains(&m.name), "{}: {}", topic.name(), m.name);
+            }
+        }
+        for m in STANDARD {
+            assert!(!m.name.starts_with("itersteer_msgs/"), "{}", m.name);
+        }
+    }
+}
