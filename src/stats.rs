@@ -48,7 +48,7 @@ fn standard_normal() -> Normal {
 }
 
 /// `z` with `P(Z > z) = q` for a standard normal `Z`.
-pub fn normal_quantile_upper(q: f64) -> f64 {
+pub(crate) fn normal_quantile_upper(q: f64) -> f64 {
     standard_normal().inverse_cdf(1.0 - q)
 }
 

@@ -262,7 +262,7 @@ fn transition(dt: f64, rate: f64) -> (Mat5, Vec5) {
 /// `ds/dt` per m/s of forward speed at `pose`: `cos θₑ / (1 − κ d)`, with
 /// `d` the lateral offset (left positive) and `θₑ` the heading error at
 /// the projection nearest `hint`; within [`PATH_RATE_RANGE`].
-pub fn path_rate(path: &Path, pose: Pose, hint: f64) -> f64 {
+pub(crate) fn path_rate(path: &Path, pose: Pose, hint: f64) -> f64 {
     let p = path.project_pose(pose, Some(hint));
     let inside = 1.0 - path.curvature(p.s) * p.lateral;
     let (lo, hi) = PATH_RATE_RANGE;

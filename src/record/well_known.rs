@@ -198,7 +198,7 @@ pub fn sample(points: &[[f64; 2]], closed: bool) -> Vec<[f64; 2]> {
 }
 
 /// A circle of `radius` about `centre`, sampled every [`POINT_SPACING`].
-pub fn circle(centre: [f64; 2], radius: f64) -> Vec<[f64; 2]> {
+pub(crate) fn circle(centre: [f64; 2], radius: f64) -> Vec<[f64; 2]> {
     let n = ((std::f64::consts::TAU * radius / POINT_SPACING).ceil() as usize).max(8);
     (0..n)
         .map(|i| {

@@ -53,7 +53,7 @@ pub(super) fn span(values: impl Iterator<Item = f64>, pad: f64) -> std::ops::Ran
 }
 
 /// The colour of a speed `v` between 0 and `v_max`: blue slow, red fast.
-pub fn speed_colour(v: f64, v_max: f64) -> HSLColor {
+pub(crate) fn speed_colour(v: f64, v_max: f64) -> HSLColor {
     let x = (v / v_max.max(1e-9)).clamp(0.0, 1.0);
     HSLColor(0.66 * (1.0 - x), 0.85, 0.45)
 }

@@ -477,7 +477,7 @@ impl CaseResult {
 }
 
 /// SHA-256 of `text`, in lower-case hex.
-pub fn sha256_hex(text: &str) -> String {
+pub(crate) fn sha256_hex(text: &str) -> String {
     use sha2::{Digest, Sha256};
     Sha256::digest(text.as_bytes())
         .iter()

@@ -199,7 +199,7 @@ impl MtcSupervisor {
     }
 
     /// The sampling period for a horizon of `remaining` seconds.
-    pub fn sampling_period(&self, remaining: f64) -> f64 {
+    pub(crate) fn sampling_period(&self, remaining: f64) -> f64 {
         let mut ts = self.ts;
         if self.sampling == HorizonSampling::Full {
             return ts;
@@ -225,7 +225,7 @@ impl MtcSupervisor {
 
     /// The road plan's legs after the active head: what the active plan
     /// runs on into. Empty without a plan.
-    pub fn tail(&self) -> &[Leg] {
+    pub(crate) fn tail(&self) -> &[Leg] {
         match (&self.road, &self.active) {
             (Some(road), Some(active)) => &road.legs[(active.leg + 1).min(road.legs.len())..],
             _ => &[],

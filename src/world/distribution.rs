@@ -218,7 +218,7 @@ pub fn sampled_value(v: &Value) -> SampledValue {
 }
 
 /// The ChaCha8 stream of a field's draws: FNV-1a of its path.
-pub fn stream_of(field: &str) -> u64 {
+pub(crate) fn stream_of(field: &str) -> u64 {
     field.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
         (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
     })

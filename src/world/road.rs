@@ -35,7 +35,7 @@ pub fn cap_profile(world: &World) -> CapProfile {
 
 /// [`cap_profile`] with the ladder's ratio `ratio` and the shortest
 /// piece `min_time` (s at its cap).
-pub fn cap_profile_with(world: &World, ratio: f64, min_time: f64) -> CapProfile {
+pub(crate) fn cap_profile_with(world: &World, ratio: f64, min_time: f64) -> CapProfile {
     let span = (world.start_s, world.goal_s);
     let v_max = world.spec.limits.v_max;
     rounded(|s| world.speed_cap(s), span, v_max, (ratio, min_time))

@@ -186,7 +186,7 @@ impl BagTopic {
 
     /// Whether a late subscriber gets the last messages
     /// (transient-local durability).
-    pub fn latched(self) -> bool {
+    pub(crate) fn latched(self) -> bool {
         matches!(
             self,
             BagTopic::TfStatic | BagTopic::Path | BagTopic::Markers | BagTopic::Rosout

@@ -87,7 +87,7 @@ pub struct MessageType {
 impl MessageType {
     /// The name without `/msg/`, as a `.msg` file and a schema's `MSG:`
     /// line spell a dependency.
-    pub fn short_name(&self) -> String {
+    pub(crate) fn short_name(&self) -> String {
         self.name.replacen("/msg/", "/", 1)
     }
 
