@@ -11,7 +11,7 @@
 //! s' = s + g (v dt + a dt²/2 + u dt³/6),   v' = v + a dt + u dt²/2,   a' = a + u dt
 //! ```
 //!
-//! with the biases constant. `g = cos θₑ / (1 − κ d)` ([`path_rate`]) is
+//! with the biases constant. `g = cos θₑ / (1 − κ d)` (`path_rate`) is
 //! the arc length gained per metre of forward travel at the pose filter's
 //! pose, `d` its lateral offset and `θₑ` its heading error: a robot 9 cm
 //! inside a 2 m bend gains 4.7 % more arc length than it drives, and with

@@ -22,7 +22,7 @@
 //! ([`Distribution::quantile`]), so seeded sampling and the falsifier's
 //! search share one parameterisation. A seed samples distribution `k`
 //! from its own ChaCha8 stream, keyed by the FNV-1a hash of its field path
-//! ([`stream_of`]): the same seed always gives the same world, and adding
+//! (`stream_of`): the same seed always gives the same world, and adding
 //! a distribution elsewhere in the file does not change the others' draws.
 //!
 //! This module is pure: text in, text and numbers out.
