@@ -20,6 +20,7 @@
 //! a bootstrap of 50 seeds is not.
 
 use statrs::distribution::{ContinuousCDF, Normal};
+use statrs::function::beta::inv_beta_reg;
 
 /// A test's outcome: its statistic and two-sided p-value.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -416,6 +417,28 @@ pub fn wilson(k: u64, n: u64, alpha: f64) -> (f64, f64) {
     let centre = (p + z2 / (2.0 * n)) / (1.0 + z2 / n);
     let half = z / (1.0 + z2 / n) * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt();
     ((centre - half).max(0.0), (centre + half).min(1.0))
+}
+
+/// The Clopper–Pearson ("exact") interval of `k` successes in `n` trials
+/// at `1 − alpha`: the proportions at which seeing `k` or fewer, and `k`
+/// or more, each has probability `alpha / 2`, from the beta quantiles;
+/// `(0, 1)` for `n = 0`. Its coverage is at least `1 − alpha` for every
+/// proportion (Wilson's is so only on average), which a failure
+/// probability stated as a bound needs. `k` above `n` counts as `n`.
+pub fn clopper_pearson(k: u64, n: u64, alpha: f64) -> (f64, f64) {
+    if n == 0 {
+        return (0.0, 1.0);
+    }
+    let (k, n) = (k.min(n) as f64, n as f64);
+    let lo = match k {
+        0.0 => 0.0,
+        _ => inv_beta_reg(k, n - k + 1.0, alpha / 2.0),
+    };
+    let hi = match k == n {
+        true => 1.0,
+        false => inv_beta_reg(k + 1.0, n - k, 1.0 - alpha / 2.0),
+    };
+    (lo, hi)
 }
 
 /// Holm's step-down adjustment of `p`, in the input's order: the family's

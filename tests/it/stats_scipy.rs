@@ -174,6 +174,40 @@ fn exact_binomial_fisher_and_wilson_equal_scipys() {
 }
 
 #[test]
+fn clopper_pearson_equals_scipys_exact_interval() {
+    // Down to the rare failures a falsification benchmark states: 4 in
+    // 20 000 is 0.02 %.
+    let cases = [
+        (0, 10, 0.05),
+        (10, 10, 0.05),
+        (3, 20, 0.05),
+        (1, 1, 0.05),
+        (37, 50, 0.1),
+        (10, 2000, 0.05),
+        (4, 20_000, 0.05),
+        (0, 50_000, 0.05),
+        (480, 20_000, 0.01),
+    ];
+    let problems: Vec<Value> = cases
+        .iter()
+        .map(|&(k, n, alpha)| json!({"kind": "exact", "k": k, "n": n, "alpha": alpha}))
+        .collect();
+    for (&(k, n, alpha), a) in cases.iter().zip(scipy(&problems)) {
+        let (lo, hi) = stats::clopper_pearson(k, n, alpha);
+        let (their_lo, their_hi) = (a["lo"].as_f64().unwrap(), a["hi"].as_f64().unwrap());
+        assert!(
+            close(lo, their_lo),
+            "clopper_pearson({k}, {n}) lo {lo}: {a}"
+        );
+        assert!(
+            close(hi, their_hi),
+            "clopper_pearson({k}, {n}) hi {hi}: {a}"
+        );
+    }
+    assert_eq!(stats::clopper_pearson(0, 0, 0.05), (0.0, 1.0));
+}
+
+#[test]
 fn holm_equals_the_step_down_computed_in_python() {
     let p = [0.001, 0.2, 0.013, 0.04, 0.04, 0.9, 0.0004];
     let answer = scipy(&[json!({"kind": "holm", "p": p})]);

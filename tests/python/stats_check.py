@@ -7,6 +7,8 @@ Each problem is {"kind": ..., ...}:
 - "binomtest": k, n -> {"p"} of scipy.stats.binomtest(k, n) (p = 1/2)
 - "fisher": table -> {"p"} of scipy.stats.fisher_exact(table)
 - "wilson": k, n, alpha -> {"lo", "hi"} of binomtest(k, n).proportion_ci
+- "exact": k, n, alpha -> {"lo", "hi"} of the same, method="exact"
+  (Clopper-Pearson)
 - "wilcoxon_at": d, thetas -> {"p": [...]}, wilcoxon(d - theta) per theta
 - "mannwhitneyu_at": x, y, thetas -> {"p": [...]}, mannwhitneyu(y - theta, x)
 - "holm": p -> {"p": [...]}, Holm's adjustment computed here
@@ -45,6 +47,10 @@ def answer(q):
     if kind == "wilson":
         ci = stats.binomtest(q["k"], q["n"]).proportion_ci(
             confidence_level=1 - q["alpha"], method="wilson")
+        return {"lo": float(ci.low), "hi": float(ci.high)}
+    if kind == "exact":
+        ci = stats.binomtest(q["k"], q["n"]).proportion_ci(
+            confidence_level=1 - q["alpha"], method="exact")
         return {"lo": float(ci.low), "hi": float(ci.high)}
     if kind == "wilcoxon_at":
         d = np.asarray(q["d"])
