@@ -42,7 +42,7 @@ pub struct Delivery {
     /// Message frames dropped because the client's queue was full.
     pub dropped: u64,
     /// The most message bytes the client's queue held at once (at most
-    /// the limit), bytes.
+    /// the limit, or one message larger than it), bytes.
     pub peak_queued_bytes: u64,
 }
 
@@ -196,7 +196,10 @@ impl Queue {
             q.message_bytes -= old.bytes.len();
             self.count_drop(&old);
         }
-        if q.message_bytes + len > self.limit {
+        // A message larger than the limit still goes to a client that
+        // keeps up: alone in the queue, it is dropped only if the next
+        // one comes before it has left.
+        if q.message_bytes > 0 && q.message_bytes + len > self.limit {
             self.count_drop(&frame);
             return true;
         }
@@ -384,6 +387,25 @@ mod tests {
             sent,
             vec![(None, b'"'), (Some(1), 8), (Some(1), 9), (None, b'x')]
         );
+    }
+
+    #[test]
+    fn a_message_larger_than_the_limit_goes_out_alone_and_is_dropped_behind_another() {
+        let q = queue(100);
+        let [big] = frames(&binary(1, 200)).try_into().unwrap();
+        assert!(q.push(big));
+        assert_eq!(
+            q.tally.delivery().dropped,
+            0,
+            "alone in the queue, it is kept"
+        );
+        let [next] = frames(&binary(1, 200)).try_into().unwrap();
+        assert!(q.push(next));
+        // The first made room for the second, which is alone again.
+        let d = q.tally.delivery();
+        assert_eq!((d.dropped, d.peak_queued_bytes), (1, 205));
+        q.close();
+        assert_eq!(std::iter::from_fn(|| q.pop()).count(), 1);
     }
 
     #[test]
