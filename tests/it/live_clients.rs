@@ -115,6 +115,17 @@ fn counts(topics: &Value) -> std::collections::BTreeMap<String, u64> {
         .collect()
 }
 
+/// The live run recorded the same bytes as the run without `--live`.
+fn assert_same_file(live: &Path, reference: &Path) {
+    let same = std::fs::read(live).unwrap() == std::fs::read(reference).unwrap();
+    assert!(
+        same,
+        "{} differs from {}",
+        live.display(),
+        reference.display()
+    );
+}
+
 /// The run's per-client counts: `(delivered, dropped, peak_queued_bytes)`.
 fn deliveries(summary: &Value) -> Vec<(u64, u64, u64)> {
     let clients = summary["live"]["clients"].as_array().unwrap();
@@ -175,10 +186,7 @@ fn live_answers_bad_requests_with_status_errors_and_the_run_goes_on() {
         panic!("{summary}");
     };
     assert_eq!((sent, dropped), (total, 0));
-    assert_eq!(
-        std::fs::read(live).unwrap(),
-        std::fs::read(reference).unwrap()
-    );
+    assert_same_file(&live, &reference);
 }
 
 #[test]
@@ -228,10 +236,7 @@ fn live_client_that_never_reads_loses_messages_not_the_run_and_one_beside_it_get
     // The queue held up to its limit of messages, and no more.
     assert!(peak <= LIMIT && peak > LIMIT / 2, "{peak}");
     // The recording is as without --live.
-    assert_eq!(
-        std::fs::read(recorded).unwrap(),
-        std::fs::read(reference).unwrap()
-    );
+    assert_same_file(&recorded, &reference);
 }
 
 #[test]
@@ -251,10 +256,7 @@ fn live_client_that_leaves_mid_run_leaves_the_recording_complete_and_unchanged()
     };
     assert!((100..total).contains(&sent), "{sent} of {total}");
     assert_eq!(dropped, 0);
-    assert_eq!(
-        std::fs::read(live).unwrap(),
-        std::fs::read(reference).unwrap()
-    );
+    assert_same_file(&live, &reference);
 }
 
 #[test]
