@@ -168,6 +168,7 @@ pub fn run(args: SweepArgs) -> Result<u8> {
     };
     write_reports(&report, &outputs)?;
     super::print_out(&report.table());
+    rate_warnings(&report);
     speed_line(&report, wall, jobs, &args.out);
     if stop() {
         return Ok(super::EXIT_INTERRUPTED);
@@ -192,22 +193,47 @@ fn gate(base: &(String, SweepResults), report: &SweepResults, out: &std::path::P
         base.0,
         comparison.table()
     ));
-    let missed = report.cases.iter().filter(|c| !c.ok).count();
     let regressed = comparison
         .rows
         .iter()
         .filter(|r| r.class == itersteer::scenario::compare::Class::Regressed)
         .count();
-    let reason = match (missed, regressed) {
-        (0, 0) => return Ok(0),
-        (m, 0) => format!("{m} run(s) did not do what their world expects"),
-        (0, r) => format!("{r} figure(s) regressed against the baseline"),
-        (m, r) => format!(
-            "{m} run(s) did not do what their world expects, and {r} figure(s) regressed against the baseline"
+    let parts: Vec<String> = [
+        (
+            report.missed(),
+            "run(s) did not do what their world expects",
         ),
-    };
+        (
+            report.rates_above(),
+            "failure rate(s) lie above their world's bound",
+        ),
+        (regressed, "figure(s) regressed against the baseline"),
+    ]
+    .iter()
+    .filter(|(n, _)| *n > 0)
+    .map(|(n, what)| format!("{n} {what}"))
+    .collect();
+    if parts.is_empty() {
+        return Ok(0);
+    }
+    let reason = parts.join(", and ");
     super::print_out(&format!("exit 3: {reason}\n"));
     Ok(3)
+}
+
+/// A `warning:` on stderr for each declared failure rate that the runs
+/// cannot tell from its bound.
+fn rate_warnings(report: &SweepResults) {
+    use itersteer::scenario::rate::RateVerdict;
+    for r in report.rates() {
+        if r.verdict == Some(RateVerdict::TooFewSeeds) {
+            eprintln!(
+                "warning: {}: too few seeds to tell whether its failure rate is within {:.2} %; more seeds narrow the interval",
+                r.world,
+                100.0 * r.declared.unwrap_or_default()
+            );
+        }
+    }
 }
 
 /// The cases on the current pool, the bar counting them.

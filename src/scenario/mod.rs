@@ -42,6 +42,7 @@ pub mod compare;
 pub mod dashboard;
 pub mod falsify;
 mod judge;
+pub mod rate;
 pub mod recording;
 pub mod results;
 pub mod store;

@@ -13,6 +13,7 @@ use quick_xml::Writer;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use super::rate::{failure_rates, judged_by_rate, FailureRate};
 use super::sweep::{CaseMetrics, CaseResult, Shard};
 use super::Verdict;
 use crate::world::Check;
@@ -20,12 +21,14 @@ use crate::world::Check;
 /// The JSON format's name and version. `/2` added the figures `compare`
 /// pairs (time over the no-jerk bound, time above each limit, degraded
 /// plans, replans, LP solves per replan), each run's world hash and
-/// whether its seed matters.
-pub const FORMAT: &str = "itersteer.sweep/2";
+/// whether its seed matters. `/3` added each run's declared
+/// `max_failure_rate` and, at the top, `rates`: every seeded world's
+/// failure rate with its exact interval and judgment.
+pub const FORMAT: &str = "itersteer.sweep/3";
 
 /// The earlier formats this version still reads; their missing figures
 /// read as absent.
-pub const READS: [&str; 2] = ["itersteer.sweep/1", FORMAT];
+pub const READS: [&str; 3] = ["itersteer.sweep/1", "itersteer.sweep/2", FORMAT];
 
 /// A sweep's (or a shard's) results.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -82,14 +85,41 @@ pub enum MergeError {
 }
 
 impl SweepResults {
-    /// Whether every case did what its world expects.
+    /// Whether the sweep did what its worlds expect: every run of a world
+    /// judged run by run, and every declared failure rate not above its
+    /// bound ([`FailureRate`]).
     pub fn ok(&self) -> bool {
-        self.cases.iter().all(|c| c.ok)
+        self.missed() == 0 && self.rates_above() == 0
     }
 
-    /// The report as pretty JSON.
+    /// Runs that did not do what their world expects, among the worlds
+    /// judged run by run.
+    pub fn missed(&self) -> usize {
+        let missed = |c: &&CaseResult| !c.ok && !judged_by_rate(c);
+        self.cases.iter().filter(missed).count()
+    }
+
+    /// Worlds whose failure rate lies wholly above the declared one.
+    pub fn rates_above(&self) -> usize {
+        let above = |r: &FailureRate| r.verdict.is_some_and(|v| !v.passes());
+        self.rates().iter().filter(|r| above(r)).count()
+    }
+
+    /// The failure rate of every seeded world and variant.
+    pub fn rates(&self) -> Vec<FailureRate> {
+        failure_rates(&self.cases)
+    }
+
+    /// The report as pretty JSON, with the failure rates after the runs.
     pub fn to_json(&self) -> String {
-        serde_json::to_string_pretty(self).unwrap_or_default() + "\n"
+        let mut json = serde_json::to_value(self).unwrap_or_default();
+        if let Some(top) = json.as_object_mut() {
+            top.insert(
+                "rates".into(),
+                serde_json::to_value(self.rates()).unwrap_or_default(),
+            );
+        }
+        serde_json::to_string_pretty(&json).unwrap_or_default() + "\n"
     }
 
     /// Reads a report from JSON; `file` names it in errors.
@@ -173,6 +203,7 @@ impl SweepResults {
         let count = |cases: &[&CaseResult], verdict: Verdict| {
             cases
                 .iter()
+                .filter(|c| !(verdict == Verdict::Fail && judged_by_rate(c)))
                 .filter(|c| {
                     c.verdict == verdict || (verdict == Verdict::Fail && !c.ok && c.error.is_none())
                 })
@@ -183,9 +214,19 @@ impl SweepResults {
         let all: Vec<&CaseResult> = self.cases.iter().collect();
         let _ = w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)));
         let mut root = BytesStart::new("testsuites");
+        let rates: Vec<FailureRate> = self
+            .rates()
+            .into_iter()
+            .filter(|r| r.verdict.is_some())
+            .collect();
+        let rate_failures = rates
+            .iter()
+            .filter(|r| r.verdict.is_some_and(|v| !v.passes()))
+            .count();
         root.push_attribute(("name", "itersteer sweep"));
-        root.push_attribute(("tests", all.len().to_string().as_str()));
-        root.push_attribute(("failures", count(&all, Verdict::Fail).as_str()));
+        root.push_attribute(("tests", (all.len() + rates.len()).to_string().as_str()));
+        let failures = count(&all, Verdict::Fail).parse::<usize>().unwrap_or(0) + rate_failures;
+        root.push_attribute(("failures", failures.to_string().as_str()));
         root.push_attribute(("errors", count(&all, Verdict::Error).as_str()));
         let _ = w.write_event(Event::Start(root));
         for (world, cases) in &by_world {
@@ -206,7 +247,7 @@ impl SweepResults {
                     e.push_attribute(("message", error.as_str()));
                     e.push_attribute(("type", "run"));
                     let _ = w.write_event(Event::Empty(e));
-                } else if !c.ok {
+                } else if !c.ok && !judged_by_rate(c) {
                     let message = if c.verdict == Verdict::Interrupted {
                         "interrupted".to_string()
                     } else if c.failed_checks.is_empty() {
@@ -227,6 +268,9 @@ impl SweepResults {
                 let _ = w.write_event(Event::End(BytesEnd::new("testcase")));
             }
             let _ = w.write_event(Event::End(BytesEnd::new("testsuite")));
+        }
+        if !rates.is_empty() {
+            write_rates(&mut w, &rates, rate_failures);
         }
         let _ = w.write_event(Event::End(BytesEnd::new("testsuites")));
         String::from_utf8(w.into_inner()).unwrap_or_default() + "\n"
@@ -296,7 +340,7 @@ impl SweepResults {
         for c in self.cases.iter().filter(|c| !c.ok) {
             let _ = writeln!(
                 out,
-                "  {} {}: {}{}",
+                "  {} {}: {}{}{}",
                 c.verdict,
                 c.case.id,
                 c.error
@@ -308,8 +352,19 @@ impl SweepResults {
                     }),
                 c.mcap
                     .as_ref()
-                    .map_or(String::new(), |m| format!(" (recorded: {m})"))
+                    .map_or(String::new(), |m| format!(" (recorded: {m})")),
+                match judged_by_rate(c) {
+                    true => " [the world is judged by its failure rate]",
+                    false => "",
+                }
             );
+        }
+        let rates = self.rates();
+        if !rates.is_empty() {
+            let _ = writeln!(out, "failure rates of the seeded worlds:");
+            for r in &rates {
+                let _ = writeln!(out, "  {}", r.line());
+            }
         }
         out
     }
@@ -337,6 +392,35 @@ fn checks_text(c: &CaseResult, failed_only: bool) -> String {
         let _ = writeln!(out, "{}", check.line());
     }
     out
+}
+
+/// The declared failure rates as one JUnit suite, `failure rates`: a
+/// test per world, failed when its rate lies wholly above the declared one.
+fn write_rates(w: &mut Writer<Vec<u8>>, rates: &[FailureRate], failures: usize) {
+    let mut suite = BytesStart::new("testsuite");
+    suite.push_attribute(("name", "failure rates"));
+    suite.push_attribute(("tests", rates.len().to_string().as_str()));
+    suite.push_attribute(("failures", failures.to_string().as_str()));
+    suite.push_attribute(("errors", "0"));
+    let _ = w.write_event(Event::Start(suite));
+    for r in rates {
+        let mut case = BytesStart::new("testcase");
+        case.push_attribute(("classname", "itersteer.failure_rate"));
+        let name = std::iter::once(r.world.clone()).chain(r.overrides.iter().cloned());
+        case.push_attribute(("name", name.collect::<Vec<_>>().join(" ").as_str()));
+        let _ = w.write_event(Event::Start(case));
+        if r.verdict.is_some_and(|v| !v.passes()) {
+            let mut f = BytesStart::new("failure");
+            f.push_attribute(("message", r.line().as_str()));
+            f.push_attribute(("type", "failure_rate"));
+            let _ = w.write_event(Event::Empty(f));
+        }
+        let _ = w.write_event(Event::Start(BytesStart::new("system-out")));
+        let _ = w.write_event(Event::Text(BytesText::new(&r.line())));
+        let _ = w.write_event(Event::End(BytesEnd::new("system-out")));
+        let _ = w.write_event(Event::End(BytesEnd::new("testcase")));
+    }
+    let _ = w.write_event(Event::End(BytesEnd::new("testsuite")));
 }
 
 /// The values a case's seed drew, as JUnit `<properties>`, one

@@ -43,8 +43,11 @@ use super::CheckResult;
 use crate::world::{Check, SampledValue, Verdict};
 
 /// The table's name and version, in the file's key-value metadata
-/// (`itersteer.format`).
-pub const FORMAT: &str = "itersteer.runs/1";
+/// (`itersteer.format`). `/2` added the column `max_failure_rate`.
+pub const FORMAT: &str = "itersteer.runs/2";
+
+/// The versions this one reads; a column a version lacks reads as null.
+pub const READS: [&str; 2] = ["itersteer.runs/1", FORMAT];
 
 /// Where a sweep's results come from.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
@@ -176,6 +179,7 @@ fn run_columns(cases: &[CaseResult]) -> Vec<Column> {
         Column::text("mcap", cases, |c| c.mcap.clone()),
         Column::text("world_sha256", cases, |c| c.world_sha256.clone()),
         Column::flag("seeded", cases, |c| c.seeded),
+        Column::real("max_failure_rate", cases, |c| c.max_failure_rate),
     ]
 }
 
@@ -354,9 +358,10 @@ pub fn from_parquet(bytes: Vec<u8>, file: &str) -> Result<SweepResults, StoreErr
         .key_value_metadata()
         .and_then(|kv| kv.iter().find(|k| k.key == "itersteer.format"))
         .and_then(|k| k.value.clone());
-    if format.as_deref() != Some(FORMAT) {
+    if !format.as_deref().is_some_and(|f| READS.contains(&f)) {
         return Err(not_a_table(format!(
-            "its itersteer.format is {format:?}, not \"{FORMAT}\""
+            "its itersteer.format is {format:?}, not one of \"{}\"",
+            READS.join("\", \"")
         )));
     }
     let mut cases = Vec::new();
@@ -490,5 +495,6 @@ fn case_of(r: &Record) -> Result<CaseResult, String> {
         parameters: Vec::new(),
         world_sha256: text(r, "world_sha256"),
         seeded: flag(r, "seeded"),
+        max_failure_rate: real(r, "max_failure_rate"),
     })
 }

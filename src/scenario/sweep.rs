@@ -451,6 +451,11 @@ pub struct CaseResult {
     /// an `itersteer.sweep/1` report.
     #[serde(default)]
     pub seeded: Option<bool>,
+    /// The world's `criteria.max_failure_rate`: when the seed changes the
+    /// run, the sweep judges the world by its rate, not by this run alone
+    /// ([`super::rate`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_failure_rate: Option<f64>,
 }
 
 impl CaseResult {
@@ -472,6 +477,7 @@ impl CaseResult {
             parameters: world.sampled.clone(),
             world_sha256: Some(sha256_hex(&world.source)),
             seeded: Some(world.is_seeded()),
+            max_failure_rate: world.spec.criteria.max_failure_rate,
         }
     }
 }

@@ -216,7 +216,9 @@ impl World {
     /// it at another.
     pub fn parse(text: &str, file: &str) -> Result<World, WorldError> {
         let Some(space) = Space::of(text, file)? else {
-            return World::parse_concrete(text, file);
+            let world = World::parse_concrete(text, file)?;
+            validate::rate_needs_seeds(&world)?;
+            return Ok(world);
         };
         let space = std::sync::Arc::new(space);
         let nominal = space.world_at(&space.nominal(), "at nominal")?;
@@ -258,6 +260,12 @@ impl World {
             value: seed.to_string(),
         }];
         let mut text = overrides::apply(&self.source, &self.file, &sets)?;
+        if self.spec.criteria.max_failure_rate.is_some()
+            && !self.spec.sensors().is_some_and(SensorSpec::is_noisy)
+        {
+            // One drawn world without noise is the same run at every seed.
+            text = overrides::remove(&text, &self.file, "criteria.max_failure_rate")?;
+        }
         if !self.sampled.is_empty() {
             text.push_str(&format!("\n# Drawn from {} at seed {seed}:\n", self.file));
             for s in &self.sampled {

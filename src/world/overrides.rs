@@ -231,7 +231,31 @@ pub fn apply(text: &str, file: &str, overrides: &[Override]) -> Result<String, W
     if overrides.is_empty() {
         return Ok(text.to_string());
     }
-    let mut doc: DocumentMut = text.parse().map_err(|e: toml_edit::TomlError| {
+    let mut doc = document(text, file)?;
+    for o in overrides {
+        set(doc.as_table_mut(), o).map_err(|reason| WorldError::Override {
+            file: file.to_string(),
+            set: o.to_string(),
+            reason,
+        })?;
+    }
+    Ok(doc.to_string())
+}
+
+/// `text` without the key `table.key` (e.g. `criteria.max_failure_rate`),
+/// its comments kept; unchanged when it has none.
+pub fn remove(text: &str, file: &str, field: &str) -> Result<String, WorldError> {
+    let mut doc = document(text, file)?;
+    if let Some((table, key)) = field.split_once('.') {
+        if let Some(t) = doc.get_mut(table).and_then(|t| t.as_table_like_mut()) {
+            t.remove(key);
+        }
+    }
+    Ok(doc.to_string())
+}
+
+fn document(text: &str, file: &str) -> Result<DocumentMut, WorldError> {
+    text.parse().map_err(|e: toml_edit::TomlError| {
         let (line, column) = e
             .span()
             .map_or((1, 1), |s| super::line_column(text, s.start));
@@ -242,15 +266,7 @@ pub fn apply(text: &str, file: &str, overrides: &[Override]) -> Result<String, W
             context: String::new(),
             message: e.message().to_string(),
         }
-    })?;
-    for o in overrides {
-        set(doc.as_table_mut(), o).map_err(|reason| WorldError::Override {
-            file: file.to_string(),
-            set: o.to_string(),
-            reason,
-        })?;
-    }
-    Ok(doc.to_string())
+    })
 }
 
 /// How a world with overrides is named in errors and reports:

@@ -648,6 +648,15 @@ pub struct CriteriaSpec {
     /// fraction (0.1 = 10 %). Default: not checked.
     #[serde(default)]
     pub max_time_over_first_plan: Option<f64>,
+    /// The share of seeds (0–1) allowed to miss the other criteria, for a
+    /// world whose seed changes the run (distributions, or noisy sensors).
+    /// A sweep then judges the world by its failure rate, not by each run:
+    /// it fails when the rate's exact (Clopper–Pearson) 95 % interval lies
+    /// wholly above this, passes when it lies wholly below, and passes
+    /// with a warning when it straddles it. Default: not declared, every
+    /// run is judged.
+    #[serde(default)]
+    pub max_failure_rate: Option<f64>,
     /// Names of checks that are reported but do not decide the verdict.
     /// Default: none.
     #[serde(default)]
@@ -802,6 +811,7 @@ impl Default for CriteriaSpec {
             max_time_over_limit: None,
             max_recoveries: None,
             max_time_over_first_plan: None,
+            max_failure_rate: None,
             optional: Vec::new(),
             expected_failures: Vec::new(),
         }

@@ -132,6 +132,23 @@ fn fmt_point(p: [f64; 2]) -> String {
     format!("[{}, {}]", p[0], p[1])
 }
 
+/// A failure rate needs a world whose seed changes the run: a file
+/// without distributions and without noisy sensors runs the same world at
+/// every seed, and its rate could only be 0 or 1.
+pub(super) fn rate_needs_seeds(world: &World) -> Result<(), WorldError> {
+    match world.spec.criteria.max_failure_rate {
+        Some(rate) if !world.is_seeded() => {
+            let c = Checker::new(&world.source, &world.file);
+            Err(c.error(
+                "criteria.max_failure_rate",
+                rate,
+                "the world draws nothing and has no sensor noise, so every seed runs the same world: give a field a distribution (see worlds/README.md)",
+            ))
+        }
+        _ => Ok(()),
+    }
+}
+
 pub(super) fn validate(spec: WorldSpec, text: &str, file: &str) -> Result<World, WorldError> {
     let c = Checker::new(text, file);
     let yaw_inertia = robot(&c, &spec)?;
@@ -522,6 +539,16 @@ fn criteria(c: &Checker, spec: &WorldSpec) -> Result<(), WorldError> {
     ] {
         if let Some(v) = value {
             c.non_negative(field, v)?;
+        }
+    }
+    if let Some(rate) = cr.max_failure_rate {
+        c.finite("criteria.max_failure_rate", rate)?;
+        if !(rate > 0.0 && rate < 1.0) {
+            return Err(c.error(
+                "criteria.max_failure_rate",
+                rate,
+                "is a share of the seeds and must lie between 0 and 1, both excluded",
+            ));
         }
     }
     if let Some(share) = cr.max_time_over_limit {

@@ -22,6 +22,7 @@ mod dashboard;
 mod distributions;
 mod estimator;
 mod examples;
+mod failure_rate;
 mod falsify;
 mod foxglove_layout;
 mod golden_recordings;
