@@ -655,7 +655,7 @@ pub struct CriteriaSpec {
     /// wholly above this, passes when it lies wholly below, and passes
     /// with a warning when it straddles it. Default: not declared, every
     /// run is judged.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_failure_rate: Option<f64>,
     /// Names of checks that are reported but do not decide the verdict.
     /// Default: none.
