@@ -37,8 +37,10 @@ pub struct FalsifyArgs {
     /// Seed of the search's own draws.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// The search: CMA-ES, or uniform random draws as a baseline.
-    #[arg(long, value_enum, default_value_t = MethodArg::CmaEs)]
+    /// The search: the portfolio (a space-filling start, then CMA-ES from
+    /// its best point), one of its parts alone, the cross-entropy method,
+    /// or uniform random draws as a baseline.
+    #[arg(long, value_enum, default_value_t = MethodArg::Portfolio)]
     method: MethodArg,
     /// Override one field of the world (repeatable).
     #[arg(long = "set", value_name = "FIELD=VALUE")]
@@ -50,8 +52,11 @@ pub struct FalsifyArgs {
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum MethodArg {
+    Portfolio,
     #[value(name = "cmaes")]
     CmaEs,
+    CrossEntropy,
+    SpaceFilling,
     Random,
 }
 
@@ -68,7 +73,10 @@ pub fn run(args: FalsifyArgs) -> Result<u8> {
         .with_check(args.check)
         .with_seed(args.seed)
         .with_method(match args.method {
+            MethodArg::Portfolio => Method::Portfolio,
             MethodArg::CmaEs => Method::CmaEs,
+            MethodArg::CrossEntropy => Method::CrossEntropy,
+            MethodArg::SpaceFilling => Method::SpaceFilling,
             MethodArg::Random => Method::Random,
         });
     let (_, pool) = super::worker_pool(args.jobs)?;
@@ -145,10 +153,7 @@ fn summary_text(
         "{file}: {} runs in {} generations ({}, objective {}), best margin {best:+.5}",
         found.evaluations.len(),
         found.best_per_generation.len(),
-        match found.method {
-            Method::CmaEs => "CMA-ES",
-            Method::Random => "random",
-        },
+        found.method.name(),
         found.objective
     );
     match (&found.shrunk, found.found, minimal) {

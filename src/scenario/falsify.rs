@@ -39,10 +39,42 @@ const INVALID_OBJECTIVE: f64 = 1e3;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
-    /// CMA-ES on the quantiles, with IPOP restarts.
+    /// The default: a quarter of the budget on a space-filling start
+    /// ([`Method::SpaceFilling`]), then CMA-ES with IPOP restarts from
+    /// the best point it found.
+    Portfolio,
+    /// CMA-ES on the quantiles from the nominal world, with IPOP restarts.
     CmaEs,
+    /// The cross-entropy method: a Gaussian over the quantiles, refitted
+    /// each generation to its best tenth.
+    CrossEntropy,
+    /// The box's corners and face centres where the budget allows them,
+    /// then Halton points with a seeded random shift.
+    SpaceFilling,
     /// Uniform random quantiles: the baseline.
     Random,
+}
+
+impl Method {
+    /// Every method, the default first.
+    pub const ALL: [Method; 5] = [
+        Method::Portfolio,
+        Method::CmaEs,
+        Method::CrossEntropy,
+        Method::SpaceFilling,
+        Method::Random,
+    ];
+
+    /// Its name, as `--method` takes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Portfolio => "portfolio",
+            Method::CmaEs => "cmaes",
+            Method::CrossEntropy => "cross-entropy",
+            Method::SpaceFilling => "space-filling",
+            Method::Random => "random",
+        }
+    }
 }
 
 /// Settings of a falsification.
@@ -55,7 +87,7 @@ pub struct Settings {
     pub check: Option<Check>,
     /// Seed of the search's own draws. Default 1.
     pub seed: u64,
-    /// The search. Default [`Method::CmaEs`].
+    /// The search. Default [`Method::Portfolio`].
     pub method: Method,
     /// Bisection steps per field when shrinking: the value ends within
     /// `2^-steps` of its distance to nominal. Default 10.
@@ -74,7 +106,7 @@ impl Default for Settings {
             budget: 200,
             check: None,
             seed: 1,
-            method: Method::CmaEs,
+            method: Method::Portfolio,
             shrink_steps: 10,
             initial_step: 0.25,
             shrink: true,
@@ -314,9 +346,21 @@ pub fn falsify(
     let mut log = Log::default();
     let nominal = nominal_run(world, &mut objective, &space)?;
     log.generation(vec![nominal]);
+    let search = Search {
+        objective: &objective,
+        settings,
+        progress,
+    };
     match settings.method {
-        Method::CmaEs => cma_es(&objective, settings, &mut log, progress),
-        Method::Random => random(&objective, settings, &mut log, progress),
+        Method::Portfolio => {
+            search.space_filling(&mut log, settings.budget / 4);
+            let best = log.best_point().unwrap_or_else(|| space.nominal());
+            search.cma_es(&mut log, best);
+        }
+        Method::CmaEs => search.cma_es(&mut log, space.nominal()),
+        Method::CrossEntropy => search.cross_entropy(&mut log),
+        Method::SpaceFilling => search.space_filling(&mut log, settings.budget),
+        Method::Random => search.random(&mut log),
     }
     let found = log.evaluations.iter().position(Evaluation::failed);
     // Shrink from the deepest failure: one barely over the boundary leaves
@@ -400,6 +444,16 @@ impl Log {
         self.best.push(best);
     }
 
+    /// The quantiles of the run with the smallest objective so far.
+    fn best_point(&self) -> Option<Vec<f64>> {
+        let best = self
+            .evaluations
+            .iter()
+            .filter(|e| e.invalid.is_none())
+            .min_by(|a, b| a.objective.total_cmp(&b.objective))?;
+        Some(best.parameters.iter().map(|p| p.quantile).collect())
+    }
+
     fn best_so_far(&self) -> f64 {
         self.best.iter().copied().fold(f64::INFINITY, f64::min)
     }
@@ -429,61 +483,211 @@ fn fold(x: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-fn cma_es(
-    objective: &Objective,
-    settings: &Settings,
-    log: &mut Log,
-    progress: &(dyn Fn(usize, f64) + Sync),
-) {
-    let nominal = objective.space.nominal();
-    let mut lambda = population(nominal.len());
-    for restart in 0u64.. {
-        let runs = Mutex::new(Vec::new());
-        let f = |x: &DVector<f64>| -> f64 {
-            let e = objective.evaluate(&fold(x.as_slice()));
-            let value = e.objective;
-            runs.lock().expect("no panic holds it").push(e);
-            value
-        };
-        let built = CMAESOptions::new(nominal.clone(), settings.initial_step)
-            .population_size(lambda)
-            .seed(settings.seed.wrapping_mul(1000).wrapping_add(restart))
-            .build(f);
-        let Ok(mut cma) = built else { return };
+/// A search's fixed parts: what it minimises, its settings, and who hears
+/// its progress.
+struct Search<'a> {
+    objective: &'a Objective<'a>,
+    settings: &'a Settings,
+    progress: &'a (dyn Fn(usize, f64) + Sync),
+}
+
+impl Search<'_> {
+    /// Runs `points` as one generation, in parallel, and files it.
+    fn generation(&self, log: &mut Log, points: &[Vec<f64>]) {
+        let runs = points
+            .par_iter()
+            .map(|u| self.objective.evaluate(u))
+            .collect();
+        log.generation(runs);
+        (self.progress)(log.evaluations.len(), log.best_so_far());
+    }
+
+    /// CMA-ES from `start`, restarted from the best point so far with a
+    /// doubled population (IPOP) each time it converges without a failure.
+    fn cma_es(&self, log: &mut Log, start: Vec<f64>) {
+        let mut lambda = population(start.len());
+        let mut start = start;
+        for restart in 0u64.. {
+            let runs = Mutex::new(Vec::new());
+            let f = |x: &DVector<f64>| -> f64 {
+                let e = self.objective.evaluate(&fold(x.as_slice()));
+                let value = e.objective;
+                runs.lock().expect("no panic holds it").push(e);
+                value
+            };
+            let built = CMAESOptions::new(start.clone(), self.settings.initial_step)
+                .population_size(lambda)
+                .seed(self.settings.seed.wrapping_mul(1000).wrapping_add(restart))
+                .build(f);
+            let Ok(mut cma) = built else { return };
+            loop {
+                if log.done(self.settings.budget, lambda) {
+                    return;
+                }
+                let ended = cma.next_parallel();
+                let generation = std::mem::take(&mut *runs.lock().expect("no panic holds it"));
+                log.generation(generation);
+                (self.progress)(log.evaluations.len(), log.best_so_far());
+                if ended.is_some() {
+                    break;
+                }
+            }
+            lambda *= 2;
+            start = log.best_point().unwrap_or(start);
+        }
+    }
+
+    /// The cross-entropy method: draws a generation from independent
+    /// Gaussians over the quantiles (folded into the box), refits their
+    /// means and spreads to the best tenth, smoothed, and repeats.
+    fn cross_entropy(&self, log: &mut Log) {
+        let d = self.objective.space.parameters.len();
+        let size = (10 * population(d))
+            .min(self.settings.budget.div_ceil(4))
+            .max(population(d));
+        let elite = (size / 10).max(2);
+        let mut mean = self.objective.space.nominal();
+        let mut spread = vec![CE_SPREAD; d];
+        let mut rng = ChaCha8Rng::seed_from_u64(self.settings.seed);
         loop {
-            if log.done(settings.budget, lambda) {
+            // The last generation takes what is left of the budget.
+            let size = size.min(self.settings.budget.saturating_sub(log.evaluations.len()));
+            if size < elite || log.done(self.settings.budget, size) {
                 return;
             }
-            let ended = cma.next_parallel();
-            let generation = std::mem::take(&mut *runs.lock().expect("no panic holds it"));
-            log.generation(generation);
-            progress(log.evaluations.len(), log.best_so_far());
-            if ended.is_some() {
-                break;
+            let points: Vec<Vec<f64>> = (0..size)
+                .map(|_| {
+                    let x: Vec<f64> = (0..d)
+                        .map(|k| mean[k] + spread[k] * normal(&mut rng))
+                        .collect();
+                    fold(&x)
+                })
+                .collect();
+            let first = log.evaluations.len();
+            self.generation(log, &points);
+            let mut best: Vec<&Evaluation> = log.evaluations[first..].iter().collect();
+            best.sort_by(|a, b| a.objective.total_cmp(&b.objective));
+            for k in 0..d {
+                let q: Vec<f64> = best[..elite]
+                    .iter()
+                    .map(|e| e.parameters[k].quantile)
+                    .collect();
+                let m = q.iter().sum::<f64>() / elite as f64;
+                let v = q.iter().map(|x| (x - m).powi(2)).sum::<f64>() / elite as f64;
+                mean[k] = CE_SMOOTHING * m + (1.0 - CE_SMOOTHING) * mean[k];
+                spread[k] =
+                    (CE_SMOOTHING * v.sqrt() + (1.0 - CE_SMOOTHING) * spread[k]).max(CE_MIN_SPREAD);
             }
         }
-        lambda *= 2;
+    }
+
+    /// Up to `runs` space-filling points: the box's corners when they take
+    /// at most half of them, its face centres when they fit in half of
+    /// what is left, then Halton points shifted by a seeded offset
+    /// (a Cranley–Patterson rotation, so that seeds give other points).
+    fn space_filling(&self, log: &mut Log, runs: usize) {
+        let space = self.objective.space;
+        let d = space.parameters.len();
+        let runs = runs.min(self.settings.budget.saturating_sub(log.evaluations.len()));
+        let mut points = Vec::with_capacity(runs);
+        if d < 20 && (1usize << d) <= runs / 2 {
+            points.extend(
+                (0..1usize << d).map(|c| (0..d).map(|k| extreme(c >> k & 1 == 1)).collect()),
+            );
+        }
+        if 2 * d <= (runs - points.len()) / 2 {
+            for k in 0..d {
+                for high in [false, true] {
+                    let mut u = vec![0.5; d];
+                    u[k] = extreme(high);
+                    points.push(u);
+                }
+            }
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(self.settings.seed);
+        let shift: Vec<f64> = (0..d)
+            .map(|_| crate::world::distribution::quantile_of_bits(rng.next_u64()))
+            .collect();
+        let bases = primes(d);
+        let mut i = 1u64;
+        while points.len() < runs {
+            let u = (0..d).map(|k| (radical_inverse(i, bases[k]) + shift[k]).fract());
+            points.push(fold(&u.collect::<Vec<_>>()));
+            i += 1;
+        }
+        let lambda = population(d);
+        for chunk in points.chunks(lambda) {
+            if log.done(self.settings.budget, chunk.len()) {
+                return;
+            }
+            self.generation(log, chunk);
+        }
+    }
+
+    /// Uniform random quantiles, a generation at a time.
+    fn random(&self, log: &mut Log) {
+        let d = self.objective.space.parameters.len();
+        let lambda = population(d);
+        let mut rng = ChaCha8Rng::seed_from_u64(self.settings.seed);
+        let mut draw = || crate::world::distribution::quantile_of_bits(rng.next_u64());
+        while !log.done(self.settings.budget, lambda) {
+            let points: Vec<Vec<f64>> = (0..lambda)
+                .map(|_| (0..d).map(|_| draw()).collect())
+                .collect();
+            self.generation(log, &points);
+        }
     }
 }
 
-fn random(
-    objective: &Objective,
-    settings: &Settings,
-    log: &mut Log,
-    progress: &(dyn Fn(usize, f64) + Sync),
-) {
-    let d = objective.space.parameters.len();
-    let lambda = population(d);
-    let mut rng = ChaCha8Rng::seed_from_u64(settings.seed);
-    let mut draw = || crate::world::distribution::quantile_of_bits(rng.next_u64());
-    while !log.done(settings.budget, lambda) {
-        let points: Vec<Vec<f64>> = (0..lambda)
-            .map(|_| (0..d).map(|_| draw()).collect())
-            .collect();
-        let runs = points.par_iter().map(|u| objective.evaluate(u)).collect();
-        log.generation(runs);
-        progress(log.evaluations.len(), log.best_so_far());
+/// The cross-entropy method's first spread of each quantile.
+const CE_SPREAD: f64 = 0.3;
+/// Its smallest spread, so that it keeps looking around its mean.
+const CE_MIN_SPREAD: f64 = 0.02;
+/// The weight of each generation's refit against the last.
+const CE_SMOOTHING: f64 = 0.7;
+
+/// The quantile of a box's face: its lowest or its highest.
+fn extreme(high: bool) -> f64 {
+    match high {
+        true => crate::world::distribution::QUANTILE_MAX,
+        false => crate::world::distribution::QUANTILE_MIN,
     }
+}
+
+/// A standard normal draw (Box–Muller).
+fn normal(rng: &mut ChaCha8Rng) -> f64 {
+    let u1 = crate::world::distribution::quantile_of_bits(rng.next_u64());
+    let u2 = crate::world::distribution::quantile_of_bits(rng.next_u64());
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+/// The first `n` primes: the Halton sequence's bases.
+fn primes(n: usize) -> Vec<u64> {
+    let mut found: Vec<u64> = Vec::with_capacity(n);
+    let mut candidate = 2u64;
+    while found.len() < n {
+        if found
+            .iter()
+            .take_while(|p| *p * *p <= candidate)
+            .all(|p| candidate % p != 0)
+        {
+            found.push(candidate);
+        }
+        candidate += 1;
+    }
+    found
+}
+
+/// The van der Corput radical inverse of `i` in `base`: its digits
+/// mirrored about the point.
+fn radical_inverse(mut i: u64, base: u64) -> f64 {
+    let (mut inverse, mut scale) = (0.0, 1.0 / base as f64);
+    while i > 0 {
+        inverse += (i % base) as f64 * scale;
+        i /= base;
+        scale /= base as f64;
+    }
+    inverse
 }
 
 /// Moves each field of the failing `u` (of `margin`) back to nominal while

@@ -150,8 +150,14 @@ fn randomized_worlds_keep_their_criteria_over_fifty_drawn_worlds() {
     // randomized_s_curve declares its measured failure rate, 1.1 %: none of
     // fifty draws failing is an interval [0, 7.1 %] that holds it.
     let rates = itersteer::scenario::rate::failure_rates(&results);
-    let s_curve = rates.iter().find(|r| r.world == "randomized-s-curve").unwrap();
-    assert_eq!((s_curve.failed, s_curve.runs, s_curve.declared), (0, 50, Some(0.011)));
+    let s_curve = rates
+        .iter()
+        .find(|r| r.world == "randomized-s-curve")
+        .unwrap();
+    assert_eq!(
+        (s_curve.failed, s_curve.runs, s_curve.declared),
+        (0, 50, Some(0.011))
+    );
     assert_eq!(
         s_curve.verdict,
         Some(itersteer::scenario::rate::RateVerdict::TooFewSeeds)
