@@ -25,10 +25,8 @@ const WORLDS: [(&str, u64); 7] = [
     ("flat_margin", 135),
     ("band", 122),
     ("high_dim", 104),
-    ("narrow_band", NARROW_BAND),
+    ("narrow_band", 34),
 ];
-/// Measuring: filled in from its reference sweep.
-const NARROW_BAND: u64 = 0;
 const REFERENCE_SEEDS: u64 = 20_000;
 
 fn main() {
