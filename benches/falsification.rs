@@ -34,6 +34,13 @@ fn main() {
         .skip(1)
         .filter(|a| !a.starts_with('-'))
         .collect();
+    // The portfolio's share of space-filling runs and the methods, to
+    // measure other splits and subsets.
+    let share: f64 = std::env::var("FALSIFY_SPACE_FILLING_SHARE")
+        .map_or(Settings::default().space_filling_share, |s| {
+            s.parse().expect("a number")
+        });
+    let methods = std::env::var("FALSIFY_METHODS").unwrap_or_default();
     println!(
         "| world | method | found | rate [95 % CI] | median runs | mean runs | random, computed |"
     );
@@ -47,6 +54,9 @@ fn main() {
         let p = failing as f64 / REFERENCE_SEEDS as f64;
         let computed = 1.0 - (1.0 - p).powi(BUDGET as i32);
         for method in Method::ALL {
+            if !methods.is_empty() && !methods.split(',').any(|m| m == method.name()) {
+                continue;
+            }
             let started = Instant::now();
             let runs: Vec<Option<usize>> = (1..=SEEDS)
                 .map(|seed| {
@@ -54,6 +64,7 @@ fn main() {
                         .with_budget(BUDGET)
                         .with_seed(seed)
                         .with_method(method)
+                        .with_space_filling_share(share)
                         .with_shrink(false);
                     let f = falsify(&world, &settings, &|_, _| {}).expect("a searchable world");
                     f.found.map(|i| i + 1)

@@ -39,7 +39,7 @@ const INVALID_OBJECTIVE: f64 = 1e3;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
-    /// The default: a quarter of the budget on a space-filling start
+    /// The default: half the budget on a space-filling start
     /// ([`Method::SpaceFilling`]), then CMA-ES with IPOP restarts from
     /// the best point it found.
     Portfolio,
@@ -94,6 +94,10 @@ pub struct Settings {
     pub shrink_steps: u32,
     /// CMA-ES's initial step, in quantiles. Default 0.25.
     pub initial_step: f64,
+    /// The share of the budget [`Method::Portfolio`] spends on its
+    /// space-filling start before CMA-ES takes over. Default 0.5: of 0.25,
+    /// 0.5 and 0.75, the best on the falsification benchmark.
+    pub space_filling_share: f64,
     /// Whether the deepest failure is shrunk toward nominal. Default
     /// `true`. Off, a search only says whether and when it failed, which
     /// is all a failure rate over many searches needs.
@@ -109,6 +113,7 @@ impl Default for Settings {
             method: Method::Portfolio,
             shrink_steps: 10,
             initial_step: 0.25,
+            space_filling_share: 0.5,
             shrink: true,
         }
     }
@@ -133,6 +138,11 @@ impl Settings {
     /// Sets [`Settings::method`].
     pub fn with_method(mut self, method: Method) -> Self {
         self.method = method;
+        self
+    }
+    /// Sets [`Settings::space_filling_share`], clamped to `[0, 1]`.
+    pub fn with_space_filling_share(mut self, share: f64) -> Self {
+        self.space_filling_share = share.clamp(0.0, 1.0);
         self
     }
     /// Sets [`Settings::shrink`].
@@ -353,7 +363,8 @@ pub fn falsify(
     };
     match settings.method {
         Method::Portfolio => {
-            search.space_filling(&mut log, settings.budget / 4);
+            let start = (settings.budget as f64 * settings.space_filling_share) as usize;
+            search.space_filling(&mut log, start);
             let best = log.best_point().unwrap_or_else(|| space.nominal());
             search.cma_es(&mut log, best);
         }
@@ -756,5 +767,26 @@ fn numeric(p: &crate::world::distribution::Parameter, q: f64) -> Option<f64> {
     match p.distribution {
         crate::world::distribution::Distribution::Choice(_) => None,
         _ => p.distribution.quantile(q).as_float(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn halton_bases_are_the_primes_and_their_radical_inverses_mirror_the_digits() {
+        assert_eq!(primes(6), [2, 3, 5, 7, 11, 13]);
+        let base2: Vec<f64> = (1..=4).map(|i| radical_inverse(i, 2)).collect();
+        assert_eq!(base2, [0.5, 0.25, 0.75, 0.125]);
+        assert!((radical_inverse(5, 3) - 7.0 / 9.0).abs() < 1e-15); // 12 in base 3
+    }
+
+    #[test]
+    fn fold_reflects_into_the_open_box() {
+        let u = fold(&[-0.25, 1.25, 2.5, 0.5]);
+        assert_eq!(u, [0.25, 0.75, 0.5, 0.5]);
+        let edge = fold(&[0.0, 1.0]);
+        assert!(edge[0] > 0.0 && edge[1] < 1.0);
     }
 }

@@ -68,7 +68,7 @@ fn example_05_finds_shrinks_and_reruns_a_failure() {
     let out = run_example("05_hunt_a_failure", &[world]);
     let lines: Vec<&str> = out.lines().collect();
     assert!(
-        lines[0].starts_with("failure at run 22; off nominal: ["),
+        lines[0].starts_with("failure at run 20; off nominal: ["),
         "{out}"
     );
     assert!(lines[0].contains("\"start.y\""), "{out}");

@@ -101,7 +101,7 @@ fn falsify_writes_a_minimal_world_that_fails_its_recording_and_a_report() {
     ]);
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
     let text = String::from_utf8_lossy(&o.stdout);
-    assert!(text.contains("failure found at run 22"), "{text}");
+    assert!(text.contains("failure found at run 20"), "{text}");
     let minimal = out.join("randomized_s_curve.minimal.toml");
     let rerun = itersteer(&["run", minimal.to_str().unwrap(), "--quiet"]);
     assert_eq!(rerun.status.code(), Some(3));
@@ -110,14 +110,14 @@ fn falsify_writes_a_minimal_world_that_fails_its_recording_and_a_report() {
         &std::fs::read(out.join("randomized_s_curve.falsify.json")).unwrap(),
     )
     .unwrap();
-    assert_eq!(report["method"], "cma_es");
-    assert_eq!(report["found"], 22);
+    assert_eq!(report["method"], "portfolio");
+    assert_eq!(report["found"], 20);
     let generations = report["best_per_generation"].as_array().unwrap();
-    assert_eq!(generations.len(), 4);
-    assert!(generations[3].as_f64().unwrap() < 0.0);
+    assert_eq!(generations.len(), 3);
+    assert!(generations[2].as_f64().unwrap() < 0.0);
     assert_eq!(report["shrunk"]["before"].as_array().unwrap().len(), 8);
     assert_eq!(report["shrunk"]["after"].as_array().unwrap().len(), 8);
-    assert!(report["evaluations"][22]["margin"].as_f64().unwrap() < 0.0);
+    assert!(report["evaluations"][20]["margin"].as_f64().unwrap() < 0.0);
 }
 
 #[test]
@@ -216,5 +216,63 @@ fn worlds_that_cannot_be_falsified_are_refused() {
         assert_eq!(stderr(&o), message);
         let written = std::fs::read_dir(&out).unwrap().count();
         assert_eq!(written, 0, "{args:?} wrote output");
+    }
+}
+
+#[test]
+fn portfolio_finds_the_region_behind_a_flat_margin_in_10_of_10_searches() {
+    // The benchmark world whose failing region (tyre friction in the bottom
+    // 1.2 % of its range, a_max in its upper part) sits behind a margin of
+    // about 0.09 everywhere else: CMA-ES alone found it in 2 of 20 searches,
+    // uniform random draws find it within 200 runs with probability 74 %
+    // (benches/falsification/README.md).
+    let world = World::load("benches/falsification/flat_margin.toml").unwrap();
+    for seed in 1..=10u64 {
+        let settings = Settings::default()
+            .with_budget(200)
+            .with_seed(seed)
+            .with_shrink(false);
+        let f = falsify(&world, &settings, &|_, _| {}).unwrap();
+        assert_eq!(f.method, Method::Portfolio);
+        let found = f.found.unwrap_or_else(|| panic!("seed {seed}: no failure"));
+        // Within the space-filling start: half the budget.
+        assert!(found < 100, "seed {seed}: found at run {found}");
+        assert!(f.evaluations.len() <= 200);
+    }
+}
+
+#[test]
+fn every_method_keeps_its_budget_and_repeats_for_its_seed() {
+    // The two-parameter corner world: cheap runs, and failures for every
+    // method to stop at, or not.
+    let world = World::load("benches/falsification/corner.toml").unwrap();
+    for method in Method::ALL {
+        let settings = Settings::default()
+            .with_budget(37)
+            .with_seed(3)
+            .with_method(method)
+            .with_shrink(false);
+        let a = falsify(&world, &settings, &|_, _| {}).unwrap();
+        let b = falsify(&world, &settings, &|_, _| {}).unwrap();
+        assert!(
+            a.evaluations.len() <= 37,
+            "{method:?}: {}",
+            a.evaluations.len()
+        );
+        assert_eq!(a.found, b.found, "{method:?}");
+        let quantiles = |f: &itersteer::scenario::falsify::Falsification| -> Vec<Vec<u64>> {
+            f.evaluations
+                .iter()
+                .map(|e| e.parameters.iter().map(|p| p.quantile.to_bits()).collect())
+                .collect()
+        };
+        assert_eq!(quantiles(&a), quantiles(&b), "{method:?}");
+        // Every draw inside the box.
+        for e in &a.evaluations {
+            assert!(e
+                .parameters
+                .iter()
+                .all(|p| p.quantile > 0.0 && p.quantile < 1.0));
+        }
     }
 }
