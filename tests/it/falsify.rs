@@ -46,6 +46,7 @@ fn falsify_finds_a_failure_within_200_runs_in_9_of_10_searches() {
         .collect();
     let hits = found.iter().flatten().count();
     assert!(hits >= 9, "{found:?}");
+    eprintln!("the first failing run of each search: {found:?}");
 }
 
 #[test]
