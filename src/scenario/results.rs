@@ -112,13 +112,16 @@ impl SweepResults {
 
     /// The report as pretty JSON, with the failure rates after the runs.
     pub fn to_json(&self) -> String {
-        let mut json = serde_json::to_value(self).unwrap_or_default();
-        if let Some(top) = json.as_object_mut() {
-            top.insert(
-                "rates".into(),
-                serde_json::to_value(self.rates()).unwrap_or_default(),
-            );
+        #[derive(Serialize)]
+        struct WithRates<'a> {
+            #[serde(flatten)]
+            results: &'a SweepResults,
+            rates: Vec<FailureRate>,
         }
+        let json = WithRates {
+            results: self,
+            rates: self.rates(),
+        };
         serde_json::to_string_pretty(&json).unwrap_or_default() + "\n"
     }
 

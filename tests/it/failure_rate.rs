@@ -40,25 +40,27 @@ fn expected_line(r: &SweepResults, rate: &str, judgment: &str) -> String {
     )
 }
 
+/// A sweep of seeds 1–100 of [`WORLD`] into `out`, with the declared
+/// rates `rates` as `--set` values.
+fn sweep(out: &Path, rates: &str, more: &[&str]) -> std::process::Output {
+    let set = format!("criteria.max_failure_rate={rates}");
+    let mut args = vec![
+        "sweep", WORLD, "--seeds", "1..100", "--quiet", "--record", "none",
+    ];
+    args.extend(["--set", &set, "--out", out.to_str().unwrap()]);
+    args.extend(more);
+    itersteer(&args)
+}
+
 #[test]
 fn sweep_judges_a_declared_failure_rate_below_within_and_above_its_interval() {
     let out = fresh_dir("failure_rate_three");
     let junit = out.join("junit.xml");
-    let o = itersteer(&[
-        "sweep",
-        WORLD,
-        "--seeds",
-        "1..100",
-        "--quiet",
-        "--record",
-        "none",
-        "--set",
-        "criteria.max_failure_rate=0.001,0.05,0.5",
-        "--out",
-        out.to_str().unwrap(),
-        "--junit",
-        junit.to_str().unwrap(),
-    ]);
+    let o = sweep(
+        &out,
+        "0.001,0.05,0.5",
+        &["--junit", junit.to_str().unwrap()],
+    );
     let stdout = String::from_utf8_lossy(&o.stdout);
     // Only the rate wholly above its bound fails the sweep.
     assert_eq!(o.status.code(), Some(3), "{stdout}");
@@ -113,19 +115,7 @@ fn sweep_judges_a_declared_failure_rate_below_within_and_above_its_interval() {
 #[test]
 fn sweep_passes_with_a_warning_when_its_seeds_cannot_tell_the_rate_from_its_bound() {
     let out = fresh_dir("failure_rate_straddle");
-    let o = itersteer(&[
-        "sweep",
-        WORLD,
-        "--seeds",
-        "1..100",
-        "--quiet",
-        "--record",
-        "none",
-        "--set",
-        "criteria.max_failure_rate=0.05",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = sweep(&out, "0.05", &[]);
     assert_eq!(
         o.status.code(),
         Some(0),
