@@ -223,13 +223,13 @@ fn gate(base: &(String, SweepResults), report: &SweepResults, out: &std::path::P
 
 /// A `warning:` on stderr for each declared failure rate that the runs
 /// cannot tell from its bound.
-fn rate_warnings(report: &SweepResults) {
+pub(super) fn rate_warnings(report: &SweepResults) {
     use itersteer::scenario::rate::RateVerdict;
     for r in report.rates() {
         if r.verdict == Some(RateVerdict::TooFewSeeds) {
             eprintln!(
                 "warning: {}: too few seeds to tell whether its failure rate is within {:.2} %; more seeds narrow the interval",
-                r.world,
+                r.label(),
                 100.0 * r.declared.unwrap_or_default()
             );
         }
@@ -355,5 +355,6 @@ pub fn merge(args: MergeArgs) -> Result<u8> {
     };
     write_reports(&merged, &outputs)?;
     super::print_out(&merged.table());
+    rate_warnings(&merged);
     Ok(if merged.ok() { 0 } else { 3 })
 }

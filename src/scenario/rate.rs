@@ -87,12 +87,8 @@ impl FailureRate {
     pub fn line(&self) -> String {
         let pct = |x: f64| format!("{:.2} %", 100.0 * x);
         let mut line = format!(
-            "{}{}: {} of {} runs failed: {}, exact {:.0} % interval [{}, {}]",
-            self.world,
-            self.overrides
-                .iter()
-                .map(|o| format!(" {o}"))
-                .collect::<String>(),
+            "{}: {} of {} runs failed: {}, exact {:.0} % interval [{}, {}]",
+            self.label(),
             self.failed,
             self.runs,
             pct(self.estimate),
@@ -100,34 +96,60 @@ impl FailureRate {
             pct(self.interval[0]),
             pct(self.interval[1]),
         );
-        if let (Some(rate), Some(verdict)) = (self.declared, self.verdict) {
-            line.push_str(&format!("; declared at most {}: {verdict}", pct(rate)));
+        match (self.declared, self.verdict) {
+            (Some(rate), Some(verdict)) => {
+                line.push_str(&format!("; declared at most {}: {verdict}", pct(rate)));
+            }
+            (Some(rate), None) => line.push_str(&format!(
+                "; declared at most {}: judged once the shards are merged",
+                pct(rate)
+            )),
+            _ => {}
         }
         line
+    }
+
+    /// The world's name and its `--set` overrides.
+    pub fn label(&self) -> String {
+        std::iter::once(self.world.as_str())
+            .chain(self.overrides.iter().map(String::as_str))
+            .collect::<Vec<_>>()
+            .join(" ")
     }
 }
 
 /// Whether a case's world is judged by its rate rather than by each run.
+/// Only a run that finished is judged by the rate: an error (a run that
+/// could not be made or broke) and an interrupted run are still judged
+/// each by itself.
 pub fn judged_by_rate(c: &CaseResult) -> bool {
-    c.max_failure_rate.is_some() && c.seeded == Some(true)
+    c.max_failure_rate.is_some() && counted(c)
 }
 
-/// The failure rate of every seeded world (and variant) among `cases`, in
-/// the order of their names.
-pub fn failure_rates(cases: &[CaseResult]) -> Vec<FailureRate> {
+/// Whether a run counts toward its world's rate: its seed matters and it
+/// finished, as a pass or a failure of the world's criteria.
+fn counted(c: &CaseResult) -> bool {
+    c.seeded == Some(true)
+        && c.error.is_none()
+        && !matches!(c.verdict, Verdict::Interrupted | Verdict::Error)
+}
+
+/// The failure rate of every seeded world file (and variant) among
+/// `cases`, in the order of their files. `judged` false (a part of a
+/// sweep, such as one shard) leaves every verdict out: a rate is judged
+/// on the whole sweep, once its shards are merged.
+pub fn failure_rates(cases: &[CaseResult], judged: bool) -> Vec<FailureRate> {
     let mut groups: BTreeMap<(&str, &[String]), Vec<&CaseResult>> = BTreeMap::new();
-    for c in cases
-        .iter()
-        .filter(|c| c.seeded == Some(true) && c.verdict != Verdict::Interrupted)
-    {
+    for c in cases.iter().filter(|c| counted(c)) {
         groups
-            .entry((c.world.as_str(), c.case.overrides.as_slice()))
+            .entry((c.case.world_file.as_str(), c.case.overrides.as_slice()))
             .or_default()
             .push(c);
     }
     groups
-        .into_iter()
-        .map(|((world, overrides), cases)| {
+        .into_values()
+        .map(|cases| {
+            let (world, overrides) = (&cases[0].world, &cases[0].case.overrides);
             let runs = cases.len() as u64;
             let failed = cases.iter().filter(|c| !c.ok).count() as u64;
             let (lower, upper) = crate::stats::clopper_pearson(failed, runs, 1.0 - CONFIDENCE);
@@ -140,7 +162,9 @@ pub fn failure_rates(cases: &[CaseResult]) -> Vec<FailureRate> {
                 estimate: failed as f64 / runs as f64,
                 interval: [lower, upper],
                 declared,
-                verdict: declared.map(|rate| RateVerdict::of((lower, upper), rate)),
+                verdict: declared
+                    .filter(|_| judged)
+                    .map(|rate| RateVerdict::of((lower, upper), rate)),
             }
         })
         .collect()

@@ -105,9 +105,10 @@ impl SweepResults {
         self.rates().iter().filter(|r| above(r)).count()
     }
 
-    /// The failure rate of every seeded world and variant.
+    /// The failure rate of every seeded world and variant, judged when
+    /// these results hold the whole sweep (not one shard of it).
     pub fn rates(&self) -> Vec<FailureRate> {
-        failure_rates(&self.cases)
+        failure_rates(&self.cases, self.cases.len() == self.total_cases)
     }
 
     /// The report as pretty JSON, with the failure rates after the runs.
@@ -409,8 +410,7 @@ fn write_rates(w: &mut Writer<Vec<u8>>, rates: &[FailureRate], failures: usize) 
     for r in rates {
         let mut case = BytesStart::new("testcase");
         case.push_attribute(("classname", "itersteer.failure_rate"));
-        let name = std::iter::once(r.world.clone()).chain(r.overrides.iter().cloned());
-        case.push_attribute(("name", name.collect::<Vec<_>>().join(" ").as_str()));
+        case.push_attribute(("name", r.label().as_str()));
         let _ = w.write_event(Event::Start(case));
         if r.verdict.is_some_and(|v| !v.passes()) {
             let mut f = BytesStart::new("failure");

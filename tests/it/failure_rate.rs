@@ -98,7 +98,7 @@ fn sweep_judges_a_declared_failure_rate_below_within_and_above_its_interval() {
         .collect();
     assert_eq!(verdicts, ["above", "too_few_seeds", "below"]);
     assert_eq!(
-        serde_json::to_value(failure_rates(&r.cases)).unwrap(),
+        serde_json::to_value(failure_rates(&r.cases, true)).unwrap(),
         json["rates"]
     );
     let xml = std::fs::read_to_string(&junit).unwrap();
@@ -124,7 +124,7 @@ fn sweep_passes_with_a_warning_when_its_seeds_cannot_tell_the_rate_from_its_boun
     );
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(
-        stderr.starts_with("warning: bench-corner: too few seeds to tell whether its failure rate is within 5.00 %; more seeds narrow the interval\n"),
+        stderr.starts_with("warning: bench-corner criteria.max_failure_rate=0.05: too few seeds to tell whether its failure rate is within 5.00 %; more seeds narrow the interval\n"),
         "{stderr}"
     );
     let r = results(&out);
@@ -133,6 +133,54 @@ fn sweep_passes_with_a_warning_when_its_seeds_cannot_tell_the_rate_from_its_boun
         "the corner fails some of its draws"
     );
     assert!(r.ok());
+    // A run that broke, or was interrupted, is judged by itself, not
+    // absorbed into the rate.
+    let mut broken = r.clone();
+    let passed = broken.cases.iter().position(|c| c.ok).unwrap();
+    broken.cases[passed].verdict = itersteer::world::Verdict::Error;
+    broken.cases[passed].error = Some("the draw is no world".into());
+    broken.cases[passed].ok = false;
+    let other = broken.cases.iter().rposition(|c| c.ok).unwrap();
+    broken.cases[other].verdict = itersteer::world::Verdict::Interrupted;
+    broken.cases[other].ok = false;
+    assert_eq!(broken.missed(), 2);
+    assert!(!broken.ok());
+    assert_eq!(broken.rates()[0].runs, r.rates()[0].runs - 2);
+    assert_eq!(broken.rates()[0].failed, r.rates()[0].failed);
+}
+
+#[test]
+fn shards_leave_the_rate_to_their_merge() {
+    // Each shard holds a part of the seeds: judging each would be one test
+    // per shard at 95 %. Only the merged whole is judged.
+    let base = fresh_dir("failure_rate_shards");
+    let mut dirs = Vec::new();
+    for k in 1..=2 {
+        let out = base.join(format!("shard{k}"));
+        let shard = format!("{k}/2");
+        let o = sweep(&out, "0.001", &["--shard", &shard]);
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        assert_eq!(o.status.code(), Some(0), "{stdout}");
+        assert!(
+            stdout.contains("; declared at most 0.10 %: judged once the shards are merged\n"),
+            "{stdout}"
+        );
+        dirs.push(out);
+    }
+    let o = itersteer(&[
+        "merge",
+        dirs[0].to_str().unwrap(),
+        dirs[1].to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(3), "{stdout}");
+    let whole = sweep(&base.join("whole"), "0.001", &[]);
+    let expected = expected_line(&results(&base.join("whole")), "0.001", "above it (fails)");
+    assert!(
+        stdout.lines().any(|l| l == expected),
+        "{expected}\nnot in\n{stdout}"
+    );
+    assert_eq!(whole.status.code(), Some(3));
 }
 
 #[test]

@@ -149,7 +149,7 @@ fn randomized_worlds_keep_their_criteria_over_fifty_drawn_worlds() {
     assert_eq!(masses.len(), 150);
     // randomized_s_curve declares its measured failure rate, 1.1 %: none of
     // fifty draws failing is an interval [0, 7.1 %] that holds it.
-    let rates = itersteer::scenario::rate::failure_rates(&results);
+    let rates = itersteer::scenario::rate::failure_rates(&results, true);
     let s_curve = rates
         .iter()
         .find(|r| r.world == "randomized-s-curve")
