@@ -426,10 +426,19 @@ pub fn wilson(k: u64, n: u64, alpha: f64) -> (f64, f64) {
 /// proportion (Wilson's is so only on average), which a failure
 /// probability stated as a bound needs. `k` above `n` counts as `n`.
 pub fn clopper_pearson(k: u64, n: u64, alpha: f64) -> (f64, f64) {
-    if n == 0 {
+    clopper_pearson_effective(k.min(n) as f64, n as f64, alpha)
+}
+
+/// [`clopper_pearson`] of real counts: `k` failures in `n` trials where
+/// both are effective counts, as for an importance-sampling estimate (the
+/// Monte Carlo sample with its mean and variance, see
+/// [`crate::scenario::risk`]). For whole counts it is the exact interval;
+/// `(0, 1)` for `n ≤ 0`; `k` is clamped to `[0, n]`.
+pub fn clopper_pearson_effective(k: f64, n: f64, alpha: f64) -> (f64, f64) {
+    if n <= 0.0 || n.is_nan() {
         return (0.0, 1.0);
     }
-    let (k, n) = (k.min(n) as f64, n as f64);
+    let k = k.clamp(0.0, n);
     let lo = match k {
         0.0 => 0.0,
         _ => inv_beta_reg(k, n - k + 1.0, alpha / 2.0),

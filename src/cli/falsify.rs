@@ -9,6 +9,7 @@ use clap::{Args, ValueEnum};
 use itersteer::record::atomic::write_atomically;
 use itersteer::record::RecordSettings;
 use itersteer::scenario::falsify::{self, Falsification, Method, Settings};
+use itersteer::scenario::search_page;
 use itersteer::scenario::{run_to_file, NullRecorder, RunOptions};
 use itersteer::world::{Check, Override, SampledValue, World};
 
@@ -42,6 +43,11 @@ pub struct FalsifyArgs {
     /// or uniform random draws as a baseline.
     #[arg(long, value_enum, default_value_t = MethodArg::Portfolio)]
     method: MethodArg,
+    /// Draw the search's runs pairwise, coloured by margin, failures marked,
+    /// the shrunk failure highlighted, and the margin per generation, as a
+    /// self-contained HTML page.
+    #[arg(long, value_name = "FILE.html")]
+    html: Option<PathBuf>,
     /// Override one field of the world (repeatable).
     #[arg(long = "set", value_name = "FIELD=VALUE")]
     set: Vec<Override>,
@@ -99,6 +105,10 @@ pub fn run(args: FalsifyArgs) -> Result<u8> {
         &report,
         (serde_json::to_string_pretty(&found)? + "\n").as_bytes(),
     )?;
+    if let Some(path) = &args.html {
+        let picture = search_page::Picture::of_falsification(&world.file, &found);
+        write_atomically(path, search_page::page(&picture).as_bytes())?;
+    }
     super::print_out(&summary_text(
         &world.file,
         &found,

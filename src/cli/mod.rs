@@ -9,6 +9,7 @@ mod falsify;
 mod inspect;
 mod plan;
 mod report;
+mod risk;
 mod run;
 mod sweep;
 
@@ -56,6 +57,9 @@ enum Command {
     /// Search a world's distributions for the parameters that break it,
     /// and shrink the failure to a minimal world (exit 3 when found).
     Falsify(falsify::FalsifyArgs),
+    /// Estimate the probability that a randomized world's run fails, with
+    /// a 95 % interval (exit 3 with `--max P` when it is not below P).
+    Risk(risk::RiskArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -71,6 +75,7 @@ pub fn main() -> ExitCode {
         Command::Diff(args) => diff::run(args),
         Command::Compare(args) => compare::run(args),
         Command::Falsify(args) => falsify::run(args),
+        Command::Risk(args) => risk::run(args),
     };
     match result {
         Ok(code) => ExitCode::from(code),

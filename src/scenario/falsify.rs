@@ -243,15 +243,38 @@ pub enum FalsifyError {
 }
 
 /// The objective: runs a world and reads its margin.
-struct Objective<'a> {
-    space: &'a Arc<Space>,
+pub(super) struct Objective<'a> {
+    pub(super) space: &'a Arc<Space>,
     check: Option<Check>,
     /// Each deciding check's margin in the nominal world, when positive:
     /// what the search divides that check's margin by.
     nominal: Vec<(Check, f64)>,
 }
 
-impl Objective<'_> {
+impl<'a> Objective<'a> {
+    /// The objective of `space`'s runs: `check`'s margin, or the smallest;
+    /// [`nominal_run`] then fills in the nominal margins.
+    pub(super) fn new(space: &'a Arc<Space>, check: Option<Check>) -> Self {
+        Objective {
+            space,
+            check,
+            nominal: Vec::new(),
+        }
+    }
+
+    /// Runs the nominal world and keeps each deciding check's positive
+    /// margin there as the scale [`Objective::objective`] divides by.
+    pub(super) fn calibrate(&mut self) -> Result<RunSummary, WorldError> {
+        let summary = self.summary_at(&self.space.nominal(), "at nominal")?;
+        self.nominal = summary
+            .checks
+            .iter()
+            .filter(|c| c.margin.is_finite() && c.margin > 0.0)
+            .map(|c| (c.name, c.margin))
+            .collect();
+        Ok(summary)
+    }
+
     /// The run's margin: the named check's, or the smallest; negative
     /// exactly when the run fails.
     fn margin(&self, summary: &RunSummary) -> f64 {
@@ -270,7 +293,7 @@ impl Objective<'_> {
     /// The scaling keeps a check that rides its bound everywhere (the jerk
     /// limit, which a time-optimal plan rides) from hiding the check that
     /// moves; its sign, and so the failures, are the margin's.
-    fn objective(&self, summary: &RunSummary) -> f64 {
+    pub(super) fn objective(&self, summary: &RunSummary) -> f64 {
         if self.check.is_some() {
             return self.margin(summary);
         }
@@ -348,11 +371,7 @@ pub fn falsify(
     progress: &(dyn Fn(usize, f64) + Sync),
 ) -> Result<Falsification, FalsifyError> {
     let space = space_of(world)?;
-    let mut objective = Objective {
-        space: &space,
-        check: settings.check,
-        nominal: Vec::new(),
-    };
+    let mut objective = Objective::new(&space, settings.check);
     let mut log = Log::default();
     let nominal = nominal_run(world, &mut objective, &space)?;
     log.generation(vec![nominal]);
@@ -409,7 +428,7 @@ fn nominal_run(
     space: &Space,
 ) -> Result<Evaluation, FalsifyError> {
     let u = space.nominal();
-    let summary = objective.summary_at(&u, "at nominal")?;
+    let summary = objective.calibrate()?;
     if let Some(check) = objective.check {
         if !summary.checks.iter().any(|c| c.name == check) {
             return Err(FalsifyError::UnknownCheck {
@@ -418,12 +437,6 @@ fn nominal_run(
             });
         }
     }
-    objective.nominal = summary
-        .checks
-        .iter()
-        .filter(|c| c.margin.is_finite() && c.margin > 0.0)
-        .map(|c| (c.name, c.margin))
-        .collect();
     Ok(objective.scored(&u, Ok(summary)))
 }
 
@@ -673,7 +686,7 @@ fn normal(rng: &mut ChaCha8Rng) -> f64 {
 }
 
 /// The first `n` primes: the Halton sequence's bases.
-fn primes(n: usize) -> Vec<u64> {
+pub(super) fn primes(n: usize) -> Vec<u64> {
     let mut found: Vec<u64> = Vec::with_capacity(n);
     let mut candidate = 2u64;
     while found.len() < n {
@@ -691,7 +704,7 @@ fn primes(n: usize) -> Vec<u64> {
 
 /// The van der Corput radical inverse of `i` in `base`: its digits
 /// mirrored about the point.
-fn radical_inverse(mut i: u64, base: u64) -> f64 {
+pub(super) fn radical_inverse(mut i: u64, base: u64) -> f64 {
     let (mut inverse, mut scale) = (0.0, 1.0 / base as f64);
     while i > 0 {
         inverse += (i % base) as f64 * scale;

@@ -45,6 +45,8 @@ mod judge;
 pub mod rate;
 pub mod recording;
 pub mod results;
+pub mod risk;
+pub mod search_page;
 pub mod store;
 mod summary;
 pub mod sweep;

@@ -45,6 +45,7 @@ mod replanning;
 mod report;
 mod rerun_viewer;
 mod rest_to_rest_oracle;
+mod risk;
 mod road_plans;
 mod ros2_bags;
 mod runs_table;

@@ -268,3 +268,38 @@ fn hodges_lehmann_intervals_invert_scipys_tests() {
         assert_inverts(answer["p"].as_array().unwrap(), &format!("problem {i}"));
     }
 }
+
+#[test]
+fn risk_interval_equals_scipys_beta_interval_of_the_effective_counts() {
+    // Importance-sampling samples `1[fail] / q`: plain 0/1 draws, weighted
+    // draws of a proposal that concentrates, and none failing.
+    let plain: Vec<f64> = (0..200)
+        .map(|i| if i % 40 == 3 { 1.0 } else { 0.0 })
+        .collect();
+    let weighted: Vec<f64> = (0..500)
+        .map(|i| match i % 7 {
+            0 => 0.02 + 0.001 * (i % 13) as f64,
+            3 if i % 5 == 0 => 4.5,
+            _ => 0.0,
+        })
+        .collect();
+    let none = vec![0.0; 300];
+    let cases = [(plain, 0.05, 1.0), (weighted, 0.05, 0.1), (none, 0.05, 0.1)];
+    let problems: Vec<Value> = cases
+        .iter()
+        .map(|(y, alpha, defensive)| {
+            json!({"kind": "weighted", "y": y, "alpha": alpha, "defensive": defensive})
+        })
+        .collect();
+    for ((y, alpha, defensive), a) in cases.iter().zip(scipy(&problems)) {
+        let (mean, [lo, hi], n_eff) =
+            itersteer::scenario::risk::weighted_interval(y, 1.0 - alpha, *defensive);
+        assert!(close(mean, a["mean"].as_f64().unwrap()), "mean {mean}: {a}");
+        assert!(close(lo, a["lo"].as_f64().unwrap()), "lo {lo}: {a}");
+        assert!(close(hi, a["hi"].as_f64().unwrap()), "hi {hi}: {a}");
+        assert!(
+            close(n_eff, a["n_eff"].as_f64().unwrap()),
+            "n_eff {n_eff}: {a}"
+        );
+    }
+}

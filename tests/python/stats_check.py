@@ -9,6 +9,9 @@ Each problem is {"kind": ..., ...}:
 - "wilson": k, n, alpha -> {"lo", "hi"} of binomtest(k, n).proportion_ci
 - "exact": k, n, alpha -> {"lo", "hi"} of the same, method="exact"
   (Clopper-Pearson)
+- "weighted": y, alpha, defensive -> {"mean", "lo", "hi", "n_eff"}: an
+  importance-sampling mean of y with the beta (Clopper-Pearson) interval
+  of its effective counts, computed here with numpy and scipy.stats.beta
 - "wilcoxon_at": d, thetas -> {"p": [...]}, wilcoxon(d - theta) per theta
 - "mannwhitneyu_at": x, y, thetas -> {"p": [...]}, mannwhitneyu(y - theta, x)
 - "holm": p -> {"p": [...]}, Holm's adjustment computed here
@@ -18,6 +21,21 @@ import sys
 
 import numpy as np
 from scipy import stats
+
+
+def weighted(y, alpha, defensive):
+    n = len(y)
+    mean = float(y.mean())
+    if mean == 0.0:
+        upper = stats.beta.ppf(1 - alpha / 2, 1, n) / defensive
+        return {"mean": 0.0, "lo": 0.0, "hi": float(min(upper, 1.0)), "n_eff": 0.0}
+    var = float(y.var(ddof=1)) / n
+    p = min(mean, 1.0)
+    n_eff = p * (1 - p) / var if var > 0 else float(n)
+    k = p * n_eff
+    lo = 0.0 if k == 0 else float(stats.beta.ppf(alpha / 2, k, n_eff - k + 1))
+    hi = 1.0 if k == n_eff else float(stats.beta.ppf(1 - alpha / 2, k + 1, n_eff - k))
+    return {"mean": mean, "lo": lo, "hi": hi, "n_eff": n_eff}
 
 
 def holm(p):
@@ -52,6 +70,8 @@ def answer(q):
         ci = stats.binomtest(q["k"], q["n"]).proportion_ci(
             confidence_level=1 - q["alpha"], method="exact")
         return {"lo": float(ci.low), "hi": float(ci.high)}
+    if kind == "weighted":
+        return weighted(np.asarray(q["y"], dtype=float), q["alpha"], q["defensive"])
     if kind == "wilcoxon_at":
         d = np.asarray(q["d"])
         return {"p": [float(stats.wilcoxon(d - t).pvalue) for t in q["thetas"]]}
