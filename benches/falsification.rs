@@ -49,8 +49,11 @@ fn main() {
         if !only.is_empty() && !only.iter().any(|o| o == name) {
             continue;
         }
-        let world = World::load(format!("benches/falsification/{name}.toml"))
-            .expect("a shipped benchmark world");
+        let world = World::load(format!(
+            "{}/falsification/{name}.toml",
+            env!("CARGO_MANIFEST_DIR")
+        ))
+        .expect("a shipped benchmark world");
         let p = failing as f64 / REFERENCE_SEEDS as f64;
         let computed = 1.0 - (1.0 - p).powi(BUDGET as i32);
         for method in Method::ALL {

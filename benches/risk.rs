@@ -40,8 +40,11 @@ fn main() {
         if !only.is_empty() && !only.iter().any(|o| o == name) {
             continue;
         }
-        let world = World::load(format!("benches/falsification/{name}.toml"))
-            .expect("a shipped benchmark world");
+        let world = World::load(format!(
+            "{}/falsification/{name}.toml",
+            env!("CARGO_MANIFEST_DIR")
+        ))
+        .expect("a shipped benchmark world");
         let p = failing as f64 / swept as f64;
         let started = Instant::now();
         let estimates: Vec<_> = (1..=seeds)
