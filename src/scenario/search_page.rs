@@ -314,8 +314,8 @@ fn panel(p: &Picture, x: usize, y: Option<usize>, scale: f64) -> String {
     }
     svg += "</svg>";
     let caption = match y {
-        Some(k) => format!("{} → , {} ↑ (quantiles)", p.fields[x], p.fields[k]),
-        None => format!("{} → (quantile), margin ↑", p.fields[x]),
+        Some(k) => format!("across: {}; up: {} (quantiles)", p.fields[x], p.fields[k]),
+        None => format!("across: {} (quantile); up: margin", p.fields[x]),
     };
     format!(
         "<figure>{svg}<figcaption>{}</figcaption></figure>\n",

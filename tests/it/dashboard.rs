@@ -168,3 +168,116 @@ fn dashboard_is_self_contained_and_renders_both_sides_in_headless_chromium() {
     let (base, new) = (near([0x3b, 0x6f, 0xb6]), near([0xd9, 0x48, 0x2b]));
     assert!(base > 1000 && new > 1000, "base {base} px, new {new} px");
 }
+
+/// Pixels of `shot` within 24 of `rgb` in each channel.
+fn pixels_near(shot: &Path, rgb: [u8; 3]) -> usize {
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(shot).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut pixels = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut pixels).unwrap();
+    let channels = info.color_type.samples();
+    pixels
+        .chunks(channels)
+        .filter(|px| (0..3).all(|i| px[i].abs_diff(rgb[i]) <= 24))
+        .count()
+}
+
+#[test]
+fn search_pages_draw_every_run_and_mark_the_failures_in_headless_chromium() {
+    let dir = fresh_dir("search_pages");
+    let (falsify_page, risk_page) = (dir.join("falsify.html"), dir.join("risk.html"));
+    // The flat-margin world's corner is found at once; a short estimate of
+    // the corner world fails often enough to mark.
+    let world = "benches/falsification/flat_margin.toml";
+    let f = itersteer(&[
+        "falsify",
+        world,
+        "--seed",
+        "1",
+        "--quiet",
+        "--out",
+        p(&dir),
+        "--html",
+        p(&falsify_page),
+    ]);
+    assert_eq!(
+        f.status.code(),
+        Some(3),
+        "{}",
+        String::from_utf8_lossy(&f.stderr)
+    );
+    let r = itersteer(&[
+        "risk",
+        "benches/falsification/corner.toml",
+        "--budget",
+        "200",
+        "--quiet",
+        "--json",
+        p(&dir.join("risk.json")),
+        "--html",
+        p(&risk_page),
+    ]);
+    assert_eq!(
+        r.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    let report: Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("flat_margin.falsify.json")).unwrap(),
+    )
+    .unwrap();
+    let estimate: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("risk.json")).unwrap()).unwrap();
+    let pages = [
+        (
+            &falsify_page,
+            report["evaluations"].as_array().unwrap().clone(),
+            "margin",
+            10,
+        ),
+        (
+            &risk_page,
+            estimate["draws"].as_array().unwrap().clone(),
+            "failed",
+            1,
+        ),
+    ];
+    for (page, runs, key, panels) in pages {
+        let html = std::fs::read_to_string(page).unwrap();
+        for external in ["<script", "<link", "src=", "url(", "@import", "@font-face"] {
+            assert!(!html.contains(external), "{external}");
+        }
+        let uri = format!("file://{}", page.display());
+        let dom = chromium(&dir.join("profile-dom"), &["--dump-dom", &uri]);
+        let dom = String::from_utf8(dom.stdout).unwrap();
+        let figures = dom.matches("<figcaption>").count();
+        assert_eq!(figures, panels, "{}", page.display());
+        // Each panel draws every run: a circle per passing run, a cross per
+        // failing one (and the shrunk failure's ring on falsify's).
+        let failing = runs
+            .iter()
+            .filter(|e| match key {
+                "margin" => e["margin"].as_f64().is_some_and(|m| m < 0.0),
+                _ => e["failed"] == true,
+            })
+            .count();
+        assert!(failing > 0);
+        let crosses = dom
+            .matches("stroke=\"#d62728\" stroke-width=\"1.5\"")
+            .count();
+        assert_eq!(crosses, failing * panels, "{}", page.display());
+        let shot = dir.join("search.png");
+        let arg = format!("--screenshot={}", shot.display());
+        let o = chromium(
+            &dir.join("profile-shot"),
+            &["--window-size=1200,1600", &arg, &uri],
+        );
+        assert!(shot.exists(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(
+            pixels_near(&shot, [0xd6, 0x27, 0x28]) > 50,
+            "failures drawn"
+        );
+        std::fs::remove_file(&shot).unwrap();
+    }
+}

@@ -21,10 +21,10 @@ fn stderr(o: &std::process::Output) -> String {
 #[test]
 fn importance_sampling_covers_the_corner_with_fewer_runs_than_monte_carlo_needs() {
     let world = World::load(CORNER).unwrap();
-    let r = risk(&world, &Settings::default().with_budget(1000), &|_, _| {}).unwrap();
+    let r = risk(&world, &Settings::default().with_budget(600), &|_, _| {}).unwrap();
     assert_eq!(r.method, Method::ImportanceSampling);
-    assert_eq!(r.runs, 1000);
-    assert_eq!(r.exploration_runs, 500);
+    assert_eq!(r.runs, 600);
+    assert_eq!(r.exploration_runs, 300);
     let [lo, hi] = r.interval;
     assert!(
         lo <= CORNER_FRACTION && CORNER_FRACTION <= hi,
@@ -36,7 +36,7 @@ fn importance_sampling_covers_the_corner_with_fewer_runs_than_monte_carlo_needs(
     let estimation = r.draws.iter().filter(|d| d.phase == Phase::Estimation);
     let failing = estimation.filter(|d| d.failed).count();
     assert_eq!(failing, r.failing_runs);
-    assert!(failing as f64 > 5.0 * CORNER_FRACTION * 500.0, "{failing}");
+    assert!(failing as f64 > 5.0 * CORNER_FRACTION * 300.0, "{failing}");
     // ... and its estimate is worth more Monte Carlo runs than it spent.
     assert!(
         r.monte_carlo_runs > 2.0 * r.runs as f64,
