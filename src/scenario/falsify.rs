@@ -346,21 +346,35 @@ impl<'a> Objective<'a> {
     }
 }
 
+/// Why a world's distributions cannot be searched (`falsify`) or
+/// estimated over (`risk`); each command words its own error.
+pub(super) enum Unfit {
+    /// The file has no distribution.
+    NoSpace,
+    /// It expects these failures already.
+    ExpectsFailure(String),
+}
+
+/// The space of a world with distributions that expects to pass.
+pub(super) fn space_expecting_pass(world: &World) -> Result<Arc<Space>, Unfit> {
+    let space = world.space.clone().ok_or(Unfit::NoSpace)?;
+    let expected = &world.spec.criteria.expected_failures;
+    match expected.is_empty() {
+        true => Ok(space),
+        false => Err(Unfit::ExpectsFailure(Check::list(expected))),
+    }
+}
+
 /// Checks that `world` can be falsified: it has a space and expects to
 /// pass.
 pub fn space_of(world: &World) -> Result<Arc<Space>, FalsifyError> {
-    let space = world
-        .space
-        .clone()
-        .ok_or_else(|| FalsifyError::NoSpace(world.file.clone()))?;
-    let expected = &world.spec.criteria.expected_failures;
-    if !expected.is_empty() {
-        return Err(FalsifyError::ExpectsFailure {
+    space_expecting_pass(world).map_err(|unfit| match unfit {
+        Unfit::NoSpace => FalsifyError::NoSpace(world.file.clone()),
+        Unfit::ExpectsFailure(expected) => FalsifyError::ExpectsFailure {
             file: world.file.clone(),
-            expected: Check::list(expected),
-        });
-    }
-    Ok(space)
+            expected,
+        },
+    })
 }
 
 /// Searches `world`'s space and shrinks the deepest failure; `progress`

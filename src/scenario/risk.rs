@@ -71,7 +71,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 use statrs::distribution::{Continuous, ContinuousCDF, Normal};
 
-use super::falsify::{primes, radical_inverse, Objective};
+use super::falsify::{primes, radical_inverse, space_expecting_pass, Objective, Unfit};
 use super::{run, NullRecorder, RunOptions, Verdict};
 use crate::world::distribution::{quantile_of_bits, QUANTILE_MAX, QUANTILE_MIN};
 use crate::world::{Check, Space, World, WorldError};
@@ -373,18 +373,13 @@ pub fn risk(
 
 /// The space of a world `risk` can estimate over.
 fn space_of(world: &World) -> Result<Arc<Space>, RiskError> {
-    let space = world
-        .space
-        .clone()
-        .ok_or_else(|| RiskError::NoSpace(world.file.clone()))?;
-    let expected = &world.spec.criteria.expected_failures;
-    if !expected.is_empty() {
-        return Err(RiskError::ExpectsFailure {
+    space_expecting_pass(world).map_err(|unfit| match unfit {
+        Unfit::NoSpace => RiskError::NoSpace(world.file.clone()),
+        Unfit::ExpectsFailure(expected) => RiskError::ExpectsFailure {
             file: world.file.clone(),
-            expected: Check::list(expected),
-        });
-    }
-    Ok(space)
+            expected,
+        },
+    })
 }
 
 /// Draws and runs: the estimate's moving parts.
