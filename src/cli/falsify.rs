@@ -38,9 +38,10 @@ pub struct FalsifyArgs {
     /// Seed of the search's own draws.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// The search: the portfolio (a space-filling start, then CMA-ES from
-    /// its best point), one of its parts alone, the cross-entropy method,
-    /// or uniform random draws as a baseline.
+    /// The search: the portfolio (a space-filling start, local searches
+    /// from its basins, then CMA-ES from the best point), one of its parts
+    /// alone, the cross-entropy method, or uniform random draws as a
+    /// baseline.
     #[arg(long, value_enum, default_value_t = MethodArg::Portfolio)]
     method: MethodArg,
     /// Draw the search's runs pairwise, coloured by margin, failures marked,

@@ -40,8 +40,9 @@ const INVALID_OBJECTIVE: f64 = 1e3;
 #[serde(rename_all = "snake_case")]
 pub enum Method {
     /// The default: half the budget on a space-filling start
-    /// ([`Method::SpaceFilling`]), then CMA-ES with IPOP restarts from
-    /// the best point it found.
+    /// ([`Method::SpaceFilling`]), then short local CMA-ES searches from
+    /// its basins, best first, then CMA-ES with IPOP restarts from the
+    /// best point of all.
     Portfolio,
     /// CMA-ES on the quantiles from the nominal world, with IPOP restarts.
     CmaEs,
@@ -398,6 +399,7 @@ pub fn falsify(
         Method::Portfolio => {
             let start = (settings.budget as f64 * settings.space_filling_share) as usize;
             search.space_filling(&mut log, start);
+            search.basins(&mut log);
             let best = log.best_point().unwrap_or_else(|| space.nominal());
             search.cma_es(&mut log, best);
         }
@@ -492,6 +494,32 @@ impl Log {
         Some(best.parameters.iter().map(|p| p.quantile).collect())
     }
 
+    /// The quantiles of the best valid run farther than `radius` (in the
+    /// largest quantile difference) from every one of `starts`.
+    fn best_point_away_from(&self, starts: &[Vec<f64>], radius: f64) -> Option<Vec<f64>> {
+        let far = |u: &[f64]| {
+            starts.iter().all(|s| {
+                s.iter()
+                    .zip(u)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max)
+                    > radius
+            })
+        };
+        self.evaluations
+            .iter()
+            .filter(|e| e.invalid.is_none())
+            .map(|e| {
+                (
+                    e.objective,
+                    e.parameters.iter().map(|p| p.quantile).collect::<Vec<_>>(),
+                )
+            })
+            .filter(|(_, u)| far(u))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, u)| u)
+    }
+
     fn best_so_far(&self) -> f64 {
         self.best.iter().copied().fold(f64::INFINITY, f64::min)
     }
@@ -572,6 +600,60 @@ impl Search<'_> {
             }
             lambda *= 2;
             start = log.best_point().unwrap_or(start);
+        }
+    }
+
+    /// Local CMA-ES searches from the space-filling start's basins, best
+    /// first: each from the best run not within [`BASIN_RADIUS`] of an
+    /// earlier start, with the step [`BASIN_STEP`], until it converges or
+    /// has not bettered its best for [`BASIN_PATIENCE`] generations. A
+    /// plateau next to its bound (the jerk limit's, say) holds the best
+    /// point of the start but gives a local search nothing to follow, so
+    /// the search moves on to the next basin instead of wandering it.
+    fn basins(&self, log: &mut Log) {
+        let mut starts: Vec<Vec<f64>> = Vec::new();
+        while let Some(start) = log.best_point_away_from(&starts, BASIN_RADIUS) {
+            starts.push(start.clone());
+            let lambda = population(start.len());
+            let runs = Mutex::new(Vec::new());
+            let f = |x: &DVector<f64>| -> f64 {
+                let e = self.objective.evaluate(&fold(x.as_slice()));
+                let value = e.objective;
+                runs.lock().expect("no panic holds it").push(e);
+                value
+            };
+            let seed = self
+                .settings
+                .seed
+                .wrapping_mul(1000)
+                .wrapping_add(500 + starts.len() as u64);
+            let built = CMAESOptions::new(start, BASIN_STEP)
+                .population_size(lambda)
+                .seed(seed)
+                .build(f);
+            let Ok(mut cma) = built else { return };
+            let (mut best, mut stalled) = (f64::INFINITY, 0);
+            while stalled < BASIN_PATIENCE {
+                if log.done(self.settings.budget, lambda) {
+                    return;
+                }
+                let ended = cma.next_parallel();
+                let generation = std::mem::take(&mut *runs.lock().expect("no panic holds it"));
+                let low = generation
+                    .iter()
+                    .map(|e| e.objective)
+                    .fold(f64::INFINITY, f64::min);
+                log.generation(generation);
+                (self.progress)(log.evaluations.len(), log.best_so_far());
+                if low < best {
+                    (best, stalled) = (low, 0);
+                } else {
+                    stalled += 1;
+                }
+                if ended.is_some() {
+                    break;
+                }
+            }
         }
     }
 
@@ -676,6 +758,14 @@ impl Search<'_> {
         }
     }
 }
+
+/// How far, in the largest quantile difference, a local search's start
+/// lies from every earlier one ([`Search::basins`]).
+const BASIN_RADIUS: f64 = 0.1;
+/// A local search's initial step, in quantiles.
+const BASIN_STEP: f64 = 0.05;
+/// Generations without a better run after which a local search moves on.
+const BASIN_PATIENCE: usize = 3;
 
 /// The cross-entropy method's first spread of each quantile.
 const CE_SPREAD: f64 = 0.3;

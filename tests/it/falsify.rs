@@ -243,6 +243,34 @@ fn portfolio_finds_the_region_behind_a_flat_margin_in_10_of_10_searches() {
 }
 
 #[test]
+fn portfolio_finds_the_interior_band_past_its_plateaus_in_9_of_10_searches() {
+    // The benchmark world whose failures lie in one band of push times
+    // (quantiles 0.68-0.72), beside two plateaus where the jerk limit's
+    // margin is lower than anywhere but the band: CMA-ES from the start's
+    // best point wandered a plateau. Uniform random draws find the band
+    // within 200 runs with probability 71 %, 9 or more of 10 searches
+    // with probability 15 % (benches/falsification/README.md).
+    let world = World::load("benches/falsification/band.toml").unwrap();
+    let found: Vec<Option<usize>> = (1..=10u64)
+        .into_par_iter()
+        .map(|seed| {
+            let settings = Settings::default()
+                .with_budget(200)
+                .with_seed(seed)
+                .with_shrink(false);
+            let f = falsify(&world, &settings, &|_, _| {}).unwrap();
+            assert!(f.evaluations.len() <= 200);
+            f.found
+        })
+        .collect();
+    // The local searches come after the space-filling start (half the
+    // budget): a failure found past it was found by them or by CMA-ES.
+    let hits = found.iter().flatten().count();
+    assert!(hits >= 9, "{found:?}");
+    assert!(found.iter().flatten().any(|&i| i >= 100), "{found:?}");
+}
+
+#[test]
 fn every_method_keeps_its_budget_and_repeats_for_its_seed() {
     // The two-parameter corner world: cheap runs, and failures for every
     // method to stop at, or not.
