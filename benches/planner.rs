@@ -136,7 +136,7 @@ fn growth(c: &mut Criterion) {
 fn road(c: &mut Criterion) {
     use itersteer::mtc::{plan_road, tighten};
     use itersteer::steer::controller::ceiling_lead;
-    use itersteer::world::{road, World};
+    use itersteer::world::{cap, World};
     let mut group = c.benchmark_group("road");
     group
         .sample_size(10)
@@ -148,7 +148,7 @@ fn road(c: &mut Criterion) {
         );
         let world = World::load(std::path::Path::new(&path)).unwrap();
         let lead = ceiling_lead(&world.limits());
-        let (pieces, cells) = (road::cap_profile(&world), road::tracking_cap(&world, lead));
+        let (pieces, cells) = (cap::cap_profile(&world), cap::tracking_cap(&world, lead));
         let request = PlanRequest::new(
             State::at_rest(world.start_s),
             State::at_rest(world.goal_s),

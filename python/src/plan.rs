@@ -8,7 +8,7 @@ use itersteer::mtc::{
     self, CapProfile, Formulation, Limits, Method, PlanRequest, PlannerSettings, RecoveryPolicy,
     State, Trajectory,
 };
-use itersteer::world::road;
+use itersteer::world::cap;
 
 use crate::arrays::{frozen, to_python};
 use crate::errors::{plan_error, value_error};
@@ -221,7 +221,7 @@ pub fn plan(
             Plan::new(py, &planned, planned.lp_solves())
         }
         Some(caps) => {
-            let road = py.detach(|| road::plan_under(&request, &caps, &settings, join));
+            let road = py.detach(|| cap::plan_under(&request, &caps, &settings, join));
             let road = road.map_err(|e| plan_error(&e))?;
             Plan::new(py, &road.joined(), road.lp_solves())
         }

@@ -24,7 +24,7 @@ use itersteer::mtc::{CapProfile, Limits, State, Trajectory};
 use itersteer::steer::{
     ActivePlan, ActiveView, Replan, ReplanOutcome, Supervisor as LibSupervisor,
 };
-use itersteer::world::{road, World};
+use itersteer::world::{cap, World};
 
 use crate::arrays::{frozen, frozen_pairs};
 use crate::errors::value_error;
@@ -247,7 +247,7 @@ impl PySupervisor {
             period_steps,
             goal: State::new(world.goal_s, spec.goal.v, spec.goal.a),
             limits: world.limits(),
-            caps: road::cap_profile(world),
+            caps: cap::cap_profile(world),
             ts: spec.supervisor.ts,
             dt: spec.sim.dt,
             min_replan_distance: spec.supervisor.min_replan_distance,

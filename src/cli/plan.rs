@@ -14,7 +14,7 @@ use itersteer::mtc::{
     self, paper_example, CapProfile, Extremes, Formulation, LegCap, Limits, Method, Minimality,
     Plan, PlanRequest, PlannerSettings, Proof, RecoveryPolicy, State,
 };
-use itersteer::world::road;
+use itersteer::world::cap;
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
 enum FormulationArg {
@@ -495,7 +495,7 @@ fn run_road(
 ) -> Result<String> {
     let plot_format = args.plot.as_deref().map(report::Format::of).transpose()?;
     let started = Instant::now();
-    let road = road::plan_under(request, caps, settings, !args.no_join)?;
+    let road = cap::plan_under(request, caps, settings, !args.no_join)?;
     let seconds = started.elapsed().as_secs_f64();
     let joined = road.joined();
     if let (Some(path), Some(format)) = (&args.plot, plot_format) {

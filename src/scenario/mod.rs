@@ -73,7 +73,7 @@ use crate::steer::controller::ceiling_lead;
 use crate::steer::{
     track, CommandShaper, ReplanOutcome, Supervisor, TrackingCommand, TrackingErrors,
 };
-use crate::world::road::BrakingCeiling;
+use crate::world::cap::BrakingCeiling;
 use crate::world::World;
 
 /// Window of the finite differences that give acceleration and jerk, steps.

@@ -186,7 +186,7 @@ impl CommandShaper {
 /// braking ceiling, s of travel: its jerk ramp into the ceiling's
 /// deceleration and its own lag.
 pub fn ceiling_lead(limits: &Limits) -> f64 {
-    crate::world::road::CEILING_BRAKING * limits.a_min.abs() / limits.j_max + 1.0 / SHAPER_GAIN
+    crate::world::cap::CEILING_BRAKING * limits.a_min.abs() / limits.j_max + 1.0 / SHAPER_GAIN
 }
 
 #[cfg(test)]

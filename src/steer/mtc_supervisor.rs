@@ -59,7 +59,7 @@
 //!   holds it, with the tracking controller absorbing the error.
 //! - **Plans that know the road**: the world's speed cap along the path
 //!   (`v_max`, the lateral-acceleration cap `sqrt(a_lat / |κ|)` and the
-//!   speed zones), rounded down into pieces ([`road::cap_profile`]), is
+//!   speed zones), rounded down into pieces ([`cap::cap_profile`]), is
 //!   inside the plan: the first replan plans every leg from the start to
 //!   the goal ([`plan_road`]), so its `tf` is the arrival time the road
 //!   allows. Each later replan plans only the *head*, from the measured
@@ -81,7 +81,7 @@ use crate::mtc::{
     plan, plan_least_violation, plan_road, tighten, windowed::replan_windowed, CapProfile, Leg,
     LegCap, Limits, Plan, PlanError, PlanRequest, PlannerSettings, RoadPlan, State,
 };
-use crate::world::{road, HorizonSampling, World};
+use crate::world::{cap, HorizonSampling, World};
 
 use super::controller::ceiling_lead;
 use super::supervisor::{
@@ -135,7 +135,7 @@ pub struct MtcSupervisor {
     settings: PlannerSettings,
     caps: CapProfile,
     /// The cap that legs of varying cap meet at every sample
-    /// ([`road::tracking_cap`]), m/s.
+    /// ([`cap::tracking_cap`]), m/s.
     cells: CapProfile,
     /// The road plan of the first replan; its legs after the head's are
     /// the active plan's continuation.
@@ -183,8 +183,8 @@ impl MtcSupervisor {
                 .max_steps(max_steps)
                 .continuous_velocity_limit(true)
                 .step_gap(STEP_GAP),
-            caps: road::cap_profile(world),
-            cells: road::tracking_cap(world, ceiling_lead(&full)),
+            caps: cap::cap_profile(world),
+            cells: cap::tracking_cap(world, ceiling_lead(&full)),
             road: None,
             tail: Vec::new(),
             active: None,

@@ -9,7 +9,7 @@
 //! the judge says whether it did.
 
 use crate::mtc::{CapProfile, Limits, PlanError, State, Trajectory};
-use crate::world::{road, World};
+use crate::world::{cap, World};
 
 use super::supervisor::{approach_time, deviates, ActiveView, Replan, ReplanOutcome, Supervisor};
 use super::DEVIATION_HOLDOFF;
@@ -118,7 +118,7 @@ impl<P: Planner> PeriodicSupervisor<P> {
             planner,
             goal: State::new(world.goal_s, spec.goal.v, spec.goal.a),
             limits: world.limits(),
-            caps: road::cap_profile(world),
+            caps: cap::cap_profile(world),
             ts: sup.ts,
             dt: spec.sim.dt,
             replan_steps: ((sup.replan_period / spec.sim.dt).round() as u64).max(1),

@@ -2,12 +2,12 @@
 //! field in every error, and validation into a [`World`] ready to run.
 
 pub mod bound;
+pub mod cap;
 pub mod distribution;
 pub mod envelope;
 pub mod geometry;
 mod overrides;
 pub mod randomized;
-pub mod road;
 pub mod spec;
 mod validate;
 mod verdict;
