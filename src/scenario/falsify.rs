@@ -574,29 +574,10 @@ impl Search<'_> {
         let mut lambda = population(start.len());
         let mut start = start;
         for restart in 0u64.. {
-            let runs = Mutex::new(Vec::new());
-            let f = |x: &DVector<f64>| -> f64 {
-                let e = self.objective.evaluate(&fold(x.as_slice()));
-                let value = e.objective;
-                runs.lock().expect("no panic holds it").push(e);
-                value
-            };
-            let built = CMAESOptions::new(start.clone(), self.settings.initial_step)
-                .population_size(lambda)
-                .seed(self.settings.seed.wrapping_mul(1000).wrapping_add(restart))
-                .build(f);
-            let Ok(mut cma) = built else { return };
-            loop {
-                if log.done(self.settings.budget, lambda) {
-                    return;
-                }
-                let ended = cma.next_parallel();
-                let generation = std::mem::take(&mut *runs.lock().expect("no panic holds it"));
-                log.generation(generation);
-                (self.progress)(log.evaluations.len(), log.best_so_far());
-                if ended.is_some() {
-                    break;
-                }
+            let seed = self.settings.seed.wrapping_mul(1000).wrapping_add(restart);
+            let step = self.settings.initial_step;
+            if let Stop::Search = self.cma_run(log, start.clone(), step, lambda, seed, None) {
+                return;
             }
             lambda *= 2;
             start = log.best_point().unwrap_or(start);
@@ -615,44 +596,63 @@ impl Search<'_> {
         while let Some(start) = log.best_point_away_from(&starts, BASIN_RADIUS) {
             starts.push(start.clone());
             let lambda = population(start.len());
-            let runs = Mutex::new(Vec::new());
-            let f = |x: &DVector<f64>| -> f64 {
-                let e = self.objective.evaluate(&fold(x.as_slice()));
-                let value = e.objective;
-                runs.lock().expect("no panic holds it").push(e);
-                value
-            };
-            let seed = self
-                .settings
-                .seed
-                .wrapping_mul(1000)
-                .wrapping_add(500 + starts.len() as u64);
-            let built = CMAESOptions::new(start, BASIN_STEP)
-                .population_size(lambda)
-                .seed(seed)
-                .build(f);
-            let Ok(mut cma) = built else { return };
-            let (mut best, mut stalled) = (f64::INFINITY, 0);
-            while stalled < BASIN_PATIENCE {
-                if log.done(self.settings.budget, lambda) {
-                    return;
-                }
-                let ended = cma.next_parallel();
-                let generation = std::mem::take(&mut *runs.lock().expect("no panic holds it"));
-                let low = generation
-                    .iter()
-                    .map(|e| e.objective)
-                    .fold(f64::INFINITY, f64::min);
-                log.generation(generation);
-                (self.progress)(log.evaluations.len(), log.best_so_far());
-                if low < best {
-                    (best, stalled) = (low, 0);
-                } else {
-                    stalled += 1;
-                }
-                if ended.is_some() {
-                    break;
-                }
+            let seed = self.settings.seed.wrapping_mul(1000);
+            let seed = seed.wrapping_add(500 + starts.len() as u64);
+            let patience = Some(BASIN_PATIENCE);
+            if let Stop::Search = self.cma_run(log, start, BASIN_STEP, lambda, seed, patience) {
+                return;
+            }
+        }
+    }
+
+    /// One CMA-ES run from `start` with `step` (quantiles) and population
+    /// `lambda`, a generation at a time, until the budget would be passed
+    /// or a run failed ([`Stop::Search`]), or CMA-ES converged or, with
+    /// `patience`, that many generations have not bettered its best
+    /// ([`Stop::Run`]).
+    fn cma_run(
+        &self,
+        log: &mut Log,
+        start: Vec<f64>,
+        step: f64,
+        lambda: usize,
+        seed: u64,
+        patience: Option<usize>,
+    ) -> Stop {
+        let runs = Mutex::new(Vec::new());
+        let f = |x: &DVector<f64>| -> f64 {
+            let e = self.objective.evaluate(&fold(x.as_slice()));
+            let value = e.objective;
+            runs.lock().expect("no panic holds it").push(e);
+            value
+        };
+        let built = CMAESOptions::new(start, step)
+            .population_size(lambda)
+            .seed(seed)
+            .build(f);
+        let Ok(mut cma) = built else {
+            return Stop::Search;
+        };
+        let (mut best, mut stalled) = (f64::INFINITY, 0);
+        loop {
+            if log.done(self.settings.budget, lambda) {
+                return Stop::Search;
+            }
+            let ended = cma.next_parallel();
+            let generation = std::mem::take(&mut *runs.lock().expect("no panic holds it"));
+            let low = generation
+                .iter()
+                .map(|e| e.objective)
+                .fold(f64::INFINITY, f64::min);
+            log.generation(generation);
+            (self.progress)(log.evaluations.len(), log.best_so_far());
+            if low < best {
+                (best, stalled) = (low, 0);
+            } else {
+                stalled += 1;
+            }
+            if ended.is_some() || patience.is_some_and(|p| stalled >= p) {
+                return Stop::Run;
             }
         }
     }
@@ -757,6 +757,15 @@ impl Search<'_> {
             self.generation(log, &points);
         }
     }
+}
+
+/// What ended a CMA-ES run ([`Search::cma_run`]).
+enum Stop {
+    /// The whole search: the budget, a failing run, or CMA-ES refused its
+    /// start.
+    Search,
+    /// This run alone: it converged, or stopped improving.
+    Run,
 }
 
 /// How far, in the largest quantile difference, a local search's start
