@@ -27,23 +27,28 @@ fn passes(world: &World) -> bool {
     run(world, options, &mut NullRecorder).passed
 }
 
-#[test]
-fn falsify_finds_a_failure_within_200_runs_in_9_of_10_searches() {
-    let world = World::load(WORLD).unwrap();
-    let found: Vec<Option<usize>> = (1..=10u64)
+/// The first failing run of the default search at budget 200, without
+/// shrinking, for seeds 1 to 10; each search keeps its budget.
+fn first_failures(world: &World) -> Vec<Option<usize>> {
+    (1..=10u64)
         .into_par_iter()
         .map(|seed| {
-            // Only the search is counted here: shrinking is the next test's.
             let settings = Settings::default()
                 .with_budget(200)
                 .with_seed(seed)
                 .with_shrink(false);
-            let f = falsify(&world, &settings, &|_, _| {}).unwrap();
+            let f = falsify(world, &settings, &|_, _| {}).unwrap();
             assert!(f.evaluations.len() <= 200);
             assert!(f.shrunk.is_none());
             f.found
         })
-        .collect();
+        .collect()
+}
+
+#[test]
+fn falsify_finds_a_failure_within_200_runs_in_9_of_10_searches() {
+    // Only the search is counted here: shrinking is the next test's.
+    let found = first_failures(&World::load(WORLD).unwrap());
     let hits = found.iter().flatten().count();
     assert!(hits >= 9, "{found:?}");
     eprintln!("the first failing run of each search: {found:?}");
@@ -249,20 +254,9 @@ fn portfolio_finds_the_interior_band_past_its_plateaus_in_9_of_10_searches() {
     // margin is lower than anywhere but the band: CMA-ES from the start's
     // best point wandered a plateau. Uniform random draws find the band
     // within 200 runs with probability 71 %, 9 or more of 10 searches
-    // with probability 15 % (benches/falsification/README.md).
-    let world = World::load("benches/falsification/band.toml").unwrap();
-    let found: Vec<Option<usize>> = (1..=10u64)
-        .into_par_iter()
-        .map(|seed| {
-            let settings = Settings::default()
-                .with_budget(200)
-                .with_seed(seed)
-                .with_shrink(false);
-            let f = falsify(&world, &settings, &|_, _| {}).unwrap();
-            assert!(f.evaluations.len() <= 200);
-            f.found
-        })
-        .collect();
+    // with probability 0.16 (benches/falsification/README.md; scipy's
+    // binom.sf).
+    let found = first_failures(&World::load("benches/falsification/band.toml").unwrap());
     // The local searches come after the space-filling start (half the
     // budget): a failure found past it was found by them or by CMA-ES.
     let hits = found.iter().flatten().count();
