@@ -22,9 +22,9 @@
 use statrs::distribution::{ContinuousCDF, Normal};
 use statrs::function::beta::inv_beta_reg;
 
-/// A test's outcome: its statistic and two-sided p-value.
+/// A test's significance: its statistic and two-sided p-value.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TestResult {
+pub struct Significance {
     /// The statistic, as scipy reports it (see each test).
     pub statistic: f64,
     /// Two-sided p-value, in `[0, 1]`.
@@ -98,7 +98,7 @@ const WILCOXON_EXACT_MAX: usize = 50;
 /// The Wilcoxon signed-rank test of the differences `d` against a zero
 /// median, as `scipy.stats.wilcoxon(d)`: zeros dropped; the statistic is
 /// `min(W+, W−)`. `None` for fewer than one non-zero difference.
-pub fn wilcoxon(d: &[f64]) -> Option<TestResult> {
+pub fn wilcoxon(d: &[f64]) -> Option<Significance> {
     let nonzero: Vec<f64> = d.iter().copied().filter(|x| *x != 0.0).collect();
     let n = nonzero.len();
     if n == 0 {
@@ -128,7 +128,7 @@ pub fn wilcoxon(d: &[f64]) -> Option<TestResult> {
         let z = (t - m / 2.0) / se;
         (2.0 * standard_normal().cdf(z)).min(1.0)
     };
-    Some(TestResult {
+    Some(Significance {
         statistic: t,
         p,
         exact,
@@ -267,7 +267,7 @@ fn mann_whitney_exact(n1: usize, n2: usize) -> bool {
 /// The Mann–Whitney U test of `x` against `y`, as
 /// `scipy.stats.mannwhitneyu(x, y)`: the statistic is `U` of `x`. `None`
 /// when either sample is empty.
-pub fn mann_whitney(x: &[f64], y: &[f64]) -> Option<TestResult> {
+pub fn mann_whitney(x: &[f64], y: &[f64]) -> Option<Significance> {
     let (n1, n2) = (x.len(), y.len());
     if n1 == 0 || n2 == 0 {
         return None;
@@ -294,7 +294,7 @@ pub fn mann_whitney(x: &[f64], y: &[f64]) -> Option<TestResult> {
             1.0
         }
     };
-    Some(TestResult {
+    Some(Significance {
         statistic: u1,
         p,
         exact,

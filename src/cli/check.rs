@@ -7,7 +7,7 @@ use anyhow::Result;
 use clap::{Args, ValueEnum};
 
 use itersteer::record::atomic::write_atomically;
-use itersteer::world::{bound, World, WorldSummary};
+use itersteer::world::{bound, World, WorldFacts};
 
 #[derive(Debug, Clone, Copy, ValueEnum, PartialEq)]
 enum Format {
@@ -15,7 +15,7 @@ enum Format {
     Json,
 }
 
-/// Validate a world file and print its summary (exit code 1 on any error).
+/// Validate a world file and print its figures (exit code 1 on any error).
 #[derive(Debug, Args)]
 pub struct CheckArgs {
     /// The world file; without it, the embedded default world.
@@ -23,14 +23,15 @@ pub struct CheckArgs {
     /// Output format.
     #[arg(long, value_enum, default_value = "text")]
     format: Format,
-    /// Also write the no-jerk bound's speed envelope as CSV (`s,cap,speed`:
+    /// Also write the no-jerk bound's speed profile as CSV (`s,cap,speed`:
     /// m, the curvature and `v_max` cap in m/s, the bound's speed in m/s),
-    /// every millimetre of arc length from the start to the goal.
-    #[arg(long, value_name = "FILE.csv")]
-    envelope: Option<PathBuf>,
+    /// every millimetre of arc length from the start to the goal. Formerly
+    /// `--envelope`, which is still taken.
+    #[arg(long, alias = "envelope", value_name = "FILE.csv")]
+    bound_profile: Option<PathBuf>,
 }
 
-fn text(world: &World, s: &WorldSummary) -> String {
+fn text(world: &World, s: &WorldFacts) -> String {
     let mut out = String::new();
     let l = &s.limits;
     let _ = writeln!(out, "{}: valid world \"{}\"", world.file, s.name);
@@ -94,7 +95,7 @@ fn text(world: &World, s: &WorldSummary) -> String {
 }
 
 /// The lateral speed caps and the speed zones, a line each.
-fn cap_lines(out: &mut String, s: &WorldSummary) {
+fn cap_lines(out: &mut String, s: &WorldFacts) {
     if s.speed_caps.is_empty() {
         let _ = writeln!(
             out,
@@ -124,19 +125,19 @@ pub fn run(args: CheckArgs) -> Result<()> {
         Some(path) => World::load(path)?,
         None => World::default_world(),
     };
-    let summary = world.summary();
-    if let Some(file) = &args.envelope {
-        write_envelope(&world, file)?;
+    let facts = world.facts();
+    if let Some(file) = &args.bound_profile {
+        write_bound_profile(&world, file)?;
     }
     match args.format {
-        Format::Text => super::print_out(&text(&world, &summary)),
-        Format::Json => super::print_out(&(serde_json::to_string_pretty(&summary)? + "\n")),
+        Format::Text => super::print_out(&text(&world, &facts)),
+        Format::Json => super::print_out(&(serde_json::to_string_pretty(&facts)? + "\n")),
     }
     Ok(())
 }
 
-/// The bound's envelope as CSV, written through a temporary file.
-fn write_envelope(world: &World, file: &std::path::Path) -> Result<()> {
+/// The bound's speed profile as CSV, written through a temporary file.
+fn write_bound_profile(world: &World, file: &std::path::Path) -> Result<()> {
     let no_jerk = bound::no_jerk_bound(world, bound::GRID_SPACING);
     let mut csv = String::from("s,cap,speed\n");
     for (i, (cap, speed)) in no_jerk.cap.iter().zip(&no_jerk.speed).enumerate() {

@@ -16,8 +16,9 @@ use itersteer::world::{Check, Override, SampledValue, World};
 /// Search a world's distributions for a failure and shrink it to a minimal
 /// one.
 ///
-/// Exit code 3 when a failure was found (its minimal world, MCAP and JSON
-/// report are written to `--out`), 0 when the budget ran out without one,
+/// Exit code 3 when a failure was found (its minimal world, its MCAP and
+/// the search's results as JSON are written to `--out`), 0 when the budget
+/// ran out without one,
 /// 1 on an error.
 #[derive(Debug, Args)]
 pub struct FalsifyArgs {
@@ -32,7 +33,7 @@ pub struct FalsifyArgs {
     /// Parallel runs (default: every core).
     #[arg(long)]
     jobs: Option<usize>,
-    /// Where the minimal world, its MCAP and the report go.
+    /// Where the minimal world, its MCAP and the search's results go.
     #[arg(long, default_value = "logs/falsify")]
     out: PathBuf,
     /// Seed of the search's own draws.
@@ -101,20 +102,20 @@ pub fn run(args: FalsifyArgs) -> Result<u8> {
         .file_stem()
         .map_or("world".into(), |s| s.to_string_lossy().to_string());
     let minimal = write_minimal(&world, &found, &args.out, &stem)?;
-    let report = args.out.join(format!("{stem}.falsify.json"));
+    let results = args.out.join(format!("{stem}.falsify.json"));
     write_atomically(
-        &report,
+        &results,
         (serde_json::to_string_pretty(&found)? + "\n").as_bytes(),
     )?;
     if let Some(path) = &args.html {
         let picture = search_page::Picture::of_falsification(&world.file, &found);
         write_atomically(path, search_page::page(&picture).as_bytes())?;
     }
-    super::print_out(&summary_text(
+    super::print_out(&search_text(
         &world.file,
         &found,
         minimal.as_ref(),
-        &report,
+        &results,
     ));
     Ok(if found.shrunk.is_some() { 3 } else { 0 })
 }
@@ -146,11 +147,11 @@ fn write_minimal(
     Ok(Some((toml, mcap)))
 }
 
-fn summary_text(
+fn search_text(
     file: &str,
     found: &Falsification,
     minimal: Option<&(PathBuf, PathBuf)>,
-    report: &Path,
+    results: &Path,
 ) -> String {
     use std::fmt::Write as _;
     let mut out = String::new();
@@ -199,7 +200,7 @@ fn summary_text(
             let _ = writeln!(out, "  no failure within the budget");
         }
     }
-    let _ = writeln!(out, "  report {}", report.display());
+    let _ = writeln!(out, "  results {}", results.display());
     out
 }
 

@@ -41,9 +41,9 @@ enum Command {
     /// the run's summary and verdict.
     Inspect(inspect::InspectArgs),
     /// Run every world × `--set` combination × seed in parallel (or one
-    /// shard of them) and report JSON, JUnit and a summary table.
+    /// shard of them) and write their results as JSON and JUnit, with a table.
     Sweep(sweep::SweepArgs),
-    /// Merge the results of sweep shards into one JSON and JUnit report.
+    /// Merge the results of sweep shards into one JSON and JUnit file.
     Merge(sweep::MergeArgs),
     /// Draw a recorded run as a self-contained HTML page, or one SVG or PNG.
     Report(report::ReportArgs),

@@ -419,7 +419,7 @@ fn start_live(args: &RunArgs, world: &World) -> Result<Option<LiveServer>> {
         .with_send_buffer_limit(args.send_buffer_limit);
     let record = RecordSettings::default().with_solve_times(args.solve_times);
     let channels = match args.ros2 {
-        Some(_) => LiveChannel::of_bag(&itersteer::scenario::recording::bag_topics(&record)),
+        Some(_) => LiveChannel::of_bag(&itersteer::scenario::recorder::bag_topics(&record)),
         None => LiveChannel::of_topics(&itersteer::record::topics(world, &record)),
     };
     let server = LiveServer::start(&settings, &channels)?;

@@ -83,22 +83,22 @@ pub struct SweepArgs {
     baseline: Option<PathBuf>,
 }
 
-/// Where the reports of a sweep or a merge go.
+/// Where the shards of a sweep or a merge go.
 struct Outputs<'a> {
     json: &'a [PathBuf],
     junit: Option<&'a PathBuf>,
     parquet: Option<&'a PathBuf>,
 }
 
-fn write_reports(report: &SweepResults, out: &Outputs) -> Result<()> {
+fn write_results(results: &SweepResults, out: &Outputs) -> Result<()> {
     for path in out.json {
-        write_atomically(path, report.to_json().as_bytes())?;
+        write_atomically(path, results.to_json().as_bytes())?;
     }
     if let Some(path) = out.junit {
-        write_atomically(path, report.to_junit().as_bytes())?;
+        write_atomically(path, results.to_junit().as_bytes())?;
     }
     if let Some(path) = out.parquet {
-        write_atomically(path, &to_parquet(report, &provenance())?)?;
+        write_atomically(path, &to_parquet(results, &provenance())?)?;
     }
     Ok(())
 }
@@ -149,14 +149,14 @@ pub fn run(args: SweepArgs) -> Result<u8> {
     let stop = || interrupted.load(Ordering::SeqCst);
     let started = Instant::now();
     let record = (policy, args.ros2.map_or(Format::Mcap, Format::Ros2));
-    let results = pool.install(|| run_cases(&sweep, &cases, record, &args.out, &stop, &bar));
+    let cases_run = pool.install(|| run_cases(&sweep, &cases, record, &args.out, &stop, &bar));
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
-    let report = SweepResults {
+    let results = SweepResults {
         format: FORMAT.into(),
         total_cases: sweep.cases.len(),
         shards: shard.into_iter().collect(),
-        cases: results,
+        cases: cases_run,
     };
     let mut json = vec![args.out.join("results.json")];
     json.extend(args.json.clone());
@@ -166,26 +166,30 @@ pub fn run(args: SweepArgs) -> Result<u8> {
         junit: args.junit.as_ref(),
         parquet: Some(&parquet),
     };
-    write_reports(&report, &outputs)?;
-    super::print_out(&report.table());
-    rate_warnings(&report);
-    speed_line(&report, wall, jobs, &args.out);
+    write_results(&results, &outputs)?;
+    super::print_out(&results.table());
+    rate_warnings(&results);
+    speed_line(&results, wall, jobs, &args.out);
     if stop() {
         return Ok(super::EXIT_INTERRUPTED);
     }
     match baseline {
-        Some(base) => gate(&base, &report, &args.out),
-        None => Ok(if report.ok() { 0 } else { 3 }),
+        Some(base) => gate(&base, &results, &args.out),
+        None => Ok(if results.ok() { 0 } else { 3 }),
     }
 }
 
 /// `--baseline`: the comparison against the baseline, and the exit code
 /// with its reason.
-fn gate(base: &(String, SweepResults), report: &SweepResults, out: &std::path::Path) -> Result<u8> {
+fn gate(
+    base: &(String, SweepResults),
+    results: &SweepResults,
+    out: &std::path::Path,
+) -> Result<u8> {
     let name = out.join("results.json").display().to_string();
     let comparison = itersteer::scenario::compare::compare(
         (&base.0, &base.1),
-        (&name, report),
+        (&name, results),
         &itersteer::scenario::compare::Settings::default(),
     )?;
     super::print_out(&format!(
@@ -200,11 +204,11 @@ fn gate(base: &(String, SweepResults), report: &SweepResults, out: &std::path::P
         .count();
     let parts: Vec<String> = [
         (
-            report.missed(),
+            results.missed(),
             "run(s) did not do what their world expects",
         ),
         (
-            report.rates_above(),
+            results.rates_above(),
             "failure rate(s) lie above their world's bound",
         ),
         (regressed, "figure(s) regressed against the baseline"),
@@ -223,9 +227,9 @@ fn gate(base: &(String, SweepResults), report: &SweepResults, out: &std::path::P
 
 /// A `warning:` on stderr for each declared failure rate that the runs
 /// cannot tell from its bound.
-pub(super) fn rate_warnings(report: &SweepResults) {
+pub(super) fn rate_warnings(results: &SweepResults) {
     use itersteer::scenario::rate::RateVerdict;
-    for r in report.rates() {
+    for r in results.rates() {
         if r.verdict == Some(RateVerdict::TooFewSeeds) {
             eprintln!(
                 "warning: {}: too few seeds to tell whether its failure rate is within {:.2} %; more seeds narrow the interval",
@@ -294,23 +298,23 @@ pub(super) fn progress_bar(quiet: bool, len: usize) -> ProgressBar {
 }
 
 /// The closing line on stderr: runs, wall time and speed.
-fn speed_line(report: &SweepResults, wall: f64, jobs: usize, out: &std::path::Path) {
-    let simulated: f64 = report
+fn speed_line(results: &SweepResults, wall: f64, jobs: usize, out: &std::path::Path) {
+    let simulated: f64 = results
         .cases
         .iter()
         .map(|c| c.duration)
         .fold(0.0, |t, d| t + d);
     eprintln!(
         "{} runs in {wall:.1} s on {jobs} jobs: {:.1} runs per minute, {:.0} s simulated ({:.1}x real time); results in {}",
-        report.cases.len(),
-        report.cases.len() as f64 / wall.max(1e-9) * 60.0,
+        results.cases.len(),
+        results.cases.len() as f64 / wall.max(1e-9) * 60.0,
         simulated,
         simulated / wall.max(1e-9),
         out.join("results.json").display()
     );
 }
 
-/// Merge the results of sweep shards into one JSON, JUnit and Parquet report.
+/// Merge the results of sweep shards into one `results.json`, JUnit file and `runs.parquet`.
 ///
 /// Exit code 0 when every run did what its world expects, 3 when one did
 /// not, 1 when the shards do not make up one whole sweep.
@@ -340,20 +344,20 @@ fn results_file(input: &Path) -> PathBuf {
 }
 
 pub fn merge(args: MergeArgs) -> Result<u8> {
-    let mut reports = Vec::new();
+    let mut shards = Vec::new();
     for input in &args.inputs {
         let file = results_file(input);
         let name = file.display().to_string();
         let text = std::fs::read_to_string(&file).with_context(|| format!("cannot read {name}"))?;
-        reports.push((name.clone(), SweepResults::from_json(&text, &name)?));
+        shards.push((name.clone(), SweepResults::from_json(&text, &name)?));
     }
-    let merged = SweepResults::merge(&reports)?;
+    let merged = SweepResults::merge(&shards)?;
     let outputs = Outputs {
         json: args.json.as_slice(),
         junit: args.junit.as_ref(),
         parquet: args.parquet.as_ref(),
     };
-    write_reports(&merged, &outputs)?;
+    write_results(&merged, &outputs)?;
     super::print_out(&merged.table());
     rate_warnings(&merged);
     Ok(if merged.ok() { 0 } else { 3 })

@@ -41,7 +41,7 @@ use thiserror::Error;
 pub use scene::{scene, SceneId, OBSTACLE_HEIGHT, PATH_LINE_SPACING};
 
 use crate::mtc::Trajectory;
-use crate::world::World;
+use crate::world::{Verdict, World};
 use messages::{
     EstimatorState, LimitChecks, PlanProfile, PlannerStats, PlannerTiming, RobotState,
     TrackingErrors, VelocityCommand,
@@ -714,7 +714,7 @@ impl<W: Write + Seek> McapWriter<W> {
     pub fn finish(
         mut self,
         stopped: &str,
-        verdict: &str,
+        verdict: Verdict,
         entries: BTreeMap<String, String>,
     ) -> Result<W, RecordError> {
         // The track reaches the end of the run.
@@ -790,13 +790,13 @@ pub fn plan_poses(path: &crate::path::Path, trajectory: &Trajectory) -> Vec<[f64
 pub(crate) fn write_summary<W: Write + Seek>(
     writer: &mut mcap::Writer<W>,
     stopped: &str,
-    verdict: &str,
+    verdict: Verdict,
     entries: BTreeMap<String, String>,
     last_time: f64,
 ) -> Result<(), RecordError> {
     let mut meta = entries;
     meta.insert("stopped".into(), stopped.into());
-    meta.insert("verdict".into(), verdict.into());
+    meta.insert("verdict".into(), verdict.name().into());
     meta.insert("end_time_s".into(), format!("{last_time:.3}"));
     writer.write_metadata(&mcap::records::Metadata {
         name: "summary".into(),

@@ -62,7 +62,7 @@ pub struct Figure {
     /// The smallest shift that counts, in its unit, whatever the base
     /// median: below it a shift is `unchanged`.
     pub floor: f64,
-    /// Its value in a run; `None` when the report lacks it.
+    /// Its value in a run; `None` when the results lack it.
     pub of: fn(&CaseResult) -> Option<f64>,
 }
 
@@ -200,15 +200,15 @@ impl Settings {
     }
 }
 
-/// Why two reports could not be compared.
+/// Why two results files could not be compared.
 #[derive(Debug, Error, PartialEq)]
 pub enum CompareError {
     /// No world × variant × seed is on both sides.
     #[error("{base} and {new} have no runs in common (paired by world, overrides and seed)")]
     NoRunsInCommon {
-        /// The base report.
+        /// The base results.
         base: String,
-        /// The new report.
+        /// The new results.
         new: String,
     },
     /// A variant picks no run.
@@ -218,7 +218,7 @@ pub enum CompareError {
         flag: &'static str,
         /// The override.
         variant: String,
-        /// The report.
+        /// The results file.
         file: String,
     },
     /// A setting is out of its range.
@@ -368,7 +368,7 @@ pub struct Comparison {
     pub rows: Vec<Row>,
     /// Runs whose verdict changed.
     pub verdict_changes: Vec<VerdictChange>,
-    /// World × variants only in the base, and only in the new report.
+    /// World × variants only in the base, and only in the new results.
     pub unmatched: [Vec<String>; 2],
 }
 
@@ -385,16 +385,16 @@ type Key = (String, String);
 /// The runs of one side, by group and seed.
 type Side<'a> = BTreeMap<Key, BTreeMap<u64, &'a CaseResult>>;
 
-/// The runs of `report` that `variant` picks (all without one), by group
+/// The runs of `results` that `variant` picks (all without one), by group
 /// and seed; the variant's override is left out of the group's name.
 fn side<'a>(
-    report: &'a SweepResults,
+    results: &'a SweepResults,
     variant: Option<&Variant>,
     flag: &'static str,
     file: &str,
 ) -> Result<Side<'a>, CompareError> {
     let mut out: Side = BTreeMap::new();
-    for c in report.cases.iter().filter(|c| c.error.is_none()) {
+    for c in results.cases.iter().filter(|c| c.error.is_none()) {
         let overrides: Vec<&str> = match variant {
             Some(Variant(v)) if !c.case.overrides.contains(v) => continue,
             Some(Variant(v)) => c
@@ -850,7 +850,7 @@ impl Comparison {
         }
         for (side, names) in ["base", "new"].iter().zip(&self.unmatched) {
             for name in names {
-                let _ = writeln!(out, "unmatched: {name} only in the {side} report");
+                let _ = writeln!(out, "unmatched: {name} only in the {side} results");
             }
         }
         out

@@ -27,8 +27,8 @@ th{border-bottom:1px solid #999}td:nth-child(1),td:nth-child(2),th:nth-child(1),
 figure{margin:0;border:1px solid #ddd;padding:4px}figcaption{font-size:12px}\
 svg text{font-size:10px;fill:#444}.key{font-weight:600}.base{color:#3b6fb6}.new{color:#d9482b}";
 
-/// The page, with `names` of the base and new reports in its heading;
-/// `link` turns an MCAP path of the reports into the page's href.
+/// The page, with `names` of the base and new results in its heading;
+/// `link` turns an MCAP path of the results into the page's href.
 pub fn dashboard(c: &Comparison, names: [&str; 2], link: &dyn Fn(&str) -> String) -> String {
     let mut out = String::with_capacity(64 * 1024);
     let _ = write!(
@@ -42,7 +42,7 @@ pub fn dashboard(c: &Comparison, names: [&str; 2], link: &dyn Fn(&str) -> String
         c.alpha,
         c.rows.len()
     );
-    out += &summary(c);
+    out += &headline(c);
     for (i, g) in c.groups.iter().enumerate() {
         out += &section(i, g, c, link);
     }
@@ -59,7 +59,7 @@ pub fn dashboard(c: &Comparison, names: [&str; 2], link: &dyn Fn(&str) -> String
 }
 
 /// The counts per class, and each group's worst class with its anchor.
-fn summary(c: &Comparison) -> String {
+fn headline(c: &Comparison) -> String {
     let mut out = String::from("<p>");
     for class in Class::ALL {
         let n = c.rows.iter().filter(|r| r.class == class).count();

@@ -43,7 +43,7 @@ pub mod dashboard;
 pub mod falsify;
 mod judge;
 pub mod rate;
-pub mod recording;
+pub mod recorder;
 pub mod results;
 pub mod risk;
 pub mod search_page;
@@ -57,7 +57,7 @@ use std::time::{Duration, Instant};
 /// where runs are judged.
 pub use crate::world::Verdict;
 pub use judge::{Differ, Judge, Sample};
-pub use recording::{
+pub use recorder::{
     run_mirrored, run_mirrored_bag, run_to_bag, run_to_bag_with, run_to_file, run_to_file_with,
     Event, McapRecorder, MemoryRecorder, NullRecorder, Recorder, RecordingError, ReplanRecord,
     Ros2Recorder, StepRecord, Tee,

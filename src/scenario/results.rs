@@ -46,26 +46,26 @@ pub struct SweepResults {
 /// Why shard results could not be merged.
 #[derive(Debug, Error, PartialEq)]
 pub enum MergeError {
-    /// A file is not a sweep report.
-    #[error("{file}: not an itersteer sweep report: {reason}")]
-    NotAReport {
+    /// A file holds no sweep's results.
+    #[error("{file}: not the results of an itersteer sweep: {reason}")]
+    NotResults {
         /// The file.
         file: String,
         /// Why.
         reason: String,
     },
-    /// The reports come from different sweeps.
+    /// The files come from different sweeps.
     #[error("{file}: from a sweep of {theirs} cases, the others have {ours}")]
     DifferentSweeps {
         /// The file.
         file: String,
         /// Its total.
         theirs: usize,
-        /// The first report's total.
+        /// The first file's total.
         ours: usize,
     },
     /// A case appears twice.
-    #[error("case {index} ({id}) appears in more than one report")]
+    #[error("case {index} ({id}) appears in more than one results file")]
     Duplicate {
         /// Case index.
         index: usize,
@@ -73,7 +73,7 @@ pub enum MergeError {
         id: String,
     },
     /// Cases are missing.
-    #[error("the reports hold {held} of {total} cases; missing shards: {missing}")]
+    #[error("the results hold {held} of {total} cases; missing shards: {missing}")]
     Incomplete {
         /// Cases present.
         held: usize,
@@ -111,7 +111,7 @@ impl SweepResults {
         failure_rates(&self.cases, self.cases.len() == self.total_cases)
     }
 
-    /// The report as pretty JSON, with the failure rates after the runs.
+    /// The results as pretty JSON, with the failure rates after the runs.
     pub fn to_json(&self) -> String {
         #[derive(Serialize)]
         struct WithRates<'a> {
@@ -126,34 +126,34 @@ impl SweepResults {
         serde_json::to_string_pretty(&json).unwrap_or_default() + "\n"
     }
 
-    /// Reads a report from JSON; `file` names it in errors.
+    /// Reads results from JSON; `file` names it in errors.
     pub fn from_json(text: &str, file: &str) -> Result<SweepResults, MergeError> {
-        let report: SweepResults =
-            serde_json::from_str(text).map_err(|e| MergeError::NotAReport {
+        let results: SweepResults =
+            serde_json::from_str(text).map_err(|e| MergeError::NotResults {
                 file: file.to_string(),
                 reason: e.to_string(),
             })?;
-        if !READS.contains(&report.format.as_str()) {
-            return Err(MergeError::NotAReport {
+        if !READS.contains(&results.format.as_str()) {
+            return Err(MergeError::NotResults {
                 file: file.to_string(),
                 reason: format!(
                     "format is \"{}\", not one of \"{}\"",
-                    report.format,
+                    results.format,
                     READS.join("\", \"")
                 ),
             });
         }
-        Ok(report)
+        Ok(results)
     }
 
-    /// Merges shard reports (each named by its file) into one, checking
+    /// Merges shards' results (each named by its file) into one, checking
     /// that they come from the same sweep, overlap nowhere and together
     /// hold every case.
-    pub fn merge(reports: &[(String, SweepResults)]) -> Result<SweepResults, MergeError> {
-        let total = reports.first().map_or(0, |(_, r)| r.total_cases);
+    pub fn merge(files: &[(String, SweepResults)]) -> Result<SweepResults, MergeError> {
+        let total = files.first().map_or(0, |(_, r)| r.total_cases);
         let mut cases: BTreeMap<usize, CaseResult> = BTreeMap::new();
         let mut shards = BTreeSet::new();
-        for (file, r) in reports {
+        for (file, r) in files {
             if r.total_cases != total {
                 return Err(MergeError::DifferentSweeps {
                     file: file.clone(),

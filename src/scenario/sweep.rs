@@ -323,7 +323,7 @@ pub struct CaseMetrics {
     pub margin: f64,
     /// Time to the end over the no-jerk bound (1 = as fast as any profile
     /// within the speed caps and the acceleration limits could be).
-    /// `None` in an `itersteer.sweep/1` report, as are the figures below.
+    /// `None` in an `itersteer.sweep/1` results file, as are the figures below.
     #[serde(default)]
     pub time_over_no_jerk_bound: Option<f64>,
     /// Share of the run with the true `|v|` above its bare limit.
@@ -444,11 +444,11 @@ pub struct CaseResult {
     pub parameters: Vec<crate::world::Sampled>,
     /// SHA-256 of the world's text, `--set` overrides applied, in hex: two
     /// sweeps of a changed world file pair their runs and say so. `None`
-    /// in an `itersteer.sweep/1` report.
+    /// in an `itersteer.sweep/1` results file.
     #[serde(default)]
     pub world_sha256: Option<String>,
     /// Whether the seed changes the run ([`World::is_seeded`]); `None` in
-    /// an `itersteer.sweep/1` report.
+    /// an `itersteer.sweep/1` results file.
     #[serde(default)]
     pub seeded: Option<bool>,
     /// The world's `criteria.max_failure_rate`: when the seed changes the
@@ -584,7 +584,7 @@ fn run_case_by(
                 None => super::run_until(world, options, &mut NullRecorder, stop),
             }))
             .map_err(|payload| {
-                let reason = super::recording::panic_message(payload.as_ref());
+                let reason = super::recorder::panic_message(payload.as_ref());
                 format!("the run failed: {reason}")
             })
         }

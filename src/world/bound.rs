@@ -32,7 +32,7 @@ use crate::mtc::Limits;
 /// Default grid spacing of [`no_jerk_bound`], m.
 pub const GRID_SPACING: f64 = 0.001;
 
-/// The no-jerk bound of a world: its time and the speed envelope.
+/// The no-jerk bound of a world: its time and its speed profile.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct NoJerkBound {
     /// Lower bound on the time from start to goal, s.
@@ -43,7 +43,7 @@ pub struct NoJerkBound {
     pub s_start: f64,
     /// The cap `c(s_i)` at each grid point, m/s.
     pub cap: Vec<f64>,
-    /// The envelope `sqrt(min(f_i, b_i))` at each grid point, m/s.
+    /// The bound's speed `sqrt(min(f_i, b_i))` at each grid point, m/s.
     pub speed: Vec<f64>,
 }
 
@@ -59,13 +59,13 @@ pub fn no_jerk_bound(world: &World, spacing: f64) -> NoJerkBound {
         .collect();
     let v0 = world.spec.start.v.max(0.0);
     let v1 = world.spec.goal.v.max(0.0);
-    envelope(&cap, ds, s0, v0, v1, &limits)
+    bound_under_caps(&cap, ds, s0, v0, v1, &limits)
 }
 
 /// The bound from the caps `cap` (m/s) on a grid of `ds` m that starts at
 /// `s_start`, from `v_start` to `v_goal` (m/s, ≥ 0), under `limits`'
 /// `v_max`, `a_max` and `a_min` (its jerk and `v_min` play no part).
-pub fn envelope(
+pub fn bound_under_caps(
     cap: &[f64],
     ds: f64,
     s_start: f64,
@@ -141,7 +141,7 @@ mod tests {
     fn straight_rest_to_rest_is_the_trapezoid() {
         // 4 m from rest to rest: up 2 s (1 m), cruise, down 4 s (2 m).
         let n = 4001;
-        let bound = envelope(&vec![1.0; n], 4.0 / (n - 1) as f64, 0.0, 0.0, 0.0, &LIMITS);
+        let bound = bound_under_caps(&vec![1.0; n], 4.0 / (n - 1) as f64, 0.0, 0.0, 0.0, &LIMITS);
         let expected = 2.0 + 1.0 + 4.0;
         assert!((bound.time - expected).abs() < 1e-9, "{}", bound.time);
     }
@@ -150,7 +150,7 @@ mod tests {
     fn short_move_is_the_triangle() {
         // 0.75 m: the peak v² = 2·0.5·x = 2·0.25·(0.75 − x) at x = 0.25, v = 0.5.
         let n = 7;
-        let bound = envelope(&vec![1.0; n], 0.75 / (n - 1) as f64, 0.0, 0.0, 0.0, &LIMITS);
+        let bound = bound_under_caps(&vec![1.0; n], 0.75 / (n - 1) as f64, 0.0, 0.0, 0.0, &LIMITS);
         let expected = 0.5 / 0.5 + 0.5 / 0.25;
         assert!((bound.time - expected).abs() < 1e-12, "{}", bound.time);
     }
@@ -169,8 +169,8 @@ mod tests {
                 }
             })
             .collect();
-        let free = envelope(&vec![1.0; 1001], ds, 0.0, 1.0, 1.0, &LIMITS);
-        let capped = envelope(&cap, ds, 0.0, 1.0, 1.0, &LIMITS);
+        let free = bound_under_caps(&vec![1.0; 1001], ds, 0.0, 1.0, 1.0, &LIMITS);
+        let capped = bound_under_caps(&cap, ds, 0.0, 1.0, 1.0, &LIMITS);
         assert!((free.time - 10.0).abs() < 1e-12);
         assert!(capped.speed[500] <= 0.5 + 1e-12);
         // At least the zone at 0.5 m/s instead of 1: +1 s, and the

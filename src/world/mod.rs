@@ -133,7 +133,7 @@ pub struct ZoneStretch {
 
 /// What `itersteer check` prints.
 #[derive(Clone, Debug, Serialize)]
-pub struct WorldSummary {
+pub struct WorldFacts {
     /// World name.
     pub name: String,
     /// Path length, m.
@@ -323,11 +323,11 @@ impl World {
     }
 
     /// The figures `itersteer check` reports.
-    pub fn summary(&self) -> WorldSummary {
+    pub fn facts(&self) -> WorldFacts {
         let limits = self.limits();
         let start = crate::mtc::State::new(self.start_s, self.spec.start.v, self.spec.start.a);
         let goal = crate::mtc::State::new(self.goal_s, self.spec.goal.v, self.spec.goal.a);
-        WorldSummary {
+        WorldFacts {
             name: self.spec.name.clone(),
             path_length: self.path.length(),
             closed: self.path.is_closed(),

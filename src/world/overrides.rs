@@ -269,7 +269,7 @@ fn document(text: &str, file: &str) -> Result<DocumentMut, WorldError> {
     })
 }
 
-/// How a world with overrides is named in errors and reports:
+/// How a world with overrides is named in errors and results:
 /// `worlds/x.toml (with --set a=1 --set b=2)`.
 pub fn label(file: &str, overrides: &[Override]) -> String {
     if overrides.is_empty() {

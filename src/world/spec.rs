@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WorldSpec {
-    /// Short name, used in reports and file names.
+    /// Short name, used in results, recordings and file names.
     pub name: String,
     /// What the world is for.
     #[serde(default)]

@@ -143,3 +143,27 @@ fn check_warns_when_a_world_is_outside_the_supported_envelope() {
     ]);
     assert!(!String::from_utf8(o.stdout).unwrap().contains("warning"));
 }
+
+#[test]
+fn check_still_takes_the_former_envelope_flag_for_the_bound_profile() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli_check");
+    std::fs::create_dir_all(&dir).unwrap();
+    let (new, old) = (dir.join("bound_profile.csv"), dir.join("envelope.csv"));
+    for (flag, file) in [("--bound-profile", &new), ("--envelope", &old)] {
+        let o = itersteer(&["check", flag, file.to_str().unwrap()]);
+        assert!(
+            o.status.success(),
+            "{flag}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    let profile = std::fs::read_to_string(&new).unwrap();
+    assert!(profile.starts_with("s,cap,speed\n"), "{}", &profile[..40]);
+    // The default world's 11.1 m path every millimetre, and its header.
+    assert!(
+        profile.lines().count() > 10_000,
+        "{}",
+        profile.lines().count()
+    );
+    assert_eq!(std::fs::read_to_string(&old).unwrap(), profile);
+}

@@ -267,7 +267,7 @@ fn a_world_on_one_side_only_is_listed_as_unmatched() {
     let new = report(cases);
     let c = compare(("base", &base), ("new", &new), &Settings::default()).unwrap();
     assert_eq!(c.unmatched, [Vec::<String>::new(), vec!["b".to_string()]]);
-    assert!(c.table().contains("unmatched: b only in the new report"));
+    assert!(c.table().contains("unmatched: b only in the new results"));
     assert!(!c.regressed());
 }
 
@@ -325,7 +325,7 @@ fn bad_inputs_are_refused_with_their_reasons() {
         (
             vec!["compare", p(&dir), p(&dir)],
             format!(
-                "error: {}: not an itersteer sweep report: EOF while parsing an object at line 1 column 48\n",
+                "error: {}: not the results of an itersteer sweep: EOF while parsing an object at line 1 column 48\n",
                 bad.display()
             ),
         ),

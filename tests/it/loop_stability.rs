@@ -76,5 +76,5 @@ fn a_world_outside_the_envelope_runs_and_is_warned_about() {
             "disturbances[0].pose_rate = 2: outside the supported envelope (every step (0) or at least 5 Hz); limit compliance is not shown there",
         ]
     );
-    assert_eq!(s.envelope_warnings, w.summary().envelope_warnings);
+    assert_eq!(s.envelope_warnings, w.facts().envelope_warnings);
 }

@@ -138,7 +138,7 @@ fn scene_draws_the_obstacles_solids() {
 #[test]
 fn clearance_is_the_distance_from_the_path_to_the_colliders() {
     for w in worlds() {
-        let (d, s, k) = w.summary().min_clearance.unwrap();
+        let (d, s, k) = w.facts().min_clearance.unwrap();
         let p = w.path.point(s);
         // The distance from that path point to obstacle k's colliders.
         let first: usize = w.spec.obstacles[..k].iter().map(|o| solids(o).len()).sum();

@@ -219,12 +219,12 @@ fn merged_shards_equal_the_unsharded_sweep() {
     assert_eq!(o.status.code(), Some(1));
     assert_eq!(
         String::from_utf8_lossy(&o.stderr),
-        "error: the reports hold 5 of 8 cases; missing shards: 2/3\n"
+        "error: the results hold 5 of 8 cases; missing shards: 2/3\n"
     );
     let o = itersteer(&["merge", p(&shard_dirs[0]), p(&shard_dirs[0])]);
     assert_eq!(
         String::from_utf8_lossy(&o.stderr),
-        "error: case 0 (paper_example_1__supervisor.replan_period=0.2__seed1) appears in more than one report\n"
+        "error: case 0 (paper_example_1__supervisor.replan_period=0.2__seed1) appears in more than one results file\n"
     );
 }
 

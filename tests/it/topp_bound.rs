@@ -18,7 +18,7 @@ fn world_file(name: &str) -> PathBuf {
         .join(format!("{name}.toml"))
 }
 
-/// `itersteer check --format json --envelope`: the summary, and the CSV.
+/// `itersteer check --format json --bound-profile`: the facts, and the CSV.
 fn check(name: &str) -> (serde_json::Value, PathBuf) {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("topp_bound");
     std::fs::create_dir_all(&dir).unwrap();
@@ -26,7 +26,7 @@ fn check(name: &str) -> (serde_json::Value, PathBuf) {
     let o = Command::new(env!("CARGO_BIN_EXE_itersteer"))
         .arg("check")
         .arg(world_file(name))
-        .args(["--format", "json", "--envelope"])
+        .args(["--format", "json", "--bound-profile"])
         .arg(&csv)
         .output()
         .unwrap();
@@ -34,7 +34,7 @@ fn check(name: &str) -> (serde_json::Value, PathBuf) {
     (serde_json::from_slice(&o.stdout).unwrap(), csv)
 }
 
-/// toppra's time on `gridpoints` points from the envelope's caps.
+/// toppra's time on `gridpoints` points from the bound's caps.
 fn toppra_time(csv: &Path, world: &World, gridpoints: usize) -> f64 {
     let l = world.limits();
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/topp_bound.py");
@@ -58,7 +58,7 @@ fn no_jerk_bound_agrees_with_toppra_on_the_shipped_worlds() {
         let ours = summary["no_jerk_bound"].as_f64().unwrap();
         let rows = std::fs::read_to_string(&csv).unwrap().lines().count() - 1;
         let expected_rows = ((world.goal_s - world.start_s) / GRID_SPACING).ceil() as usize + 1;
-        assert_eq!(rows, expected_rows, "{name}: envelope rows");
+        assert_eq!(rows, expected_rows, "{name}: profile rows");
         let theirs = toppra_time(&csv, &world, 4000);
         assert!(
             (ours - theirs).abs() <= 2e-3 * theirs,

@@ -37,7 +37,7 @@ fn every_shipped_world_parses_and_validates() {
                 path.display()
             );
             assert!(world.path.length() > 0.0);
-            let summary = world.summary();
+            let summary = world.facts();
             assert!(summary.proposition1.holds, "{}", path.display());
             count += 1;
         }

@@ -28,7 +28,7 @@ fn shipped() -> Vec<String> {
 fn check_does_not_panic(text: &str) -> bool {
     catch_unwind(AssertUnwindSafe(|| match World::parse(text, "fuzz.toml") {
         Ok(world) => {
-            let _ = world.summary();
+            let _ = world.facts();
             true
         }
         Err(e) => {

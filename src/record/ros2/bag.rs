@@ -27,7 +27,7 @@ use super::types::{self, RosMessage};
 use crate::record::{
     create_writer, write_header, write_summary, Mirror, RecordError, RecordSettings,
 };
-use crate::world::World;
+use crate::world::{Verdict, World};
 
 /// The ROS 2 distribution whose rosbag2 a bag is written for.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -240,7 +240,7 @@ fn quoted(text: &str) -> String {
 
 /// What a bag holds, for its `metadata.yaml`.
 #[derive(Clone, Debug, PartialEq)]
-pub struct BagSummary {
+pub struct BagInfo {
     /// The distribution written for.
     pub distro: Distro,
     /// The MCAP file's name, relative to the bag directory.
@@ -251,7 +251,7 @@ pub struct BagSummary {
     pub span: (u64, u64),
 }
 
-impl BagSummary {
+impl BagInfo {
     /// All messages.
     pub fn message_count(&self) -> u64 {
         self.counts.iter().map(|(_, n)| n).sum()
@@ -425,8 +425,8 @@ impl<W: Write + Seek> BagWriter<W> {
     }
 
     /// What the bag holds so far.
-    pub fn summary(&self) -> BagSummary {
-        BagSummary {
+    pub fn info(&self) -> BagInfo {
+        BagInfo {
             distro: self.distro,
             file: self.file.clone(),
             counts: self.channels.iter().map(|(&t, c)| (t, c.count)).collect(),
@@ -441,20 +441,20 @@ impl<W: Write + Seek> BagWriter<W> {
     pub fn finish(
         mut self,
         stopped: &str,
-        verdict: &str,
+        verdict: Verdict,
         entries: BTreeMap<String, String>,
-    ) -> Result<(W, BagSummary), RecordError> {
+    ) -> Result<(W, BagInfo), RecordError> {
         if let Some(e) = self.error.take() {
             return Err(e);
         }
-        let summary = self.summary();
-        let end = summary.span.1 as f64 * 1e-9;
+        let info = self.info();
+        let end = info.span.1 as f64 * 1e-9;
         write_summary(&mut self.writer, stopped, verdict, entries, end)?;
         let metadata = match self.distro {
             Distro::Humble => ("ROS_DISTRO", "humble".to_string()),
             // The metadata itself, without `metadata.yaml`'s top key.
             Distro::Jazzy => ("serialized_metadata", {
-                let yaml = summary.metadata_yaml();
+                let yaml = info.metadata_yaml();
                 let body: Vec<&str> = yaml
                     .lines()
                     .skip(1)
@@ -468,7 +468,7 @@ impl<W: Write + Seek> BagWriter<W> {
             metadata: [(metadata.0.to_string(), metadata.1)].into_iter().collect(),
         })?;
         self.writer.finish()?;
-        Ok((self.writer.into_inner(), summary))
+        Ok((self.writer.into_inner(), info))
     }
 }
 

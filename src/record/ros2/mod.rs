@@ -26,4 +26,4 @@ pub mod markers;
 pub mod schema;
 pub mod types;
 
-pub use bag::{bag_file, BagError, BagSummary, BagTopic, BagWriter, Distro};
+pub use bag::{bag_file, BagError, BagInfo, BagTopic, BagWriter, Distro};

@@ -64,9 +64,9 @@ impl<W: Write + Seek> McapRecorder<W> {
     /// Finishes the file of a run that ended: its summary, verdict and why
     /// it stopped go into the `summary` metadata.
     pub fn finish(self, summary: &RunSummary) -> Result<W, RecordError> {
-        let entries = summary_entries(summary, &self.writer.settings());
+        let entries = metadata_entries(summary, &self.writer.settings());
         self.writer
-            .finish(summary.outcome.reason(), summary.verdict().name(), entries)
+            .finish(summary.outcome.reason(), summary.verdict(), entries)
     }
 
     /// Finishes the file of a run that failed part-way with `reason`: what
@@ -77,7 +77,7 @@ impl<W: Write + Seek> McapRecorder<W> {
             .log(t, LogLevel::Error, "run", format!("run aborted: {reason}"));
         let stopped = format!("error: {reason}");
         self.writer
-            .finish(&stopped, Verdict::Error.name(), BTreeMap::new())
+            .finish(&stopped, Verdict::Error, BTreeMap::new())
     }
 }
 
@@ -135,7 +135,7 @@ impl<W: Write + Seek> Recorder for McapRecorder<W> {
 
 /// The `summary` metadata's entries of a run that ended, the same in both
 /// formats: the summary as JSON and, when recorded, the solve times.
-pub(super) fn summary_entries(
+pub(super) fn metadata_entries(
     summary: &RunSummary,
     settings: &RecordSettings,
 ) -> BTreeMap<String, String> {

@@ -5,14 +5,14 @@
 
 use std::io::{Seek, Write};
 
-use super::mcap::{event_line, planner_stats, replan_log, summary_entries, StepMessages};
+use super::mcap::{event_line, metadata_entries, planner_stats, replan_log, StepMessages};
 use super::{Event, Recorder, ReplanRecord, StepRecord};
 use crate::record::messages::PlannerTiming;
 use crate::record::ros2::markers::markers;
 use crate::record::ros2::types::{
     Clock, Header, Log, Marker, MarkerShape, Odometry, Path, Pose, TfMessage, Time, TwistStamped,
 };
-use crate::record::ros2::{BagSummary, BagTopic, BagWriter, Distro};
+use crate::record::ros2::{BagInfo, BagTopic, BagWriter, Distro};
 use crate::record::{
     plan_poses, plan_profile, scene, timestamp, well_known, LogLevel, Mirror, RecordError,
     RecordSettings, PATH_POSE_SPACING,
@@ -107,18 +107,18 @@ impl<W: Write + Seek> Ros2Recorder<W> {
 
     /// Finishes the file; hands back the sink and the bag's summary for
     /// `metadata.yaml`.
-    pub fn finish(self, summary: &RunSummary) -> Result<(W, BagSummary), RecordError> {
-        let entries = summary_entries(summary, &self.settings);
-        let verdict = summary.verdict().name();
+    pub fn finish(self, summary: &RunSummary) -> Result<(W, BagInfo), RecordError> {
+        let entries = metadata_entries(summary, &self.settings);
+        let verdict = summary.verdict();
         self.bag.finish(summary.outcome.reason(), verdict, entries)
     }
 
     /// Finishes the file of a run that failed part-way with `reason`.
-    pub fn abort(mut self, reason: &str) -> Result<(W, BagSummary), RecordError> {
+    pub fn abort(mut self, reason: &str) -> Result<(W, BagInfo), RecordError> {
         let ns = self.bag.last_ns();
         self.log(ns, LogLevel::Error, "run", format!("run aborted: {reason}"));
         let stopped = format!("error: {reason}");
-        let verdict = Verdict::Error.name();
+        let verdict = Verdict::Error;
         self.bag.finish(&stopped, verdict, Default::default())
     }
 

@@ -13,7 +13,7 @@ use thiserror::Error;
 
 use super::{McapRecorder, Recorder, Ros2Recorder, Tee};
 use crate::record::atomic::{commit, temporary_path, write_atomically, OutputError};
-use crate::record::ros2::{BagSummary, Distro};
+use crate::record::ros2::{BagInfo, Distro};
 use crate::record::{Discard, Mirror, RecordError, RecordSettings};
 use crate::scenario::{run_until, run_with_until, RunOptions, RunSummary};
 use crate::steer::Supervisor;
@@ -178,7 +178,7 @@ pub fn run_to_bag(
     settings: RecordSettings,
     observer: &mut dyn Recorder,
     stop: &dyn Fn() -> bool,
-) -> Result<(RunSummary, BagSummary), RecordingError> {
+) -> Result<(RunSummary, BagInfo), RecordingError> {
     let run = |recorder: &mut dyn Recorder| run_until(world, options, recorder, stop);
     run_to_bag_by(
         world,
@@ -202,7 +202,7 @@ pub fn run_to_bag_with(
     settings: RecordSettings,
     observer: &mut dyn Recorder,
     stop: &dyn Fn() -> bool,
-) -> Result<(RunSummary, BagSummary), RecordingError> {
+) -> Result<(RunSummary, BagInfo), RecordingError> {
     let run =
         |recorder: &mut dyn Recorder| run_with_until(world, options, supervisor, recorder, stop);
     run_to_bag_by(
@@ -251,7 +251,7 @@ fn run_to_bag_by(
     (settings, mirror): (RecordSettings, Option<Box<dyn Mirror>>),
     observer: &mut dyn Recorder,
     run: impl FnOnce(&mut dyn Recorder) -> RunSummary,
-) -> Result<(RunSummary, BagSummary), RecordingError> {
+) -> Result<(RunSummary, BagInfo), RecordingError> {
     let name = dir
         .file_name()
         .ok_or_else(|| OutputError::NoFileName {
@@ -266,7 +266,7 @@ fn run_to_bag_by(
         path: tmp.clone(),
         source,
     })?;
-    let result = (|| -> Result<(RunSummary, BagSummary), RecordingError> {
+    let result = (|| -> Result<(RunSummary, BagInfo), RecordingError> {
         let seed = options.seed.unwrap_or(world.spec.sim.seed);
         let sink = BufWriter::new(sink);
         let mut bag = Ros2Recorder::new(sink, &file, (world, seed), distro, settings)?;
