@@ -3,7 +3,8 @@
 
 use std::time::Duration;
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use criterion::measurement::WallTime;
+use criterion::{criterion_group, criterion_main, BenchmarkGroup, BenchmarkId, Criterion};
 use itersteer::record::live::{LiveChannel, LiveServer, LiveSettings};
 use itersteer::record::ros2::Distro;
 use itersteer::record::RecordSettings;
@@ -24,17 +25,21 @@ fn print_speed(label: &str, summary: &itersteer::scenario::RunSummary) {
     );
 }
 
+/// A shipped world file's path.
+fn world_file(name: &str) -> String {
+    format!(
+        "{}/worlds/{name}.toml",
+        concat!(env!("CARGO_MANIFEST_DIR"), "/..")
+    )
+}
+
 fn closed_loop(c: &mut Criterion) {
     let mut group = c.benchmark_group("closed_loop");
     group
         .sample_size(10)
         .measurement_time(Duration::from_secs(20));
     for name in ["paper_example_1", "corridor", "s_curve", "realistic_robot"] {
-        let path = format!(
-            "{}/worlds/{name}.toml",
-            concat!(env!("CARGO_MANIFEST_DIR"), "/..")
-        );
-        let world = World::load(std::path::Path::new(&path)).unwrap();
+        let world = World::load(std::path::Path::new(&world_file(name))).unwrap();
         print_speed(name, &run(&world, RunOptions::default(), &mut NullRecorder));
         group.bench_with_input(BenchmarkId::new("run", name), &world, |b, w| {
             b.iter(|| run(w, RunOptions::default(), &mut NullRecorder))
@@ -42,12 +47,8 @@ fn closed_loop(c: &mut Criterion) {
     }
     // The trapezoidal baseline on the S-curve: the loop with a planner
     // that solves no LP (`supervisor.kind = "trapezoid"`).
-    let path = format!(
-        "{}/worlds/s_curve.toml",
-        concat!(env!("CARGO_MANIFEST_DIR"), "/..")
-    );
     let set = ["supervisor.kind=trapezoid".parse().unwrap()];
-    let world = World::load_with(std::path::Path::new(&path), &set).unwrap();
+    let world = World::load_with(std::path::Path::new(&world_file("s_curve")), &set).unwrap();
     print_speed(
         "s_curve trapezoid",
         &run(&world, RunOptions::default(), &mut NullRecorder),
@@ -55,22 +56,23 @@ fn closed_loop(c: &mut Criterion) {
     group.bench_function("run_trapezoid/s_curve", |b| {
         b.iter(|| run(&world, RunOptions::default(), &mut NullRecorder))
     });
-    // The same run recorded to MCAP in memory: the cost of recording.
-    let path = format!(
-        "{}/worlds/s_curve.toml",
-        concat!(env!("CARGO_MANIFEST_DIR"), "/..")
-    );
-    let world = World::load(std::path::Path::new(&path)).unwrap();
-    group.bench_function("run_recorded/s_curve", |b| {
-        b.iter(|| {
-            let sink = std::io::Cursor::new(Vec::with_capacity(1 << 20));
-            let mut mcap = McapRecorder::new(sink, &world, 1, RecordSettings::default()).unwrap();
-            let summary = run(&world, RunOptions::default(), &mut mcap);
-            mcap.finish(&summary).unwrap().into_inner().len()
-        })
-    });
-    // The same run recorded as a ROS 2 bag's file (Jazzy) in memory: the
-    // target is at least 0.9 times the speed of the default recording.
+    let world = World::load(std::path::Path::new(&world_file("s_curve"))).unwrap();
+    recorded(&mut group, &world);
+    served(&mut group, &world);
+    group.finish();
+}
+
+/// The S-curve's run recorded to MCAP and as a ROS 2 bag's file (Jazzy),
+/// in memory: the cost of recording. The bag's target is at least 0.9
+/// times the speed of the default recording.
+fn recorded(group: &mut BenchmarkGroup<'_, WallTime>, world: &World) {
+    let mcap = |w: &World| {
+        let sink = std::io::Cursor::new(Vec::with_capacity(1 << 20));
+        let mut mcap = McapRecorder::new(sink, w, 1, RecordSettings::default()).unwrap();
+        let summary = run(w, RunOptions::default(), &mut mcap);
+        mcap.finish(&summary).unwrap().into_inner().len()
+    };
+    group.bench_function("run_recorded/s_curve", |b| b.iter(|| mcap(world)));
     let bag = |w: &World| {
         let sink = std::io::Cursor::new(Vec::with_capacity(1 << 20));
         let settings = RecordSettings::default();
@@ -79,45 +81,41 @@ fn closed_loop(c: &mut Criterion) {
         let (sink, contents) = bag.finish(&summary).unwrap();
         (sink.into_inner().len(), contents.metadata_yaml().len())
     };
-    let mcap_bytes = {
-        let sink = std::io::Cursor::new(Vec::new());
-        let mut mcap = McapRecorder::new(sink, &world, 1, RecordSettings::default()).unwrap();
-        let summary = run(&world, RunOptions::default(), &mut mcap);
-        mcap.finish(&summary).unwrap().into_inner().len()
-    };
-    let (bag_bytes, yaml_bytes) = bag(&world);
+    let mcap_bytes = mcap(world);
+    let (bag_bytes, yaml_bytes) = bag(world);
     println!(
         "s_curve: default recording {mcap_bytes} bytes; ROS 2 bag {bag_bytes} bytes + metadata.yaml {yaml_bytes} bytes"
     );
-    group.bench_function("run_bag/s_curve", |b| b.iter(|| bag(&world).0));
-    // Served live as well (`run --live`), unpaced and with no viewer: the
-    // cost of handing every message to the WebSocket server.
+    group.bench_function("run_bag/s_curve", |b| b.iter(|| bag(world).0));
+}
+
+/// The S-curve's run served live as well (`run --live`), unpaced and with
+/// no viewer: the cost of handing every message to the WebSocket server.
+fn served(group: &mut BenchmarkGroup<'_, WallTime>, world: &World) {
     let settings = LiveSettings::default()
         .with_address("127.0.0.1:0")
         .with_rate(1e9);
-    let topics = itersteer::record::topics(&world, &RecordSettings::default());
+    let topics = itersteer::record::topics(world, &RecordSettings::default());
     let server = LiveServer::start(&settings, &LiveChannel::of_topics(&topics)).unwrap();
     group.bench_function("run_served/s_curve", |b| {
         b.iter(|| {
             let sink = std::io::Cursor::new(Vec::with_capacity(1 << 20));
-            let mut mcap = McapRecorder::new(sink, &world, 1, RecordSettings::default())
+            let mut mcap = McapRecorder::new(sink, world, 1, RecordSettings::default())
                 .unwrap()
                 .with_mirror(server.publisher());
-            let summary = run(&world, RunOptions::default(), &mut mcap);
+            let summary = run(world, RunOptions::default(), &mut mcap);
             mcap.finish(&summary).unwrap().into_inner().len()
         })
     });
-    group.finish();
+}
 
-    // The yardstick: a scenario of about a minute, replanning at 10 Hz.
+/// The yardstick: a scenario of about a minute, replanning at
+/// 10 Hz, with the full and the adaptive horizon sampling.
+fn closed_loop_minute(c: &mut Criterion) {
     let mut long = c.benchmark_group("closed_loop_minute");
     long.sample_size(10)
         .measurement_time(Duration::from_secs(60));
-    let path = format!(
-        "{}/worlds/figure_eight.toml",
-        concat!(env!("CARGO_MANIFEST_DIR"), "/..")
-    );
-    let text = std::fs::read_to_string(&path)
+    let text = std::fs::read_to_string(world_file("figure_eight"))
         .unwrap()
         .replace("replan_period = 0.2", "replan_period = 0.1");
     let world = World::parse(&text, "figure_eight_10hz.toml").unwrap();
@@ -128,7 +126,7 @@ fn closed_loop(c: &mut Criterion) {
     long.bench_function("figure_eight_10hz", |b| {
         b.iter(|| run(&world, RunOptions::default(), &mut NullRecorder))
     });
-    // The same with the adaptive sampling (coarser far from the goal).
+    // The adaptive sampling is coarser far from the goal.
     let adaptive = World::parse(
         &text.replace(
             "[supervisor]\n",
@@ -149,19 +147,17 @@ fn closed_loop(c: &mut Criterion) {
         b.iter(|| run(&adaptive, RunOptions::default(), &mut NullRecorder))
     });
     long.finish();
+}
 
-    // Plans that know the road: the 120 m zigzag and the 567 m route, whose
-    // replans plan one leg each.
+/// Plans that know the road: the 120 m zigzag and the 567 m route, whose
+/// replans plan one leg each.
+fn closed_loop_route(c: &mut Criterion) {
     let mut routes = c.benchmark_group("closed_loop_route");
     routes
         .sample_size(10)
         .measurement_time(Duration::from_secs(40));
     for name in ["zigzag_route", "long_route"] {
-        let path = format!(
-            "{}/worlds/{name}.toml",
-            concat!(env!("CARGO_MANIFEST_DIR"), "/..")
-        );
-        let world = World::load(std::path::Path::new(&path)).unwrap();
+        let world = World::load(std::path::Path::new(&world_file(name))).unwrap();
         print_speed(name, &run(&world, RunOptions::default(), &mut NullRecorder));
         routes.bench_with_input(BenchmarkId::new("run", name), &world, |b, w| {
             b.iter(|| run(w, RunOptions::default(), &mut NullRecorder))
@@ -176,11 +172,7 @@ fn estimator_step(c: &mut Criterion) {
     use itersteer::estimate::{Actuation, Estimator, Kalman, Raw};
     use itersteer::path::Pose;
     use itersteer::sim::{Sensors, TrueState};
-    let path = format!(
-        "{}/worlds/realistic_robot.toml",
-        concat!(env!("CARGO_MANIFEST_DIR"), "/..")
-    );
-    let world = World::load(std::path::Path::new(&path)).unwrap();
+    let world = World::load(std::path::Path::new(&world_file("realistic_robot"))).unwrap();
     let mut sensors = Sensors::new(&world, 1);
     let readings: Vec<_> = (0..2000)
         .map(|k| {
@@ -218,5 +210,11 @@ fn estimator_step(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, closed_loop, estimator_step);
+criterion_group!(
+    benches,
+    closed_loop,
+    closed_loop_minute,
+    closed_loop_route,
+    estimator_step
+);
 criterion_main!(benches);

@@ -284,6 +284,20 @@ impl SweepResults {
     /// supervisors, sit side by side): runs, as expected, not, the worst
     /// value of each figure over its runs, and the latest end.
     pub fn table(&self) -> String {
+        let mut out = self.variant_rows();
+        self.unexpected_lines(&mut out);
+        let rates = self.rates();
+        if !rates.is_empty() {
+            let _ = writeln!(out, "failure rates of the seeded worlds:");
+            for r in &rates {
+                let _ = writeln!(out, "  {}", r.line());
+            }
+        }
+        out
+    }
+
+    /// The table's header and a row per world and variant.
+    fn variant_rows(&self) -> String {
         let mut by_variant: BTreeMap<(&str, String), Vec<&CaseResult>> = BTreeMap::new();
         for c in &self.cases {
             let key = (c.world.as_str(), c.case.overrides.join(" "));
@@ -333,6 +347,11 @@ impl SweepResults {
                 worst.margin
             );
         }
+        out
+    }
+
+    /// The count of runs as expected, then a line per run that was not.
+    fn unexpected_lines(&self, out: &mut String) {
         let ok = self.cases.iter().filter(|c| c.ok).count();
         let _ = writeln!(
             out,
@@ -363,14 +382,6 @@ impl SweepResults {
                 }
             );
         }
-        let rates = self.rates();
-        if !rates.is_empty() {
-            let _ = writeln!(out, "failure rates of the seeded worlds:");
-            for r in &rates {
-                let _ = writeln!(out, "  {}", r.line());
-            }
-        }
-        out
     }
 }
 

@@ -14,6 +14,7 @@ mod cli_inspect;
 mod cli_plan;
 mod cli_run;
 mod closed_loop;
+mod code_shape;
 mod compare;
 mod continuous_limit;
 mod continuous_oracle;
