@@ -22,7 +22,7 @@
 //!
 //! The jerk limit makes the true optimum longer. This is the yardstick
 //! the plans are measured against (`itersteer check` prints it), checked
-//! against `toppra` in `tests/it/topp_bound.rs`.
+//! against `toppra` in `tests/it/no_jerk_bound.rs`.
 
 use serde::Serialize;
 

@@ -28,7 +28,14 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
 fn fn_start(line: &str) -> Option<usize> {
     let indent = line.len() - line.trim_start().len();
     let mut rest = line.trim_start();
-    for prefix in ["pub(crate) ", "pub(super) ", "pub ", "const ", "async ", "unsafe "] {
+    for prefix in [
+        "pub(crate) ",
+        "pub(super) ",
+        "pub ",
+        "const ",
+        "async ",
+        "unsafe ",
+    ] {
         rest = rest.strip_prefix(prefix).unwrap_or(rest);
     }
     rest.starts_with("fn ").then_some(indent)
@@ -48,7 +55,9 @@ fn functions(text: &str) -> Vec<(usize, usize)> {
         let Some(indent) = fn_start(line) else {
             continue;
         };
-        let body = lines[i..].iter().position(|l| l.contains('{') || l.ends_with(';'));
+        let body = lines[i..]
+            .iter()
+            .position(|l| l.contains('{') || l.ends_with(';'));
         match body {
             Some(b) if lines[i + b].trim_end().ends_with('}') => out.push((i + 1, 1)),
             Some(b) if lines[i + b].contains('{') => {
@@ -90,5 +99,9 @@ fn no_function_outside_tests_is_over_80_lines() {
             }
         }
     }
-    assert!(long.is_empty(), "over {MAX_LINES} lines:\n{}", long.join("\n"));
+    assert!(
+        long.is_empty(),
+        "over {MAX_LINES} lines:\n{}",
+        long.join("\n")
+    );
 }

@@ -20,7 +20,7 @@ fn world_file(name: &str) -> PathBuf {
 
 /// `itersteer check --format json --bound-profile`: the facts, and the CSV.
 fn check(name: &str) -> (serde_json::Value, PathBuf) {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("topp_bound");
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("no_jerk_bound");
     std::fs::create_dir_all(&dir).unwrap();
     let csv = dir.join(format!("{name}.csv"));
     let o = Command::new(env!("CARGO_BIN_EXE_itersteer"))
