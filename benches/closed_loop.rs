@@ -149,7 +149,7 @@ fn closed_loop_minute(c: &mut Criterion) {
     long.finish();
 }
 
-/// Plans that know the road: the 120 m zigzag and the 567 m route, whose
+/// Plans under the speed cap: the 120 m zigzag and the 567 m route, whose
 /// replans plan one leg each.
 fn closed_loop_route(c: &mut Criterion) {
     let mut routes = c.benchmark_group("closed_loop_route");

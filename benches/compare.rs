@@ -1,4 +1,4 @@
-//! `itersteer compare` on two 3 400-run reports, the size of the 17
+//! `itersteer compare` on two 3 400-run results files, the size of the 17
 //! shipped worlds × 200 seeds: generated results (each run's figures
 //! drawn, seeded), read from JSON and compared, as the CLI does. `cargo
 //! bench --bench compare`.
@@ -12,9 +12,9 @@ use itersteer::scenario::compare::{compare, Settings};
 use itersteer::scenario::dashboard::dashboard;
 use itersteer::scenario::results::SweepResults;
 
-/// A report of 17 worlds × 200 seeds, its figures drawn with `seed`: every
+/// The results of 17 worlds × 200 seeds, its figures drawn with `seed`: every
 /// figure and margin varies, the dashboard's largest case.
-fn report(seed: u64, worse: f64) -> String {
+fn results(seed: u64, worse: f64) -> String {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let checks = [
         "reach_goal",
@@ -67,10 +67,10 @@ fn report(seed: u64, worse: f64) -> String {
 }
 
 fn bench(c: &mut Criterion) {
-    let (base, new) = (report(1, 0.0), report(2, 0.05));
+    let (base, new) = (results(1, 0.0), results(2, 0.05));
     let mut group = c.benchmark_group("compare");
     group.sample_size(10);
-    group.bench_function("two_3400_run_reports", |b| {
+    group.bench_function("two_3400_run_results", |b| {
         b.iter(|| {
             let base = SweepResults::from_json(&base, "base").unwrap();
             let new = SweepResults::from_json(&new, "new").unwrap();
@@ -79,18 +79,18 @@ fn bench(c: &mut Criterion) {
             c.table().len()
         })
     });
-    let parse = |text: &str| SweepResults::from_json(text, "report").unwrap();
+    let parse = |text: &str| SweepResults::from_json(text, "results.json").unwrap();
     let (b, n) = (parse(&base), parse(&new));
     let comparison = compare(("base", &b), ("new", &n), &Settings::default()).unwrap();
     let link = |m: &str| m.to_string();
     let page = dashboard(&comparison, ["base", "new"], &link);
     eprintln!(
-        "dashboard of two 3400-run reports: {} bytes ({:.2} MB), {} panels",
+        "dashboard of two 3400-run results: {} bytes ({:.2} MB), {} panels",
         page.len(),
         page.len() as f64 / 1e6,
         page.matches("<figure>").count()
     );
-    group.bench_function("dashboard_of_two_3400_run_reports", |b| {
+    group.bench_function("dashboard_of_two_3400_run_results", |b| {
         b.iter(|| dashboard(&comparison, ["base", "new"], &link).len())
     });
     group.finish();

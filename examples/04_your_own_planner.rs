@@ -3,7 +3,7 @@
 //! `cargo run --release --example 04_your_own_planner [WORLD]`
 //!
 //! The planner here plans with the MTC planner under one speed, the
-//! lowest cap on the route left (what a supervisor without road-aware
+//! lowest cap on the route left (what a supervisor without cap-aware
 //! plans does), and keeps a tenth of the acceleration and jerk for the
 //! tracking controller: a minimum-time plan at the full limits leaves a
 //! robot a hair ahead of it unable to stop at the goal. Yours can be

@@ -1,5 +1,5 @@
 """The MTC supervisor, written in Python: every replan period, plan the
-minimum-time profile from the measured state to the goal under the road's
+minimum-time profile from the measured state to the goal under the world's
 speed caps, and hand it to the tracking controller.
 
     python examples/python/mtc_supervisor.py [world.toml]

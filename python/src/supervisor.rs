@@ -177,7 +177,7 @@ pub struct SupervisorState {
     /// The world's limits: `v_max, v_min, a_max, a_min, j_max`.
     #[pyo3(get)]
     limits: Py<PyAny>,
-    /// The road's speed caps ahead as an `(n, 2)` array of `s, v_cap`
+    /// The speed caps ahead as an `(n, 2)` array of `s, v_cap`
     /// rows, `s` in metres from here; each cap holds to the next row's `s`.
     #[pyo3(get)]
     caps: Py<PyArray2<f64>>,

@@ -1,4 +1,5 @@
-//! `itersteer check WORLD`: validate a world file and summarize it.
+//! `itersteer check WORLD`: validate a world file and print its figures
+//! (`WorldFacts`).
 
 use std::fmt::Write as _;
 use std::path::PathBuf;

@@ -33,7 +33,7 @@ struct Cli {
 enum Command {
     /// Plan a minimum-time velocity profile with the MTC planner.
     Plan(Box<plan::PlanArgs>),
-    /// Validate a world file and summarize it.
+    /// Validate a world file and print its figures.
     Check(check::CheckArgs),
     /// Run a world in closed loop and judge it against its criteria.
     Run(run::RunArgs),

@@ -545,7 +545,7 @@ fn run_road(
             out
         }
         Format::Json => {
-            let report = RoadJson {
+            let doc = RoadJson {
                 format: "itersteer.road/1",
                 itersteer_version: env!("CARGO_PKG_VERSION"),
                 request,
@@ -558,14 +558,14 @@ fn run_road(
                 legs,
                 profile: profile(&joined),
             };
-            let mut text = serde_json::to_string_pretty(&report)?;
+            let mut text = serde_json::to_string_pretty(&doc)?;
             text.push('\n');
             text
         }
     })
 }
 
-/// One leg in the road report.
+/// One leg in the road plan's JSON.
 #[derive(Serialize)]
 struct LegJson {
     s_start: f64,
@@ -667,7 +667,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
             csv(&plan)
         }
         Format::Json => {
-            let report = PlanJson {
+            let doc = PlanJson {
                 format: "itersteer.plan/1",
                 itersteer_version: env!("CARGO_PKG_VERSION"),
                 request: &request,
@@ -691,7 +691,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
                 search: &plan.stats,
                 profile: profile(&plan),
             };
-            let mut text = serde_json::to_string_pretty(&report)?;
+            let mut text = serde_json::to_string_pretty(&doc)?;
             text.push('\n');
             text
         }

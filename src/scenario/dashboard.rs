@@ -50,7 +50,7 @@ pub fn dashboard(c: &Comparison, names: [&str; 2], link: &dyn Fn(&str) -> String
         for name in names {
             let _ = writeln!(
                 out,
-                "<p>unmatched: {} only in the {side} report</p>",
+                "<p>unmatched: {} only in the {side} results</p>",
                 escape(name)
             );
         }

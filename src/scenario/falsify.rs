@@ -17,7 +17,7 @@
 //! little, as the search could show.
 //!
 //! Everything is deterministic for a settings seed: each generation's runs
-//! go in parallel, and their results are sorted by their quantiles before
+//! go in parallel, and their evaluations are sorted by their quantiles before
 //! anything reads them, so the outcome does not depend on the thread count.
 
 use std::sync::{Arc, Mutex};

@@ -1,5 +1,5 @@
 //! A sweep's results as JSON and JUnit XML, merged from shards, and its
-//! summary table.
+//! table.
 //!
 //! Both outputs are deterministic: no wall-clock time goes into them (a
 //! JUnit `time` attribute would be one), so the outputs of two runs of the

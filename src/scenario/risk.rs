@@ -368,7 +368,13 @@ pub fn risk(
             Proposal::nominal()
         }
     };
-    Ok(summarize(world, &space, settings, &proposal, sampler.draws))
+    Ok(estimate_from(
+        world,
+        &space,
+        settings,
+        &proposal,
+        sampler.draws,
+    ))
 }
 
 /// The space of a world `risk` can estimate over.
@@ -477,13 +483,14 @@ impl Sampler<'_> {
         let stage = self.stage_size();
         let points = self.halton(stage);
         self.stage(points, Phase::Exploration);
-        let cap = (self.settings.budget as f64 * self.settings.exploration_share) as usize;
+        let exploration_budget =
+            (self.settings.budget as f64 * self.settings.exploration_share) as usize;
         let explore = self.settings.defensive.max(EXPLORATION_DEFENSIVE);
         let mut proposal = self.refit(explore);
-        while self.draws.len() + stage <= cap {
+        while self.draws.len() + stage <= exploration_budget {
             let points = self.sample(&proposal, stage, d);
             self.stage(points, Phase::Exploration);
-            let last = self.draws.len() + stage > cap;
+            let last = self.draws.len() + stage > exploration_budget;
             proposal = self.refit(if last {
                 self.settings.defensive
             } else {
@@ -775,7 +782,7 @@ impl Proposal {
 }
 
 /// The estimate, its interval and its failure modes from the draws.
-fn summarize(
+fn estimate_from(
     world: &World,
     space: &Space,
     settings: &Settings,

@@ -16,7 +16,7 @@
 //! # Determinism
 //! Fixed 1 ms step (from the world), fixed insertion order (robot, then
 //! obstacles in file order), no parallel solver. rapier2d's
-//! `enhanced-determinism` feature is left off: it makes results identical
+//! `enhanced-determinism` feature is left off: it makes runs identical
 //! *across platforms* by routing math through libm, at a cost in speed;
 //! runs here must be identical for the same binary on the same machine,
 //! which the default build already is (tested).

@@ -57,11 +57,11 @@
 //!   has no minimum-time replan left. The last plan brings the robot to the
 //!   goal and its zero-jerk extrapolation (standstill for a goal at rest)
 //!   holds it, with the tracking controller absorbing the error.
-//! - **Plans that know the road**: the world's speed cap along the path
+//! - **Plans under the speed cap**: the world's speed cap along the path
 //!   (`v_max`, the lateral-acceleration cap `sqrt(a_lat / |κ|)` and the
 //!   speed zones), rounded down into pieces ([`cap::cap_profile`]), is
 //!   inside the plan: the first replan plans every leg from the start to
-//!   the goal ([`plan_road`]), so its `tf` is the arrival time the road
+//!   the goal ([`plan_road`]), so its `tf` is the arrival time the cap
 //!   allows. Each later replan plans only the *head*, from the measured
 //!   state to the end of the leg it is in, under that leg's cap, and keeps
 //!   the first plan's later legs as they were.

@@ -66,7 +66,7 @@ fn check_without_a_file_checks_the_embedded_default() {
 }
 
 #[test]
-fn json_summary_has_the_figures() {
+fn json_has_the_world_facts() {
     let o = itersteer(&["check", "worlds/figure_eight.toml", "--format", "json"]);
     assert!(o.status.success());
     let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();

@@ -125,7 +125,7 @@ fn same_request_gives_identical_json_apart_from_solve_time() {
 }
 
 #[test]
-fn csv_output_is_the_profile_with_the_summary_on_stderr() {
+fn csv_output_is_the_profile_with_the_table_on_stderr() {
     let o = itersteer(&[
         "plan", "--start", "0,0,0", "--goal", "2,1,0.25", "--v-max", "1.5", "--a-max", "0.6",
         "--j-max", "0.5", "--ts", "0.01", "--format", "csv",

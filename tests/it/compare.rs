@@ -183,7 +183,7 @@ fn case(index: usize, world: &str, seed: u64, x: f64, ok: bool) -> Value {
     })
 }
 
-fn report(cases: Vec<Value>) -> SweepResults {
+fn synthetic(cases: Vec<Value>) -> SweepResults {
     let doc = json!({
         "format": "itersteer.sweep/1", "total_cases": cases.len(), "shards": [], "cases": cases
     });
@@ -192,18 +192,18 @@ fn report(cases: Vec<Value>) -> SweepResults {
 
 #[test]
 fn different_seed_sets_are_compared_unpaired_and_say_so() {
-    let base = report(
+    let base = synthetic(
         (0..30)
             .map(|i| case(i, "w", i as u64, 0.01, true))
             .collect(),
     );
     // Disjoint seeds, and overlapping ones of another count.
-    let disjoint = report(
+    let disjoint = synthetic(
         (0..30)
             .map(|i| case(i, "w", 100 + i as u64, 0.02, true))
             .collect(),
     );
-    let longer = report(
+    let longer = synthetic(
         (0..40)
             .map(|i| case(i, "w", i as u64, 0.01 + 0.0001 * i as f64, true))
             .collect(),
@@ -240,7 +240,7 @@ fn a_changed_world_file_is_still_paired_and_named() {
                 c
             })
             .collect();
-        report(cases)
+        synthetic(cases)
     };
     let (base, new) = (with_hash("aa"), with_hash("bb"));
     let c = compare(("base", &base), ("new", &new), &Settings::default()).unwrap();
@@ -262,9 +262,9 @@ fn a_world_on_one_side_only_is_listed_as_unmatched() {
     let mut cases: Vec<Value> = (0..10)
         .map(|i| case(i, "a", i as u64, 0.01, true))
         .collect();
-    let base = report(cases.clone());
+    let base = synthetic(cases.clone());
     cases.extend((0..10).map(|i| case(10 + i, "b", i as u64, 0.01, true)));
-    let new = report(cases);
+    let new = synthetic(cases);
     let c = compare(("base", &base), ("new", &new), &Settings::default()).unwrap();
     assert_eq!(c.unmatched, [Vec::<String>::new(), vec!["b".to_string()]]);
     assert!(c.table().contains("unmatched: b only in the new results"));
@@ -293,7 +293,7 @@ fn false_regressions_on_disjoint_seeds_stay_within_the_levels_binomial_bound() {
                 case(i, "w", seed as u64, x, ok)
             })
             .collect();
-        report(cases)
+        synthetic(cases)
     };
     let false_regressions = (0..20)
         .filter(|&k| {
@@ -339,12 +339,12 @@ fn bad_inputs_are_refused_with_their_reasons() {
         assert_eq!(o.status.code(), Some(1));
         assert_eq!(String::from_utf8_lossy(&o.stderr), message);
     }
-    let base = report(
+    let base = synthetic(
         (0..10)
             .map(|i| case(i, "a", i as u64, 0.01, true))
             .collect(),
     );
-    let other = report(
+    let other = synthetic(
         (0..10)
             .map(|i| case(i, "b", i as u64, 0.01, true))
             .collect(),

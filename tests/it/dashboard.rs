@@ -223,7 +223,7 @@ fn search_pages_draw_every_run_and_mark_the_failures_in_headless_chromium() {
         "{}",
         String::from_utf8_lossy(&r.stderr)
     );
-    let report: Value = serde_json::from_str(
+    let results: Value = serde_json::from_str(
         &std::fs::read_to_string(dir.join("flat_margin.falsify.json")).unwrap(),
     )
     .unwrap();
@@ -232,7 +232,7 @@ fn search_pages_draw_every_run_and_mark_the_failures_in_headless_chromium() {
     let pages = [
         (
             &falsify_page,
-            report["evaluations"].as_array().unwrap().clone(),
+            results["evaluations"].as_array().unwrap().clone(),
             "margin",
             10,
         ),

@@ -92,7 +92,7 @@ fn shrunk_failure_fails_and_each_remaining_field_is_needed() {
 }
 
 #[test]
-fn falsify_writes_a_minimal_world_that_fails_its_recording_and_a_report() {
+fn falsify_writes_a_minimal_world_that_fails_its_recording_and_its_results() {
     let out = fresh_dir("falsify_cli");
     let o = itersteer(&[
         "falsify",
@@ -112,23 +112,23 @@ fn falsify_writes_a_minimal_world_that_fails_its_recording_and_a_report() {
     let rerun = itersteer(&["run", minimal.to_str().unwrap(), "--quiet"]);
     assert_eq!(rerun.status.code(), Some(3));
     assert!(Path::new(&out.join("randomized_s_curve.minimal.mcap")).exists());
-    let report: serde_json::Value = serde_json::from_slice(
+    let results: serde_json::Value = serde_json::from_slice(
         &std::fs::read(out.join("randomized_s_curve.falsify.json")).unwrap(),
     )
     .unwrap();
-    assert_eq!(report["method"], "portfolio");
-    assert_eq!(report["found"], 20);
-    let generations = report["best_per_generation"].as_array().unwrap();
+    assert_eq!(results["method"], "portfolio");
+    assert_eq!(results["found"], 20);
+    let generations = results["best_per_generation"].as_array().unwrap();
     assert_eq!(generations.len(), 3);
     assert!(generations[2].as_f64().unwrap() < 0.0);
-    assert_eq!(report["shrunk"]["before"].as_array().unwrap().len(), 8);
-    assert_eq!(report["shrunk"]["after"].as_array().unwrap().len(), 8);
-    assert!(report["evaluations"][20]["margin"].as_f64().unwrap() < 0.0);
+    assert_eq!(results["shrunk"]["before"].as_array().unwrap().len(), 8);
+    assert_eq!(results["shrunk"]["after"].as_array().unwrap().len(), 8);
+    assert!(results["evaluations"][20]["margin"].as_f64().unwrap() < 0.0);
 }
 
 #[test]
 fn falsify_gives_the_same_search_on_one_job_and_on_two() {
-    let report = |jobs: &str| {
+    let results = |jobs: &str| {
         let out = fresh_dir(&format!("falsify_jobs{jobs}"));
         let o = itersteer(&[
             "falsify",
@@ -149,7 +149,7 @@ fn falsify_gives_the_same_search_on_one_job_and_on_two() {
         assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
         std::fs::read(out.join("randomized_s_curve.falsify.json")).unwrap()
     };
-    assert_eq!(report("1"), report("2"));
+    assert_eq!(results("1"), results("2"));
 }
 
 #[test]
@@ -167,14 +167,14 @@ fn falsify_exits_0_when_the_budget_runs_out_without_a_failure() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(String::from_utf8_lossy(&o.stdout).contains("no failure within the budget"));
     assert!(!out.join("randomized_s_curve.minimal.toml").exists());
-    let report: serde_json::Value = serde_json::from_slice(
+    let results: serde_json::Value = serde_json::from_slice(
         &std::fs::read(out.join("randomized_s_curve.falsify.json")).unwrap(),
     )
     .unwrap();
-    assert!(report["shrunk"].is_null());
+    assert!(results["shrunk"].is_null());
     // The nominal run and one whole generation of 10: a second one would
     // pass the budget.
-    assert_eq!(report["evaluations"].as_array().unwrap().len(), 11);
+    assert_eq!(results["evaluations"].as_array().unwrap().len(), 11);
 }
 
 #[test]

@@ -13,7 +13,7 @@ use std::process::{Command, Stdio};
 
 use common::python::venv_python;
 
-/// The reader's JSON report, or its error message.
+/// The reader's JSON findings, or its error message.
 fn read(path: &Path) -> Result<serde_json::Value, String> {
     let o = Command::new(venv_python())
         .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/read_mcap.py"))
@@ -33,8 +33,8 @@ fn out(name: &str) -> PathBuf {
     dir.join(name)
 }
 
-fn their_counts(report: &serde_json::Value) -> BTreeMap<String, u64> {
-    report["channels"]
+fn their_counts(findings: &serde_json::Value) -> BTreeMap<String, u64> {
+    findings["channels"]
         .as_object()
         .unwrap()
         .iter()
@@ -62,29 +62,29 @@ fn independent_reader_decodes_every_message_of_a_recorded_run() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
-    let report = read(&path).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(their_counts(&report), common::message_counts(&path));
+    let findings = read(&path).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(their_counts(&findings), common::message_counts(&path));
     // 14 protobuf channels (with /planner/timing), the clouds of the path,
     // the goal, the footprint, the track and the plan, and four signals.
-    assert_eq!(report["channels"].as_object().unwrap().len(), 14 + 5 + 4);
+    assert_eq!(findings["channels"].as_object().unwrap().len(), 14 + 5 + 4);
     assert_eq!(
-        report["channels"]["/signals/v"]["schema"],
+        findings["channels"]["/signals/v"]["schema"],
         "std_msgs/msg/Float64MultiArray"
     );
     assert_eq!(
-        report["channels"]["/scene"]["schema"],
+        findings["channels"]["/scene"]["schema"],
         "foxglove.SceneUpdate"
     );
     assert_eq!(
-        report["channels"]["/state"]["schema"],
+        findings["channels"]["/state"]["schema"],
         "robotstate.RobotState"
     );
-    assert!(report["time_fields_checked"].as_u64().unwrap() > 1000);
-    assert_eq!(report["metadata"]["summary"]["stopped"], "goal reached");
-    assert_eq!(report["metadata"]["summary"]["verdict"], "PASS");
-    assert_eq!(report["metadata"]["run"]["world"], "push-recovery");
+    assert!(findings["time_fields_checked"].as_u64().unwrap() > 1000);
+    assert_eq!(findings["metadata"]["summary"]["stopped"], "goal reached");
+    assert_eq!(findings["metadata"]["summary"]["verdict"], "PASS");
+    assert_eq!(findings["metadata"]["run"]["world"], "push-recovery");
     assert_eq!(
-        report["attachments"][0]["name"],
+        findings["attachments"][0]["name"],
         "worlds/push_recovery.toml"
     );
 }
@@ -155,9 +155,9 @@ fn run_interrupted_by_sigint_leaves_a_finished_file_with_its_stop_reason() {
     assert_eq!(status.code(), Some(130), "{rest}");
     assert!(rest.contains("wrote "), "{rest}");
 
-    let report = read(&path).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(their_counts(&report), common::message_counts(&path));
-    let summary = &report["metadata"]["summary"];
+    let findings = read(&path).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(their_counts(&findings), common::message_counts(&path));
+    let summary = &findings["metadata"]["summary"];
     assert_eq!(summary["stopped"], "interrupted");
     assert_eq!(summary["verdict"], "INTERRUPTED");
     let end: f64 = summary["end_time_s"].as_str().unwrap().parse().unwrap();

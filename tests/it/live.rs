@@ -63,7 +63,7 @@ fn serve_with(out: &Path, rate: &str, more: &[&str]) -> (Serving, String) {
     ((run, stderr), url)
 }
 
-/// The client's JSON report, after it succeeded; and the run's exit code.
+/// The client's JSON findings, after it succeeded; and the run's exit code.
 fn watched((mut run, _stderr): Serving, client: std::process::Output) -> (Value, Option<i32>) {
     assert!(
         client.status.success(),
@@ -140,7 +140,7 @@ fn watch_with_foxglove_client(
     watched(run, client)
 }
 
-/// Messages per topic in a client's report.
+/// Messages per topic in a client's findings.
 fn served(topics: &serde_json::Map<String, Value>) -> BTreeMap<String, u64> {
     topics
         .iter()
@@ -150,9 +150,9 @@ fn served(topics: &serde_json::Map<String, Value>) -> BTreeMap<String, u64> {
 
 /// The client decoded the first `/state` the file holds, and the live
 /// recording is byte-identical to the unserved one.
-fn assert_decoded_and_unchanged(report: &Value, reference: &Path, live: &Path) {
+fn assert_decoded_and_unchanged(findings: &Value, reference: &Path, live: &Path) {
     let log = itersteer::record::read::read(&std::fs::read(reference).unwrap()).unwrap();
-    let first = &report["first_state"];
+    let first = &findings["first_state"];
     assert_eq!(
         first["v_reference"].as_f64(),
         Some(log.states[0].v[2]),
@@ -183,12 +183,12 @@ fn live_run_serves_every_recorded_message_in_time_order_and_records_the_same_fil
     let expected = common::message_counts(&reference);
     let total: u64 = expected.values().sum();
     let live = dir.join("live.mcap");
-    let (report, code) = serve_and_watch(&live, "8", total);
+    let (findings, code) = serve_and_watch(&live, "8", total);
     assert_eq!(code, Some(0));
-    assert_eq!(report["received"], total);
-    assert_eq!(report["arrival_in_log_time_order"], true);
-    assert!(report["time_broadcasts"].as_u64().unwrap() > 0);
-    let topics = report["topics"].as_object().unwrap();
+    assert_eq!(findings["received"], total);
+    assert_eq!(findings["arrival_in_log_time_order"], true);
+    assert!(findings["time_broadcasts"].as_u64().unwrap() > 0);
+    let topics = findings["topics"].as_object().unwrap();
     let served = served(topics);
     assert_eq!(served, expected, "messages per channel");
     for (topic, v) in topics {
@@ -197,7 +197,7 @@ fn live_run_serves_every_recorded_message_in_time_order_and_records_the_same_fil
     assert_eq!(topics["/state"]["schema"], "robotstate.RobotState");
     assert_eq!(topics["/signals/v"]["encoding"], "cdr");
     // The client decoded with the advertised schemas what the file holds.
-    assert_decoded_and_unchanged(&report, &reference, &live);
+    assert_decoded_and_unchanged(&findings, &reference, &live);
 }
 
 #[test]
@@ -208,19 +208,23 @@ fn foxglove_ws_protocol_client_connects_under_every_name_of_the_protocol() {
     let total: u64 = expected.values().sum();
     for subprotocol in ["foxglove.websocket.v1", "foxglove.sdk.v1"] {
         let live = dir.join(format!("{subprotocol}.mcap"));
-        let (report, code) = serve_and_watch_with_foxglove_client(&live, subprotocol, total);
+        let (findings, code) = serve_and_watch_with_foxglove_client(&live, subprotocol, total);
         assert_eq!(code, Some(0), "{subprotocol}");
-        assert_eq!(report["protocol"], subprotocol);
-        assert_eq!(report["errors"], serde_json::json!([]), "{subprotocol}");
-        assert_eq!(report["advertised"], expected.len() as u64, "{subprotocol}");
-        let topics = report["topics"].as_object().unwrap();
+        assert_eq!(findings["protocol"], subprotocol);
+        assert_eq!(findings["errors"], serde_json::json!([]), "{subprotocol}");
+        assert_eq!(
+            findings["advertised"],
+            expected.len() as u64,
+            "{subprotocol}"
+        );
+        let topics = findings["topics"].as_object().unwrap();
         let served = served(topics);
         assert_eq!(served, expected, "{subprotocol}: messages per channel");
         for (topic, v) in topics {
             assert_eq!(v["decoded"], v["messages"], "{subprotocol} {topic}");
         }
-        assert!(report["time_broadcasts"].as_u64().unwrap() > 0);
-        assert_decoded_and_unchanged(&report, &reference, &live);
+        assert!(findings["time_broadcasts"].as_u64().unwrap() > 0);
+        assert_decoded_and_unchanged(&findings, &reference, &live);
     }
 }
 
@@ -242,18 +246,18 @@ fn live_ros2_serves_the_bags_channels_in_cdr_to_foxglove_client() {
     let expected = common::message_counts(&file(&reference));
     let total: u64 = expected.values().sum();
     let served = serve_with(&live, "8", &["--ros2"]);
-    let (report, code) = watch_with_foxglove_client(served, "foxglove.websocket.v1", total);
+    let (findings, code) = watch_with_foxglove_client(served, "foxglove.websocket.v1", total);
     assert_eq!(code, Some(0));
-    assert_eq!(report["errors"], serde_json::json!([]));
-    assert_eq!(report["advertised"], expected.len() as u64);
-    let topics = report["topics"].as_object().unwrap();
+    assert_eq!(findings["errors"], serde_json::json!([]));
+    assert_eq!(findings["advertised"], expected.len() as u64);
+    let topics = findings["topics"].as_object().unwrap();
     assert_eq!(self::served(topics), expected, "messages per channel");
     for (topic, v) in topics {
         assert_eq!(v["encoding"], "cdr", "{topic}");
         assert_eq!(v["decoded"], v["messages"], "{topic}");
     }
     assert_eq!(topics["/odom"]["schema"], "nav_msgs/msg/Odometry");
-    assert_decoded_and_unchanged(&report, &file(&reference), &file(&live));
+    assert_decoded_and_unchanged(&findings, &file(&reference), &file(&live));
 }
 
 #[test]
@@ -284,10 +288,10 @@ fn live_run_is_paced_no_faster_than_its_rate() {
     // a slow machine can only stretch the span, never shorten it.
     let dir = common::fresh_dir("live_paced");
     let total: u64 = common::message_counts(&reference(&dir)).values().sum();
-    let (report, code) = serve_and_watch(&dir.join("live.mcap"), "4", total);
+    let (findings, code) = serve_and_watch(&dir.join("live.mcap"), "4", total);
     assert_eq!(code, Some(0));
-    let log_span = report["log_span_s"].as_f64().unwrap();
-    let arrival_span = report["arrival_span_s"].as_f64().unwrap();
+    let log_span = findings["log_span_s"].as_f64().unwrap();
+    let arrival_span = findings["arrival_span_s"].as_f64().unwrap();
     assert!(log_span > 3.0, "{log_span}");
     assert!(
         arrival_span >= 0.9 * log_span / 4.0,

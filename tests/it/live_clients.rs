@@ -100,7 +100,7 @@ fn go(client: &mut Child) {
     stdin.flush().unwrap();
 }
 
-fn report(client: Child) -> Value {
+fn findings(client: Child) -> Value {
     let o = client.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{stderr}");
@@ -152,11 +152,11 @@ fn live_answers_bad_requests_with_status_errors_and_the_run_goes_on() {
     let served = Served::start(&live, "16");
     let mut bad = client("bad", &served.url, Some(total));
     go(&mut bad);
-    let report = report(bad);
+    let findings = findings(bad);
     let (code, summary) = served.finish();
     assert_eq!(code, Some(0));
-    let unknown = report["unknown_channel"].as_u64().unwrap();
-    let statuses: Vec<(u64, &str)> = report["statuses"]
+    let unknown = findings["unknown_channel"].as_u64().unwrap();
+    let statuses: Vec<(u64, &str)> = findings["statuses"]
         .as_array()
         .unwrap()
         .iter()
@@ -181,7 +181,7 @@ fn live_answers_bad_requests_with_status_errors_and_the_run_goes_on() {
         ]
     );
     // After all that, the client subscribed and got every message.
-    assert_eq!(counts(&report["topics"]), expected);
+    assert_eq!(counts(&findings["topics"]), expected);
     let [(sent, dropped, _)] = deliveries(&summary)[..] else {
         panic!("{summary}");
     };
@@ -219,7 +219,7 @@ fn live_client_that_never_reads_loses_messages_not_the_run_and_one_beside_it_get
     // its subscription.
     served.wait_for("run finished: PASS; serving until the viewers disconnect");
     go(&mut stalled);
-    let (stalled, reader) = (report(stalled), report(reader));
+    let (stalled, reader) = (findings(stalled), findings(reader));
     let (code, summary) = served.finish();
     assert_eq!(code, Some(0));
     assert_eq!(stalled["subscribed"], expected.len() as u64);
@@ -248,7 +248,7 @@ fn live_client_that_leaves_mid_run_leaves_the_recording_complete_and_unchanged()
     let served = Served::start(&live, "8");
     let mut leaver = client("leave", &served.url, Some(100));
     go(&mut leaver);
-    assert_eq!(report(leaver)["received"], 100);
+    assert_eq!(findings(leaver)["received"], 100);
     let (code, summary) = served.finish();
     assert_eq!(code, Some(0));
     let [(sent, dropped, _)] = deliveries(&summary)[..] else {

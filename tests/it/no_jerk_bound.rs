@@ -54,8 +54,8 @@ fn toppra_time(csv: &Path, world: &World, gridpoints: usize) -> f64 {
 fn no_jerk_bound_agrees_with_toppra_on_the_shipped_worlds() {
     for name in ["s_curve", "corridor", "figure_eight", "low_friction_curve"] {
         let world = World::load(world_file(name)).unwrap();
-        let (summary, csv) = check(name);
-        let ours = summary["no_jerk_bound"].as_f64().unwrap();
+        let (facts, csv) = check(name);
+        let ours = facts["no_jerk_bound"].as_f64().unwrap();
         let rows = std::fs::read_to_string(&csv).unwrap().lines().count() - 1;
         let expected_rows = ((world.goal_s - world.start_s) / GRID_SPACING).ceil() as usize + 1;
         assert_eq!(rows, expected_rows, "{name}: profile rows");

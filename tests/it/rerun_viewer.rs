@@ -228,9 +228,9 @@ fn rerun_blueprint_lays_out_the_recorded_entities() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let report: Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(report["stores"], 1);
-    let origins = report["origins"].to_string();
+    let findings: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(findings["stores"], 1);
+    let origins = findings["origins"].to_string();
     for origin in [
         "/signals/v",
         "/signals/a",
@@ -240,7 +240,7 @@ fn rerun_blueprint_lays_out_the_recorded_entities() {
     ] {
         assert!(origins.contains(origin), "{origin} not in {origins}");
     }
-    let contents = report["contents"].to_string();
+    let contents = findings["contents"].to_string();
     for entity in [
         "/world/**",
         "/robot/footprint",

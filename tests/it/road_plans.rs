@@ -1,4 +1,4 @@
-//! Plans that know the road (`mtc::road`): caps kept at every sample, the
+//! Plans under the speed cap (`mtc::road`): caps kept at every sample, the
 //! boundary velocities the largest the sweep admits, a single piece the
 //! plain MTC plan, a continuation from every boundary, and the closed loop
 //! on the long routes.

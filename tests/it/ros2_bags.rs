@@ -33,7 +33,7 @@ fn run(world: &str, args: &[&str]) {
     );
 }
 
-/// The readers' report on `bag`, compared with the default recording
+/// The readers' findings on `bag`, compared with the default recording
 /// `default` (every `every`-th message; 0: all), or their error.
 fn check(bag: &Path, distro: Distro, default: &Path, every: usize) -> serde_json::Value {
     let o = Command::new(venv_python())
@@ -101,8 +101,8 @@ fn ros2_bags_of_both_distributions_hold_the_default_recordings_values() {
             distro == Distro::Jazzy
         );
 
-        let report = check(&bag, distro, &default, 0);
-        let bag_counts = counts(&report["counts"]);
+        let findings = check(&bag, distro, &default, 0);
+        let bag_counts = counts(&findings["counts"]);
         let default_counts = message_counts(&default);
         // The topics both formats have carry as many messages.
         for (ros2, ours) in [
@@ -127,8 +127,8 @@ fn ros2_bags_of_both_distributions_hold_the_default_recordings_values() {
                 "{distro} {sampled}"
             );
         }
-        assert!(report["compared"]["plans"].as_u64().unwrap() > 0);
-        assert_eq!(report["compared"]["cmd"], bag_counts["/cmd_vel"]);
+        assert!(findings["compared"]["plans"].as_u64().unwrap() > 0);
+        assert_eq!(findings["compared"]["cmd"], bag_counts["/cmd_vel"]);
     }
 }
 

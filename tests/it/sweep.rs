@@ -204,7 +204,7 @@ fn merged_shards_equal_the_unsharded_sweep() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
-    // Deterministic reports: the merged files equal the unsharded ones.
+    // Deterministic results: the merged files equal the unsharded ones.
     assert_eq!(
         std::fs::read_to_string(merged.join("all.json")).unwrap(),
         unsharded

@@ -20,7 +20,7 @@ fn settings() -> PlannerSettings {
         .max_steps(20_000)
 }
 
-/// A road of `length` m with bends at `apexes`: the cap dips to `floor`
+/// A route of `length` m with bends at `apexes`: the cap dips to `floor`
 /// m/s at each apex over about a metre, sampled every centimetre.
 fn bends(length: f64, apexes: &[f64], floor: f64) -> CapProfile {
     let cells = (length / 0.01).round() as usize;

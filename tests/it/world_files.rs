@@ -37,8 +37,8 @@ fn every_shipped_world_parses_and_validates() {
                 path.display()
             );
             assert!(world.path.length() > 0.0);
-            let summary = world.facts();
-            assert!(summary.proposition1.holds, "{}", path.display());
+            let facts = world.facts();
+            assert!(facts.proposition1.holds, "{}", path.display());
             count += 1;
         }
     }

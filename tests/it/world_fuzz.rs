@@ -1,5 +1,5 @@
 //! Fuzz-style: random bytes and random mutations of the shipped worlds
-//! never make world parsing, validation or the summary panic.
+//! never make world parsing, validation or its facts panic.
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
@@ -24,7 +24,7 @@ fn shipped() -> Vec<String> {
     texts.into_iter().map(|(_, t)| t).collect()
 }
 
-/// Parses, validates and summarizes; returns whether it was accepted.
+/// Parses, validates and gathers the facts; returns whether it was accepted.
 fn check_does_not_panic(text: &str) -> bool {
     catch_unwind(AssertUnwindSafe(|| match World::parse(text, "fuzz.toml") {
         Ok(world) => {

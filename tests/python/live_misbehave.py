@@ -5,7 +5,7 @@ Usage: live_misbehave.py MODE ws://HOST:PORT [ARG]
 
 Each mode prints "ready" on standard error once its imports are done and
 connects when a line arrives on standard input, so that a test can start
-several clients at one moment. It prints a JSON report on standard output.
+several clients at one moment. It prints its findings as JSON on standard output.
 
 - bad EXPECTED: sends malformed JSON, an unknown op and a subscription to a
   channel that does not exist, collects the status messages they earn,
@@ -220,16 +220,16 @@ async def main() -> None:
     print("ready", file=sys.stderr, flush=True)
     await line()
     if mode == "bad":
-        report = await bad(url, int(sys.argv[3]))
+        findings = await bad(url, int(sys.argv[3]))
     elif mode == "stall":
-        report = await stall(url)
+        findings = await stall(url)
     elif mode == "read":
-        report = read_plain(url, int(sys.argv[3]))
+        findings = read_plain(url, int(sys.argv[3]))
     elif mode == "leave":
-        report = await leave(url, int(sys.argv[3]))
+        findings = await leave(url, int(sys.argv[3]))
     else:
         raise SystemExit(f"unknown mode {mode}")
-    print(json.dumps(report, indent=1, sort_keys=True), flush=True)
+    print(json.dumps(findings, indent=1, sort_keys=True), flush=True)
 
 
 if __name__ == "__main__":

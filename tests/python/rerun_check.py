@@ -11,7 +11,7 @@ archetypes its data columns belong to, its row count, the Arrow type of its
 `message_log_time` timeline, and the values of its first and last rows for
 `Scalars:scalars` and `Points3D:positions`.
 
-With --rrd, the same report of a recording `rerun mcap convert` wrote.
+With --rrd, the same findings for a recording `rerun mcap convert` wrote.
 With --blueprint, reads a blueprint file with rerun.chunk.RrdReader and
 prints its application ids, its views' origins and their content queries.
 """

@@ -12,8 +12,8 @@ the default-format recording of the same run: the true pose, the state, the
 command, the planner's statistics and plans, and the log lines.
 
 Usage: ros2_check.py BAG_DIR DISTRO MSG_DIR DEFAULT.mcap [SAMPLE]
-SAMPLE > 0 compares every SAMPLE-th message only (long routes). Prints a
-JSON report; exits 1 with a message on the first problem.
+SAMPLE > 0 compares every SAMPLE-th message only (long routes). Prints its
+findings as JSON; exits 1 with a message on the first problem.
 
        ros2_check.py --bags DISTRO MSG_DIR LIMIT BAG_DIR...
 reads each bag with both readers, without a recording to compare with

@@ -1,12 +1,12 @@
-"""The no-jerk time-optimal bound of tests/it/topp_bound.rs, computed by toppra.
+"""The no-jerk time-optimal bound of tests/it/no_jerk_bound.rs, computed by toppra.
 
-Reads the speed envelope CSV of `itersteer check --envelope` (columns
+Reads the speed profile CSV of `itersteer check --bound-profile` (columns
 `s,cap,speed`: m, m/s, m/s) and the acceleration limits, and prints the
 time that toppra's reachability algorithm finds for the path parameter
 `s` itself (a one-joint path q(s) = s) under the varying velocity cap and
 the acceleration limits, from the start to the goal velocity:
 
-    python topp_bound.py ENVELOPE.csv A_MIN A_MAX V_START V_GOAL GRIDPOINTS
+    python topp_bound.py BOUND_PROFILE.csv A_MIN A_MAX V_START V_GOAL GRIDPOINTS
 """
 
 import csv

@@ -8,7 +8,7 @@
 //!    two velocity changes and a cruise, its cruise velocity held a margin
 //!    below the velocity bound. Each correction round (step 3) continues
 //!    from the last round's junction (its cruise velocity, or the `(vm,
-//!    am)` of a profile without cruise), the first from a cruise at the cap.
+//!    am)` of a profile without cruise), the first from a cruise at the bound.
 //! 2. Project it onto the samples ([`project_runs`]): a period inside one
 //!    phase takes the phase's jerk; a period that holds a switch opens a
 //!    window of two periods whose jerks put the sampled acceleration and
@@ -54,8 +54,8 @@ const CORRECTION_ROUNDS: usize = 12;
 const MAX_STEP_GROWTH: f64 = 4.0;
 /// Halvings of a correction step that finds no profile.
 const HALVINGS: usize = 6;
-/// Cruise caps tried.
-const CAP_TRIES: usize = 3;
+/// Cruise speeds tried.
+const CRUISE_TRIES: usize = 3;
 
 /// A verified jerk sequence: the proof that its horizon is feasible.
 #[derive(Clone, Debug, PartialEq)]
@@ -129,9 +129,9 @@ fn direct(problem: &SampledProblem, kf: usize, tolerance: f64) -> Option<Certifi
     // The cruise runs at the bound first, as far past it as the LP's
     // verdict would accept (half the tolerance); where the projection
     // pushes a sample past a velocity bound, again that much (twice) lower.
-    let mut cap = bound + 0.5 * tolerance;
-    for _ in 0..CAP_TRIES {
-        let jerk = aimed(problem, &limits, cap, kf)?;
+    let mut cruise = bound + 0.5 * tolerance;
+    for _ in 0..CRUISE_TRIES {
+        let jerk = aimed(problem, &limits, cruise, kf)?;
         let violation = violation(problem, &jerk);
         if violation <= tolerance {
             return Some(Certificate { jerk, violation });
@@ -140,7 +140,7 @@ fn direct(problem: &SampledProblem, kf: usize, tolerance: f64) -> Option<Certifi
         if excess <= tolerance {
             return None;
         }
-        cap -= 2.0 * excess;
+        cruise -= 2.0 * excess;
     }
     None
 }
@@ -162,18 +162,18 @@ fn velocity_excess(problem: &SampledProblem, jerk: &[f64]) -> f64 {
 /// The aim's position and velocity are found by Broyden's method on the
 /// miss (the acceleration lands exactly by construction), starting from
 /// the identity: the projection moves the end by a small smooth amount.
-fn aimed(problem: &SampledProblem, limits: &Limits, cap: f64, kf: usize) -> Option<Vec<f64>> {
+fn aimed(problem: &SampledProblem, limits: &Limits, cruise: f64, kf: usize) -> Option<Vec<f64>> {
     let duration = kf as f64 * problem.ts;
     let goal = problem.goal;
     // The junction of the last round's profile: the next aim is near. The
-    // first round starts from a cruise at the cap, where a long move cruises.
+    // first round starts from a cruise at `cruise`, where a long move cruises.
     let junction = std::cell::Cell::new(Some(Junction::Cruise {
-        vm: cap.min(limits.v_max),
+        vm: cruise.min(limits.v_max),
     }));
     let miss_of = |aim: [f64; 2]| -> Option<([f64; 2], Runs)> {
         let aim = State::new(aim[0], aim[1], goal.a);
         let (profile, found) =
-            profile_of_duration_near(problem.start, aim, limits, cap, duration, junction.get())?;
+            profile_of_duration_near(problem.start, aim, limits, cruise, duration, junction.get())?;
         junction.set(Some(found));
         let runs = project_runs(&profile, problem, kf);
         // A run of constant jerk integrates in one go, exactly.

@@ -391,10 +391,10 @@ pub(crate) fn prepare(
                 limits,
                 ts: request.ts,
             };
-            let (trajectory, report) = recover(request.start, cause, &bounds, &request.limits);
-            prepared.start = report.handover;
+            let (trajectory, recovery) = recover(request.start, cause, &bounds, &request.limits);
+            prepared.start = recovery.handover;
             prepared.prefix = Some(trajectory);
-            prepared.recovery = Some(report);
+            prepared.recovery = Some(recovery);
             Ok(prepared)
         }
     }

@@ -1,4 +1,4 @@
-//! Plans that know the road: a speed cap as a function of arc length,
+//! Plans under the speed cap: a speed cap as a function of arc length,
 //! `cap(s)`, inside the plan.
 //!
 //! # The method: legs between cap changes
@@ -54,7 +54,7 @@
 //!   which the no-jerk time-optimal bound measures. A road plan is never
 //!   slower than the plain MTC plan under the lowest cap, but for one
 //!   sampling period per split of a long piece (a crossing at the cap that
-//!   a sample must meet): a road that one leg at its lowest cap crosses
+//!   a sample must meet): a cap profile that one leg at its lowest cap crosses
 //!   within [`MAX_LEG_TIME`] is also planned as that leg, and the faster
 //!   kept, since a small cap change crossed at rest in acceleration can
 //!   cost a step. `tests/it/road_plans.rs` checks both on random staircases
@@ -414,7 +414,7 @@ pub fn plan_road(
 /// faster. Crossing cap changes at rest in acceleration can cost a step
 /// against it where the caps differ little (two 0.5 m pieces at 0.616 and
 /// 0.607 m/s: 3.56 s against 3.54 s), and one leg under the lowest cap
-/// keeps every cap. Only a road that one leg at its lowest cap crosses
+/// keeps every cap. Only a cap profile that one leg at its lowest cap crosses
 /// within [`MAX_LEG_TIME`] is tried, so the cost stays one leg's.
 fn one_leg_if_faster(
     request: &PlanRequest,

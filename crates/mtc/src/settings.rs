@@ -75,7 +75,7 @@ pub struct PlannerSettings {
     /// Start the search at the continuous-time minimum time (when it can be
     /// computed) instead of the trivial lower bound. Default `true`.
     pub continuous_time_hint: bool,
-    /// Iteration cap of one interior-point solve. Default 200.
+    /// Iteration limit of one interior-point solve. Default 200.
     pub max_solver_iterations: u32,
     /// Solve the two LPs of a bracket (`g − 1` and `g`) at the same time on
     /// rayon's pool. The answer is the same either way. Default `true`.

@@ -303,7 +303,7 @@ impl LiveServer {
         }
     }
 
-    /// What the recording hands its messages to.
+    /// The mirror a recording's writer hands its messages to.
     pub fn publisher(&self) -> Box<dyn Mirror> {
         Box::new(Publisher {
             channels: self.channels.clone(),

@@ -105,8 +105,8 @@ impl<W: Write + Seek> Ros2Recorder<W> {
         self.bag.last_ns() as f64 * 1e-9
     }
 
-    /// Finishes the file; hands back the sink and the bag's summary for
-    /// `metadata.yaml`.
+    /// Finishes the file; hands back the sink and the bag's [`BagInfo`]
+    /// for `metadata.yaml`.
     pub fn finish(self, summary: &RunSummary) -> Result<(W, BagInfo), RecordError> {
         let entries = metadata_entries(summary, &self.settings);
         let verdict = summary.verdict();

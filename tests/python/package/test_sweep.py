@@ -27,7 +27,7 @@ def test_sweep_writes_the_results_the_cli_writes(swept):
     mine = json.loads((ours / "results.json").read_text())
     cli_results = json.loads((theirs / "results.json").read_text())
     assert json.loads(results.to_json()) == mine
-    strip = lambda report: [{k: v for k, v in c.items() if k != "mcap"} for c in report["cases"]]
+    strip = lambda results: [{k: v for k, v in c.items() if k != "mcap"} for c in results["cases"]]
     assert strip(mine) == strip(cli_results)
     assert len(results) == 8 == mine["total_cases"]
 
