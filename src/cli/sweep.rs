@@ -83,7 +83,7 @@ pub struct SweepArgs {
     baseline: Option<PathBuf>,
 }
 
-/// Where the shards of a sweep or a merge go.
+/// Where the results of a sweep or a merge go.
 struct Outputs<'a> {
     json: &'a [PathBuf],
     junit: Option<&'a PathBuf>,
